@@ -1,0 +1,40 @@
+EP101:
+  name: unreadable-pack
+  severity: error
+  summary: The pack cannot be opened
+  what: The path given is neither a folder nor a readable .zip archive, or the archive is corrupt.
+  why: Nothing can be compiled without the pack's files.
+  example: enigma-pack build missing-folder/ -o out
+  fix: Point the command at the folder that holds `shaders/`, or at a .zip of it.
+EP102:
+  name: no-shaders-folder
+  severity: error
+  summary: The pack has no `shaders/` folder and no program files
+  what: Neither a `shaders/` folder nor program files (`*.vsh`, `*.fsh`, `*.csh`) were found at the pack root.
+  why: Both the Enigma and the Iris layouts keep every program under `shaders/`.
+  example: MyPack/composite.fsh   # should be MyPack/shaders/composite.fsh
+  fix: Move the programs into `shaders/` (Iris layout) or `shaders/program/` (Enigma layout).
+EP103:
+  name: path-escapes-root
+  severity: error
+  summary: A file or link points outside the pack root
+  what: A symlink, archive entry or referenced path resolves to a location outside the pack's `shaders/` folder.
+  why: A pack is untrusted input; enigma-pack never reads a file outside the pack root.
+  example: shaders/lib/evil.glsl -> /etc/passwd
+  fix: Copy the file into the pack instead of linking to it.
+EP104:
+  name: file-too-large
+  severity: error
+  summary: A file of the pack exceeds the size limit
+  what: A source, properties file or texture is larger than enigma-pack reads (64 MiB), or an archive declares too much data.
+  why: Size bounds keep a hostile or corrupt pack from exhausting memory.
+  example: shaders/textures/huge.png (2 GiB)
+  fix: Shrink the file; shader sources and pack textures are far smaller than this in practice.
+EP105:
+  name: unreadable-file
+  severity: error
+  summary: A file of the pack cannot be read
+  what: A file exists in the listing but reading it failed.
+  why: The build needs every file it references.
+  example: a file without read permission
+  fix: Check the file's permissions and that it is a regular file.

@@ -1,0 +1,287 @@
+"""Open a pack (folder or .zip) as a confined, read-only tree of pack-relative POSIX paths.
+
+Every read in the compiler goes through :class:`PackSource`. Paths are virtual (``shaders/lib/x.glsl``),
+normalised without ever climbing above the pack root; a symlink or zip entry that would leave the root
+is refused. Sizes are bounded so a hostile pack cannot exhaust memory.
+"""
+
+from __future__ import annotations
+
+import os
+import posixpath
+import stat
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+#: Largest single file the compiler reads (a texture or source bigger than this is refused).
+MAX_FILE_BYTES = 64 * 1024 * 1024
+#: Largest total of uncompressed bytes a zip may declare.
+MAX_ZIP_BYTES = 1024 * 1024 * 1024
+#: Most entries a pack may hold.
+MAX_ENTRIES = 50_000
+
+
+class PackPathError(Exception):
+    """A path that is malformed or leaves the pack root. ``reason`` is one of
+    ``parent``, ``absolute``, ``symlink``, ``missing``, ``too-large``, ``not-a-file``."""
+
+    def __init__(self, path: str, reason: str, detail: str = "") -> None:
+        super().__init__(f"{path}: {reason} {detail}".strip())
+        self.path = path
+        self.reason = reason
+        self.detail = detail
+
+
+def normalize(path: str, base: str = "") -> str:
+    """Join ``path`` onto the virtual folder ``base`` and normalise, refusing escapes.
+
+    Examples:
+        >>> normalize("../lib/x.glsl", "shaders/program")
+        'shaders/lib/x.glsl'
+        >>> normalize("a/./b//c.glsl")
+        'a/b/c.glsl'
+    """
+    if "\x00" in path:
+        raise PackPathError(path, "malformed", "(NUL character)")
+    p = path.replace("\\", "/")
+    if p.startswith("/") or (len(p) > 1 and p[1] == ":" and p[0].isalpha()):
+        raise PackPathError(path, "absolute")
+    joined = posixpath.join(base, p) if base else p
+    parts: list[str] = []
+    for seg in joined.split("/"):
+        if seg in ("", "."):
+            continue
+        if seg == "..":
+            if not parts:
+                raise PackPathError(path, "parent")
+            parts.pop()
+            continue
+        parts.append(seg)
+    return "/".join(parts)
+
+
+@dataclass(frozen=True)
+class PackFile:
+    path: str
+    size: int
+
+
+class PackSource:
+    """A read-only view of a pack. Subclasses: :class:`DirSource`, :class:`ZipSource`."""
+
+    #: Display name (the folder or archive name the user gave).
+    name: str
+
+    def files(self) -> list[str]:
+        raise NotImplementedError
+
+    def read_bytes(self, path: str) -> bytes:
+        raise NotImplementedError
+
+    def is_file(self, path: str) -> bool:
+        return path in self._file_set()
+
+    def is_dir(self, path: str) -> bool:
+        prefix = path.rstrip("/") + "/"
+        return any(f.startswith(prefix) for f in self.files())
+
+    def listdir(self, path: str) -> list[str]:
+        """Direct children (names) of a virtual folder, sorted."""
+        prefix = path.rstrip("/") + "/" if path else ""
+        names = set()
+        for f in self.files():
+            if f.startswith(prefix):
+                names.add(f[len(prefix):].split("/", 1)[0])
+        return sorted(names)
+
+    def read_text(self, path: str, encoding: str = "utf-8") -> str:
+        data = self.read_bytes(path)
+        if encoding == "utf-8":
+            text = data.decode("utf-8", errors="replace")
+            if text.startswith("\ufeff"):
+                text = text[1:]
+            return text
+        return data.decode(encoding, errors="replace")
+
+    def case_insensitive_match(self, path: str) -> str | None:
+        low = path.lower()
+        for f in self.files():
+            if f.lower() == low and f != path:
+                return f
+        return None
+
+    def _file_set(self) -> frozenset[str]:
+        cached = getattr(self, "_fs_cache", None)
+        if cached is None:
+            cached = frozenset(self.files())
+            object.__setattr__(self, "_fs_cache", cached)
+        return cached
+
+
+class DirSource(PackSource):
+    def __init__(self, root: Path) -> None:
+        self.root = Path(root)
+        self.real_root = Path(os.path.realpath(self.root))
+        self.name = self.root.name
+        self._files: list[str] | None = None
+        self.escapes: list[tuple[str, str]] = []  # (virtual path, target) of symlinks pointing out
+
+    def _inside(self, real: str) -> bool:
+        root = str(self.real_root)
+        return real == root or real.startswith(root + os.sep)
+
+    def files(self) -> list[str]:
+        if self._files is None:
+            out: list[str] = []
+            for dirpath, dirnames, filenames in os.walk(self.root, followlinks=False):
+                rel_dir = os.path.relpath(dirpath, self.root)
+                rel_dir = "" if rel_dir == "." else rel_dir.replace(os.sep, "/")
+                keep = []
+                for d in sorted(dirnames):
+                    full = os.path.join(dirpath, d)
+                    if os.path.islink(full):
+                        real = os.path.realpath(full)
+                        vpath = f"{rel_dir}/{d}" if rel_dir else d
+                        if not self._inside(real):
+                            self.escapes.append((vpath, real))
+                        # Linked folders are not walked (a link cycle could never end); their files
+                        # are still readable by explicit path when the link stays inside the root.
+                        continue
+                    keep.append(d)
+                dirnames[:] = keep
+                for f in sorted(filenames):
+                    full = os.path.join(dirpath, f)
+                    vpath = f"{rel_dir}/{f}" if rel_dir else f
+                    if os.path.islink(full):
+                        real = os.path.realpath(full)
+                        if not self._inside(real):
+                            self.escapes.append((vpath, real))
+                            continue
+                    if not os.path.isfile(full):
+                        continue
+                    out.append(vpath)
+                    if len(out) > MAX_ENTRIES:
+                        raise PackPathError(self.name, "too-large", f"(more than {MAX_ENTRIES} files)")
+            self._files = sorted(out)
+        return self._files
+
+    def is_file(self, path: str) -> bool:
+        try:
+            full = self._checked(path)
+        except PackPathError:
+            return False
+        return full.is_file()
+
+    def _checked(self, path: str) -> Path:
+        vpath = normalize(path)
+        full = self.root / vpath
+        real = os.path.realpath(full)
+        if not self._inside(real):
+            raise PackPathError(path, "symlink", f"(resolves to {real})")
+        return full
+
+    def read_bytes(self, path: str) -> bytes:
+        full = self._checked(path)
+        try:
+            st = full.stat()
+        except FileNotFoundError:
+            raise PackPathError(path, "missing") from None
+        if not stat.S_ISREG(st.st_mode):
+            raise PackPathError(path, "not-a-file")
+        if st.st_size > MAX_FILE_BYTES:
+            raise PackPathError(path, "too-large", f"({st.st_size} bytes)")
+        return full.read_bytes()
+
+
+class ZipSource(PackSource):
+    def __init__(self, archive: Path, prefix: str = "") -> None:
+        self.archive = Path(archive)
+        self.name = self.archive.name
+        self._zip = zipfile.ZipFile(self.archive)
+        self.escapes: list[tuple[str, str]] = []
+        entries: dict[str, zipfile.ZipInfo] = {}
+        total = 0
+        for info in self._zip.infolist():
+            if info.is_dir():
+                continue
+            # Symlinks stored in a zip (unix mode S_IFLNK) are never followed.
+            mode = (info.external_attr >> 16) & 0xFFFF
+            try:
+                vpath = normalize(info.filename)
+            except PackPathError:
+                self.escapes.append((info.filename, "archive entry outside the root"))
+                continue
+            if stat.S_ISLNK(mode):
+                self.escapes.append((vpath, "symlink entry in archive"))
+                continue
+            total += info.file_size
+            if total > MAX_ZIP_BYTES or len(entries) > MAX_ENTRIES:
+                raise PackPathError(self.name, "too-large", "(archive declares too much data)")
+            entries[vpath] = info
+        self._prefix = prefix
+        self._entries = {k[len(prefix):]: v for k, v in entries.items() if k.startswith(prefix)}
+
+    def files(self) -> list[str]:
+        return sorted(self._entries)
+
+    def read_bytes(self, path: str) -> bytes:
+        vpath = normalize(path)
+        info = self._entries.get(vpath)
+        if info is None:
+            raise PackPathError(path, "missing")
+        if info.file_size > MAX_FILE_BYTES:
+            raise PackPathError(path, "too-large", f"({info.file_size} bytes)")
+        with self._zip.open(info) as fh:
+            data = fh.read(MAX_FILE_BYTES + 1)
+        if len(data) > MAX_FILE_BYTES:
+            raise PackPathError(path, "too-large")
+        return data
+
+
+def open_pack(path: str | os.PathLike) -> PackSource:
+    """Open a pack folder or .zip. The returned source is rooted at the folder that holds ``shaders/``
+    (a zip holding one top folder with ``shaders/`` inside is rooted at that folder)."""
+    p = Path(path)
+    if p.is_dir():
+        if p.name == "shaders" and not (p / "shaders").is_dir():
+            # The user pointed at the shaders folder itself: root at its parent, so paths read shaders/…
+            return _SubSource(DirSource(p.parent), "shaders")
+        return DirSource(p)
+    if p.is_file() and zipfile.is_zipfile(p):
+        z = ZipSource(p)
+        names = z.files()
+        if not any(n.startswith("shaders/") for n in names):
+            tops = {n.split("/", 1)[0] for n in names if "/" in n}
+            for top in sorted(tops):
+                if any(n.startswith(f"{top}/shaders/") for n in names):
+                    return ZipSource(p, prefix=f"{top}/")
+        return z
+    raise FileNotFoundError(str(p))
+
+
+class _SubSource(PackSource):
+    """Only the ``shaders/`` subtree of a folder is visible (the pack root is confinement root)."""
+
+    def __init__(self, inner: DirSource, sub: str) -> None:
+        self.inner = inner
+        self.sub = sub
+        self.name = inner.name
+        self.root = inner.root
+        self.escapes = inner.escapes
+
+    def files(self) -> list[str]:
+        return [f for f in self.inner.files() if f.startswith(self.sub + "/")]
+
+    def read_bytes(self, path: str) -> bytes:
+        vpath = normalize(path)
+        if not vpath.startswith(self.sub + "/"):
+            raise PackPathError(path, "parent")
+        return self.inner.read_bytes(vpath)
+
+    def is_file(self, path: str) -> bool:
+        try:
+            vpath = normalize(path)
+        except PackPathError:
+            return False
+        return vpath.startswith(self.sub + "/") and self.inner.is_file(vpath)

@@ -1,0 +1,1 @@
+"""Grammar files (data). Located through enigma_pack._paths."""
