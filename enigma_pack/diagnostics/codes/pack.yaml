@@ -38,3 +38,11 @@ EP105:
   why: The build needs every file it references.
   example: a file without read permission
   fix: Check the file's permissions and that it is a regular file.
+EP106:
+  name: bad-bundle-json
+  severity: error
+  summary: "`bundle.json` or `fallback_rule.json` is not valid JSON"
+  what: A JSON metadata file of an Enigma ShaderBundle does not parse, or its top level is not an object.
+  why: These files choose the include mode and fallback rules; a broken one would silently change the build.
+  example: '{"name": "MyPack",}   # trailing comma'
+  fix: Fix the JSON syntax at the reported line and column.

@@ -1,0 +1,222 @@
+"""The ``enigma-pack`` command line (click + rich).
+
+Exit codes: 0 success (warnings allowed), 1 the pack has errors, 2 usage errors (click's own).
+``build`` and ``graph`` never import moderngl.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import click
+
+from . import __version__
+
+
+def _parse_defines(values: tuple[str, ...]) -> dict[str, str]:
+    out = {}
+    for v in values:
+        if "=" in v:
+            k, val = v.split("=", 1)
+        else:
+            k, val = v, "true"
+        k = k.strip()
+        if not k or not k.replace("_", "a").isalnum():
+            raise click.BadParameter(f"`{v}` is not NAME=VALUE", param_hint="-D")
+        out[k] = val.strip()
+    return out
+
+
+def _display_fn(pack: Path):
+    base = pack if pack.is_dir() else None
+    if base is not None and base.name == "shaders" and not (base / "shaders").is_dir():
+        base = base.parent
+
+    def display(path: str) -> str:
+        if path.startswith("engine:") or path.startswith("<") or base is None:
+            return path if base is not None or path.startswith(("engine:", "<")) else f"{pack.name}:{path}"
+        full = base / path
+        try:
+            rel = os.path.relpath(full)
+        except ValueError:
+            return str(full)
+        return rel.replace(os.sep, "/")
+
+    return display
+
+
+def _line_reader(pack: Path):
+    from .pack import PackPathError, open_pack
+
+    try:
+        src = open_pack(pack)
+    except Exception:  # noqa: BLE001 - snippets are best-effort
+        return None
+
+    cache: dict[str, list[str]] = {}
+
+    def read_line(path: str, line: int) -> str | None:
+        if path.startswith(("engine:", "<")):
+            return None
+        if path not in cache:
+            try:
+                cache[path] = src.read_text(path).splitlines()
+            except (PackPathError, OSError):
+                cache[path] = []
+        lines = cache[path]
+        return lines[line - 1] if 0 < line <= len(lines) else None
+
+    return read_line
+
+
+def report(diags, pack: Path, fmt: str, max_errors: int | None = None) -> None:
+    from . import console
+    from .diagnostics.render import RENDERERS
+
+    err = console.stderr()
+    items = list(diags)
+    if max_errors is not None:
+        errors = [d for d in items if d.severity.value == "error"]
+        if len(errors) > max_errors:
+            keep = set(map(id, errors[:max_errors]))
+            items = [d for d in items if d.severity.value != "error" or id(d) in keep]
+    display = _display_fn(pack)
+    if fmt == "full":
+        RENDERERS["full"](items, err, display, _line_reader(pack))
+    else:
+        RENDERERS[fmt](items, err if fmt != "json" else console.stdout(), display)
+
+
+selection_options = [
+    click.option("--profile", "profile", metavar="NAME", help="Quality profile (`profile.NAME` in shaders.properties)."),
+    click.option("-D", "defines", multiple=True, metavar="NAME=VALUE", help="Set an option (repeatable)."),
+    click.option("--sub-bundle", "sub_bundle", metavar="NAME", help="Sub-bundle overlay from `shaders/bundle/NAME/`."),
+    click.option("--dimension", metavar="NAME", help="Dimension program set (overworld, nether, end, or a folder)."),
+]
+
+
+def with_selection(f):
+    for opt in reversed(selection_options):
+        f = opt(f)
+    return f
+
+
+def _selection(profile, defines, sub_bundle, dimension):
+    from .resolve.resolver import Selection
+
+    return Selection(profile=profile, defines=_parse_defines(defines), sub_bundle=sub_bundle, dimension=dimension)
+
+
+PACK_ARG = click.argument("pack", type=click.Path(exists=True, path_type=Path))
+FORMAT_OPT = click.option(
+    "--format", "fmt", type=click.Choice(["full", "concise", "json", "github"]), default=None,
+    help="Diagnostic format (default: full on a terminal, concise otherwise).",
+)
+
+
+def _fmt(fmt: str | None) -> str:
+    if fmt:
+        return fmt
+    return "full" if sys.stderr.isatty() else "concise"
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="enigma-pack")
+def main() -> None:
+    """enigma-pack: build, lint and render shader packs (Enigma ShaderBundles and Iris/OptiFine packs)."""
+
+
+@main.command()
+@PACK_ARG
+@click.option("-o", "--out", "out", type=click.Path(path_type=Path), required=True, help="Output folder.")
+@with_selection
+@FORMAT_OPT
+def build(pack: Path, out: Path, profile, defines, sub_bundle, dimension, fmt) -> None:
+    """Compile PACK into OUT/manifest.json plus flattened programs in OUT/programs/."""
+    from . import console
+    from .build import build_pack
+
+    sel = _selection(profile, defines, sub_bundle, dimension)
+    result = build_pack(pack, out, sel)
+    report(result.diagnostics, pack, _fmt(fmt))
+    if not result.ok:
+        n = len(result.errors)
+        console.stderr().print(f"[diag.error]build failed[/]: {n} error{'s' if n != 1 else ''}; `{out}` left untouched")
+        sys.exit(1)
+    m = result.manifest
+    console.stdout().print(
+        f"[result.ok]built[/] {len(m.data['passes'])} passes, {len(m.data['programs'])} programs, "
+        f"{len(m.data['targets'])} targets → [result.path]{out / 'manifest.json'}[/]"
+    )
+
+
+@main.command()
+@PACK_ARG
+@click.option("--dot", is_flag=True, help="Print Graphviz DOT instead of a tree.")
+@with_selection
+@FORMAT_OPT
+def graph(pack: Path, dot: bool, profile, defines, sub_bundle, dimension, fmt) -> None:
+    """Print the include DAG of PACK."""
+    from rich.tree import Tree
+
+    from . import console
+    from .build import resolve
+
+    resolved, diags = resolve(pack, _selection(profile, defines, sub_bundle, dimension))
+    report(diags.sorted(), pack, _fmt(fmt))
+    if resolved is None:
+        sys.exit(1)
+    g = resolved.graph
+    out = console.stdout()
+    if dot:
+        out.print(g.to_dot(), end="", markup=False, highlight=False)
+    else:
+        roots = sorted(n for n in g.graph.nodes if g.graph.in_degree(n) == 0)
+        tree = Tree(f"{pack.name} — {len(g.graph.nodes)} files, {g.graph.number_of_edges()} includes")
+
+        def add(node, path: str, stack: tuple[str, ...]):
+            for child in sorted(g.graph.successors(path)):
+                if child in stack:
+                    node.add(f"{child} (cycle)")
+                    continue
+                add(node.add(child), child, stack + (child,))
+
+        for r in roots:
+            add(tree.add(r), r, (r,))
+        out.print(tree)
+    sys.exit(1 if diags.has_errors else 0)
+
+
+@main.command()
+@click.argument("code", required=False)
+def explain(code: str | None) -> None:
+    """Explain a diagnostic CODE (or list every code)."""
+    from rich.markdown import Markdown
+
+    from . import console
+    from .diagnostics.codes import registry
+
+    reg = registry()
+    out = console.stdout()
+    if code is None:
+        for c in sorted(reg):
+            info = reg[c]
+            out.print(f"{c}  {info.severity.value:<7}  {info.name:<28}  {info.summary}", markup=False)
+        return
+    info = reg.get(code.upper())
+    if info is None:
+        import difflib
+
+        near = difflib.get_close_matches(code.upper(), list(reg), n=1)
+        raise click.UsageError(f"Unknown code `{code}`" + (f"; did you mean `{near[0]}`?" if near else ""))
+    md = (
+        f"# {info.code} {info.name} ({info.severity.value})\n\n{info.summary}\n\n"
+        f"## What it does\n{info.what}\n\n## Why\n{info.why}\n\n## Example\n```\n{info.example}\n```\n\n## Fix\n{info.fix}\n"
+    )
+    out.print(Markdown(md))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,153 @@
+"""Turn a resolved pack into the manifest (plain JSON data + flattened program texts) and write it.
+
+The manifest is deterministic: sorted keys, stable orders, no absolute paths, no timestamps, and
+``schema_version`` first. It is written atomically: the output folder is built beside the target and
+swapped in only when complete, so a failed build never destroys the last good output.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from .schema import SCHEMA_VERSION
+
+STAGE_EXT = {"vertex": "vsh", "geometry": "gsh", "fragment": "fsh", "compute": "csh", "tess_control": "tcs", "tess_eval": "tes"}
+
+
+@dataclass
+class Manifest:
+    data: dict
+    programs: dict[str, str]  # manifest-relative path -> flattened text
+    files: dict[str, bytes]  # other files to copy (textures)
+
+    def to_json_text(self) -> str:
+        return dumps(self.data)
+
+
+def dumps(data: dict) -> str:
+    """Deterministic JSON with ``schema_version`` first and every other key sorted."""
+    ordered = {"schema_version": data["schema_version"]}
+    for k in sorted(data):
+        if k != "schema_version":
+            ordered[k] = data[k]
+    return json.dumps(ordered, indent=2, sort_keys=False, ensure_ascii=False, default=_default) + "\n"
+
+
+def _default(o):
+    if isinstance(o, (set, frozenset)):
+        return sorted(o)
+    if isinstance(o, tuple):
+        return list(o)
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def _sort_deep(o):
+    if isinstance(o, dict):
+        return {k: _sort_deep(o[k]) for k in sorted(o)}
+    if isinstance(o, (list, tuple)):
+        return [_sort_deep(x) for x in o]
+    return o
+
+
+def build_manifest(resolved, read_bytes) -> Manifest:
+    """``resolved`` is a :class:`enigma_pack.resolve.resolver.ResolvedPack` (duck-typed: this stage
+    does not import the resolver); ``read_bytes(pack_path)`` reads files to copy (textures)."""
+    from .. import __version__
+
+    programs_json: dict = {}
+    texts: dict[str, str] = {}
+    for key in sorted(resolved.programs):
+        pb = resolved.programs[key]
+        stages = {}
+        for stage in sorted(pb.stages):
+            fs = pb.stages[stage]
+            rel = f"programs/{key}.{STAGE_EXT[stage]}"
+            texts[rel] = fs.text
+            stages[stage] = {
+                "path": rel,
+                "entry": pb.entry_files.get(stage),
+                "glsl_version": fs.version,
+                "glsl_profile": fs.profile,
+                "line_convention": "next" if (fs.version >= 330 or fs.profile == "es") else "same",
+                "sha256": fs.sha256,
+                "source_map": fs.source_map(),
+            }
+        programs_json[key] = {
+            "resolved_from": {"layer": pb.resolution.layer, "program": pb.resolution.program},
+            "stages": stages,
+            "files": resolved.program_files.get(key, []),
+        }
+    data = {
+        "schema_version": SCHEMA_VERSION,
+        "generator": {"name": "enigma-pack", "version": __version__},
+        "pack": {
+            "name": resolved.name,
+            "layout": resolved.layout,
+            "include_mode": resolved.include_mode,
+        },
+        "selection": resolved.selection,
+        "options": resolved.options,
+        "passes": resolved.passes,
+        "targets": resolved.targets,
+        "shadow": resolved.shadow,
+        "settings": resolved.settings,
+        "programs": programs_json,
+        "materials": resolved.materials,
+        "custom_uniforms": resolved.custom_uniforms,
+        "textures": resolved.textures,
+        "include_graph": {
+            "files": sorted(resolved.graph.nodes),
+            "edges": [list(e) for e in resolved.graph.edges()],
+        },
+    }
+    data = json.loads(json.dumps(data, default=_default))  # normalise tuples/sets
+    # Keep list orders (passes are frame order); sort only mapping keys.
+    data = _sort_deep(data)
+    files = {dest: read_bytes(src) for dest, src in sorted(resolved.texture_files.items())}
+    return Manifest(data, texts, files)
+
+
+def dump(manifest: Manifest, out_dir: str | os.PathLike) -> Path:
+    """Write ``manifest.json``, ``programs/`` and copied files atomically into ``out_dir``."""
+    out = Path(out_dir)
+    parent = out.resolve().parent
+    parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=parent))
+    try:
+        (tmp / "manifest.json").write_text(manifest.to_json_text(), encoding="utf-8")
+        for rel, text in manifest.programs.items():
+            p = tmp / rel
+            p.parent.mkdir(parents=True, exist_ok=True)
+            p.write_text(text, encoding="utf-8")
+        for rel, data in manifest.files.items():
+            p = tmp / rel
+            p.parent.mkdir(parents=True, exist_ok=True)
+            p.write_bytes(data)
+        old = None
+        if out.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=parent))
+            os.rmdir(old)
+            os.replace(out, old)
+        os.replace(tmp, out)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out / "manifest.json"
+
+
+def load(path: str | os.PathLike) -> dict:
+    """Read a manifest (a ``manifest.json`` path or its folder) and check its schema version."""
+    p = Path(path)
+    if p.is_dir():
+        p = p / "manifest.json"
+    data = json.loads(p.read_text(encoding="utf-8"))
+    if data.get("schema_version") != SCHEMA_VERSION:
+        raise ValueError(f"manifest schema {data.get('schema_version')!r} is not {SCHEMA_VERSION!r}")
+    return data

@@ -1,0 +1,224 @@
+"""Discover a pack's layout: which files are programs (by family, slot, stage), sub-bundles, dimensions.
+
+Two layouts are recognised (DESIGN.md §3): the Enigma ShaderBundle layout (``shaders/bundle.json``,
+``shaders/program/``, ``shaders/bundle/<sub>/``) and the Iris layout (programs directly in
+``shaders/``, dimension folders ``world0/ world-1/ world1/``).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass, field
+
+from ..diagnostics import Diagnostics, Span
+from ..pack import PackSource
+
+ROOT = "shaders"
+
+#: File extension → stage. Tessellation stages are recognised but only compiled when enabled.
+STAGES = {
+    ".vsh": "vertex",
+    ".tcs": "tess_control",
+    ".tes": "tess_eval",
+    ".gsh": "geometry",
+    ".fsh": "fragment",
+    ".csh": "compute",
+}
+STAGE_EXT = {v: k for k, v in STAGES.items()}
+
+#: Program arrays with 100 slots: ``name``, ``name1`` … ``name99`` (IRIS-FORMAT.md §7.1).
+ARRAY_GROUPS = ("setup", "begin", "shadowcomp", "prepare", "deferred", "composite")
+#: Single programs that may have compute passes besides the arrays.
+COMPUTE_SINGLES = ("shadow", "final")
+
+_ARRAY_RE = re.compile(r"^(setup|begin|shadowcomp|prepare|deferred|composite)([1-9][0-9]?)?$")
+_COMPUTE_RE = re.compile(r"^(?P<base>.+?)(?:_(?P<letter>[a-z]))?$")
+
+
+def array_slot(name: str) -> tuple[str, int] | None:
+    """``composite3`` → (``composite``, 3); ``composite`` → (``composite``, 0).
+
+    Examples:
+        >>> array_slot("deferred12")
+        ('deferred', 12)
+        >>> array_slot("composite") , array_slot("gbuffers_water")
+        (('composite', 0), None)
+    """
+    m = _ARRAY_RE.match(name)
+    if not m:
+        return None
+    return m.group(1), int(m.group(2) or 0)
+
+
+@dataclass
+class ProgramSet:
+    """The program files of one folder: ``programs[name][stage] = path``.
+
+    ``computes[slot]`` lists (program name, path) for ``X.csh``, ``X_a.csh`` … in dispatch order.
+    """
+
+    id: str
+    folder: str
+    programs: dict[str, dict[str, str]] = field(default_factory=dict)
+    computes: dict[str, list[tuple[str, str]]] = field(default_factory=dict)
+
+    def names(self) -> list[str]:
+        return sorted(self.programs)
+
+
+@dataclass
+class PackLayout:
+    source: PackSource
+    kind: str  # "enigma" | "iris"
+    bundle: dict
+    bundle_span: Span | None
+    base: ProgramSet
+    sub_bundles: dict[str, ProgramSet]
+    dimensions: dict[str, ProgramSet]
+    dimension_map: dict[str, str]  # dimension id ("minecraft:the_nether", "*") -> folder
+    files: list[str]
+
+    @property
+    def root(self) -> str:
+        return ROOT
+
+    def has(self, rel: str) -> bool:
+        return self.source.is_file(f"{ROOT}/{rel}")
+
+
+def _scan_folder(source: PackSource, set_id: str, folder: str, known: set[str], diags: Diagnostics) -> ProgramSet:
+    ps = ProgramSet(set_id, folder)
+    prefix = folder + "/"
+    compute_files: dict[str, str] = {}
+    for f in source.files():
+        if not f.startswith(prefix):
+            continue
+        rest = f[len(prefix):]
+        if "/" in rest:
+            continue
+        dot = rest.rfind(".")
+        if dot <= 0:
+            continue
+        stem, ext = rest[:dot], rest[dot:]
+        stage = STAGES.get(ext)
+        if stage is None:
+            continue
+        if stage == "compute":
+            compute_files[stem] = f
+            continue
+        ps.programs.setdefault(stem, {})[stage] = f
+        if stem not in known and array_slot(stem) is None:
+            _unknown_program(stem, f, known, diags)
+    # Computes of a slot: X.csh, then X_a.csh … stopping at the first missing letter (§7.2).
+    bases = set()
+    for stem in compute_files:
+        m = _COMPUTE_RE.match(stem)
+        base = m.group("base") if m and m.group("letter") else stem
+        bases.add(base)
+    for base in sorted(bases):
+        slot = array_slot(base)
+        if slot is None and base not in COMPUTE_SINGLES:
+            for stem, path in compute_files.items():
+                if stem == base or stem.startswith(base + "_"):
+                    _unknown_program(stem, path, set(), diags, compute=True)
+            continue
+        entries: list[tuple[str, str]] = []
+        if base in compute_files:
+            entries.append((base, compute_files[base]))
+        if slot and slot[0] == "setup":
+            # setup computes have no letters: setup.csh, setup1.csh … are separate slots.
+            if entries:
+                ps.computes[base] = entries
+            continue
+        for letter in "abcdefghijklmnopqrstuvwxyz":
+            stem = f"{base}_{letter}"
+            if stem not in compute_files:
+                break
+            entries.append((stem, compute_files[stem]))
+        for stem, path in compute_files.items():
+            m = _COMPUTE_RE.match(stem)
+            if m and m.group("letter") and m.group("base") == base and (stem, path) not in entries:
+                diags.emit(
+                    "EP263",
+                    Span(path, 1, 1),
+                    f"Compute program `{stem}` is never dispatched: an earlier letter is missing",
+                    help="Letters run `_a`, `_b`, … without gaps; rename the files to close the gap",
+                )
+        if entries:
+            ps.computes[base] = entries
+    return ps
+
+
+def _unknown_program(stem: str, path: str, known: set[str], diags: Diagnostics, compute: bool = False) -> None:
+    import difflib
+
+    candidates = sorted(known | {f"{g}{n}" for g in ARRAY_GROUPS for n in ("", "1", "2")})
+    near = difflib.get_close_matches(stem, candidates, n=1, cutoff=0.75)
+    diags.emit(
+        "EP262",
+        Span(path, 1, 1),
+        f"File name `{stem}` is not a known program and is never used",
+        help=f"Did you mean `{near[0]}`?" if near else "Use a program name of the Iris table (see `enigma-pack explain EP262`)",
+    )
+
+
+def discover_layout(source: PackSource, known_programs: set[str], diags: Diagnostics) -> PackLayout | None:
+    files = source.files()
+    if not any(f.startswith(ROOT + "/") for f in files):
+        diags.emit(
+            "EP102",
+            Span(source.name, 1, 1),
+            f"`{source.name}` has no `shaders/` folder",
+            help="Point at the folder that holds `shaders/` (or at `shaders/` itself)",
+        )
+        return None
+    for vpath, target in getattr(source, "escapes", []):
+        diags.emit(
+            "EP103",
+            Span(vpath, 1, 1),
+            f"`{vpath}` points outside the pack root and is ignored",
+            help="Copy the file into the pack instead of linking to it",
+        )
+    bundle: dict = {}
+    bundle_span = None
+    is_enigma = source.is_file(f"{ROOT}/bundle.json") or any(f.startswith(f"{ROOT}/program/") for f in files)
+    if source.is_file(f"{ROOT}/bundle.json"):
+        bundle_span = Span(f"{ROOT}/bundle.json", 1, 1)
+        try:
+            bundle = json.loads(source.read_text(f"{ROOT}/bundle.json"))
+            if not isinstance(bundle, dict):
+                raise ValueError("top level must be an object")
+        except (ValueError, json.JSONDecodeError) as exc:
+            line = getattr(exc, "lineno", 1)
+            col = getattr(exc, "colno", 1)
+            diags.emit("EP106", Span(f"{ROOT}/bundle.json", line, col), f"`bundle.json` is not valid JSON: {exc}")
+            bundle = {}
+    sub_bundles: dict[str, ProgramSet] = {}
+    dimensions: dict[str, ProgramSet] = {}
+    dimension_map: dict[str, str] = {}
+    if is_enigma:
+        base = _scan_folder(source, "program", f"{ROOT}/program", known_programs, diags)
+        for sub in source.listdir(f"{ROOT}/bundle"):
+            if source.is_dir(f"{ROOT}/bundle/{sub}"):
+                sub_bundles[sub] = _scan_folder(source, f"bundle/{sub}", f"{ROOT}/bundle/{sub}", known_programs, diags)
+        kind = "enigma"
+    else:
+        base = _scan_folder(source, "root", ROOT, known_programs, diags)
+        for folder, dim in (("world0", "minecraft:overworld"), ("world-1", "minecraft:the_nether"), ("world1", "minecraft:the_end")):
+            if source.is_dir(f"{ROOT}/{folder}"):
+                ps = _scan_folder(source, folder, f"{ROOT}/{folder}", known_programs, diags)
+                if ps.programs or ps.computes:
+                    dimensions[folder] = ps
+                    dimension_map[dim] = folder
+                    if folder == "world0":
+                        dimension_map["*"] = folder
+        kind = "iris"
+    if not base.programs and not base.computes and not sub_bundles and not dimensions:
+        diags.emit(
+            "EP102",
+            Span(f"{ROOT}", 1, 1),
+            "The pack has no program files",
+            help="Add programs such as `composite.fsh` (Iris layout) or `program/composite.fsh` (Enigma layout)",
+        )
+    return PackLayout(source, kind, bundle, bundle_span, base, sub_bundles, dimensions, dimension_map, files)

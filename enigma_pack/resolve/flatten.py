@@ -1,0 +1,197 @@
+"""Flatten one program stage: splice active includes, run our preprocessor, emit GLSL with ``#line``.
+
+The output is what the driver compiles: ``#version`` first, active ``#extension`` lines hoisted after
+it (Mesa rejects an ``#extension`` after code), the environment macros the program references, then the
+active body. Numeric ``#line N S`` markers keep driver line numbers meaningful — GLSL < 330 numbers the
+directive's own line N, ≥ 330 (and ES) the next line (TOOLING-NOTES §3) — and a source map of segments
+``(generated_line, file_id, source_line)`` maps any output line back to pack file:line regardless.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+from dataclasses import dataclass, field
+from typing import Callable, Mapping
+
+from ..diagnostics import Diagnostics, Span
+from ..parse.ast import SourceLine
+from .cpp import Preprocessor
+from .includes import MAX_FLAT_LINES, IncludeGraph
+
+GENERATED = "<generated>"
+_VERSION_RE = re.compile(r"^\s*#\s*version\s+(\d+)(?:\s+(\w+))?")
+_IDENT_RE = re.compile(r"[A-Za-z_]\w*")
+_DEFINE_RE = re.compile(r"^\s*#\s*(?:define|undef)\s+([A-Za-z_]\w*)")
+
+
+@dataclass
+class FlatSource:
+    text: str
+    version: int
+    profile: str | None
+    files: list[str]
+    segments: list[tuple[int, int, int]]
+    lines: list[SourceLine]
+    expanded: list[str]
+    included: list[str]
+    macros: dict = field(default_factory=dict)
+
+    @property
+    def sha256(self) -> str:
+        return hashlib.sha256(self.text.encode("utf-8")).hexdigest()
+
+    def source_map(self) -> dict:
+        return {"files": list(self.files), "segments": [list(s) for s in self.segments]}
+
+
+def line_directive(version: int, es: bool, next_line: int, file_id: int) -> str:
+    """The ``#line`` that makes the *next* line report as ``next_line``.
+
+    Examples:
+        >>> line_directive(120, False, 10, 2), line_directive(330, False, 10, 2)
+        ('#line 9 2', '#line 10 2')
+    """
+    if es or version >= 330:
+        return f"#line {next_line} {file_id}"
+    return f"#line {next_line - 1} {file_id}"
+
+
+def flatten_stage(
+    entry: str,
+    graph: IncludeGraph,
+    file_lines: Callable[[str], list[str]],
+    defines: Mapping[str, str],
+    include_once: bool,
+    diags: Diagnostics,
+) -> FlatSource | None:
+    """Flatten ``entry``; returns None when its include closure has a cycle (already reported)."""
+    if graph.in_cycle(entry):
+        return None
+    seen: set[str] = {entry}
+    budget = [MAX_FLAT_LINES]
+    included: list[str] = [entry]
+
+    def load(path: str) -> list[SourceLine]:
+        raw = file_lines(path)
+        budget[0] -= len(raw)
+        return [SourceLine(t, path, i) for i, t in enumerate(raw, start=1)]
+
+    def on_include(target: str, at: SourceLine) -> list[SourceLine] | None:
+        node = graph.nodes.get(at.path)
+        site = None
+        if node is not None:
+            for s in node.includes:
+                if s.line == at.line:
+                    site = s
+                    break
+        if site is None or site.resolved is None:
+            return None  # reported while building the graph
+        if include_once and site.resolved in seen:
+            return []
+        seen.add(site.resolved)
+        if site.resolved not in included:
+            included.append(site.resolved)
+        if budget[0] <= 0:
+            return None
+        out = load(site.resolved)
+        if budget[0] <= 0:
+            diags.emit(
+                "EP205",
+                site.span,
+                f"Program `{entry}` grows beyond {MAX_FLAT_LINES} lines while splicing includes",
+                help="Add include guards or set `\"include_mode\": \"once\"` in `bundle.json`",
+            )
+            return None
+        return out
+
+    pp = Preprocessor(defines, diags, mode="glsl", include=on_include)
+    result = pp.process(load(entry))
+
+    version, profile = 110, None
+    version_line: SourceLine | None = None
+    if result.version:
+        version_line = result.version[0]
+        m = _VERSION_RE.match(version_line.text)
+        if m:
+            version, profile = int(m.group(1)), m.group(2)
+        for extra in result.version[1:]:
+            diags.emit(
+                "EP196",
+                extra.span,
+                "A second active `#version` line is ignored",
+                notes=[f"the first is at `{version_line.path}:{version_line.line}`"],
+            )
+    es = profile == "es"
+
+    files: list[str] = [GENERATED]
+    fid: dict[str, int] = {GENERATED: 0}
+    out: list[str] = []
+    segments: list[tuple[int, int, int]] = []
+    state = {"file": None, "line": None}
+
+    def emit(text: str, path: str, line: int, directive_ok: bool = True) -> None:
+        if path not in fid:
+            fid[path] = len(files)
+            files.append(path)
+        f = fid[path]
+        if state["file"] != f or state["line"] != line - 1:
+            if directive_ok:
+                out.append(line_directive(version, es, line, f))
+            segments.append((len(out) + 1, f, line))
+        out.append(text)
+        state["file"], state["line"] = f, line
+
+    if version_line is not None:
+        emit(version_line.text.strip(), version_line.path, version_line.line, directive_ok=False)
+    for ext in result.extensions:
+        emit(ext.text.strip(), ext.path, ext.line)
+    # Environment macros: only the ones the program mentions (model only what the program needs).
+    used = set()
+    for t in result.expanded:
+        used.update(_IDENT_RE.findall(t))
+    for t in result.lines:
+        used.update(_IDENT_RE.findall(t.text))
+    in_source = set()
+    for t in result.lines:
+        m = _DEFINE_RE.match(t.text)
+        if m:
+            in_source.add(m.group(1))
+    gen = 1
+    for name in sorted(defines):
+        if name in used and name not in in_source:
+            value = defines[name]
+            emit(f"#define {name} {value}".rstrip(), GENERATED, gen)
+            gen += 1
+    for sl in result.lines:
+        emit(sl.text, sl.path, sl.line)
+    text = "\n".join(out) + "\n"
+    return FlatSource(
+        text=text,
+        version=version,
+        profile=profile,
+        files=files,
+        segments=segments,
+        lines=list(result.lines),
+        expanded=list(result.expanded),
+        included=included,
+    )
+
+
+def map_line(source_map: Mapping, generated_line: int) -> tuple[str, int] | None:
+    """Map a 1-based line of a flattened file back to (pack path, line) through its source map.
+
+    Examples:
+        >>> sm = {"files": ["<generated>", "shaders/a.fsh"], "segments": [[1, 1, 1], [3, 1, 7]]}
+        >>> map_line(sm, 2), map_line(sm, 4)
+        (('shaders/a.fsh', 2), ('shaders/a.fsh', 8))
+    """
+    import bisect
+
+    segs = source_map["segments"]
+    starts = [s[0] for s in segs]
+    i = bisect.bisect_right(starts, generated_line) - 1
+    if i < 0:
+        return None
+    g, f, line = segs[i]
+    return source_map["files"][f], line + (generated_line - g)

@@ -1,0 +1,97 @@
+"""Read facts from active, flattened GLSL: declared samplers/images and which are actually used.
+
+This is a token scan over comment-stripped, macro-expanded text — not a GLSL parse — which is enough
+to tell which render targets a program samples (so only those are allocated) and whether a fullscreen
+program could run as a compute dispatch (no derivatives, no ``discard``).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+_COMMENT_RE = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
+_UNIFORM_RE = re.compile(
+    r"\buniform\s+(?:(?:lowp|mediump|highp|layout\s*\([^)]*\))\s+)*"
+    r"(?P<type>[iu]?(?:sampler|image)\w*)\s+(?P<names>[A-Za-z_]\w*(?:\s*,\s*[A-Za-z_]\w*)*)\s*;"
+)
+_IDENT_RE = re.compile(r"[A-Za-z_]\w*")
+_DERIVATIVES = {"dFdx", "dFdy", "fwidth", "dFdxFine", "dFdyFine", "dFdxCoarse", "dFdyCoarse", "fwidthFine", "fwidthCoarse"}
+
+#: Sampler names that refer to pack render targets (IRIS-FORMAT.md §8).
+_TARGET_RE = re.compile(
+    r"^(?:colortex(?:1[0-5]|[0-9])|depthtex[0-2]|shadowtex[01](?:HW)?|shadowcolor[0-7]?|shadow|watershadow|"
+    r"gcolor|gdepth|gnormal|composite|gaux[1-4]|gdepthtex|noisetex|colorimg(?:1[0-5]|[0-9])|shadowcolorimg[0-7])$"
+)
+
+ALIASES = {
+    "gcolor": "colortex0", "gdepth": "colortex1", "gnormal": "colortex2", "composite": "colortex3",
+    "gaux1": "colortex4", "gaux2": "colortex5", "gaux3": "colortex6", "gaux4": "colortex7",
+    "gdepthtex": "depthtex0", "shadowcolor": "shadowcolor0", "shadowtex0HW": "shadowtex0",
+    "shadowtex1HW": "shadowtex1",
+}
+
+
+def strip_comments(text: str) -> str:
+    """Replace comments by spaces/newlines so line structure survives.
+
+    Examples:
+        >>> strip_comments("a /* x\\ny */ b // c")
+        'a \\n b '
+    """
+    return _COMMENT_RE.sub(lambda m: "\n" * m.group(0).count("\n") + (" " if "\n" not in m.group(0) else ""), text)
+
+
+@dataclass(frozen=True, slots=True)
+class GlslFacts:
+    samplers: dict[str, str]  # declared sampler/image uniform name -> GLSL type
+    used: frozenset[str]  # declared samplers/images referenced outside their declaration
+    identifiers: frozenset[str]
+    uses_derivatives: bool
+    uses_discard: bool
+
+    def sampled_targets(self, shadow_names_swap: bool = False) -> set[str]:
+        """Canonical target names sampled (``gaux1`` → ``colortex4``; ``shadow``/``watershadow`` per §8.5)."""
+        out: set[str] = set()
+        has_water = "watershadow" in self.used
+        for name in self.used:
+            if not _TARGET_RE.match(name):
+                continue
+            if name == "shadow":
+                out.add("shadowtex1" if has_water else "shadowtex0")
+            elif name == "watershadow":
+                out.add("shadowtex0")
+            else:
+                out.add(ALIASES.get(name, name))
+        return out
+
+
+def scan(expanded_text: str) -> GlslFacts:
+    code = strip_comments(expanded_text)
+    samplers: dict[str, str] = {}
+    decl_spans: list[tuple[int, int]] = []
+    for m in _UNIFORM_RE.finditer(code):
+        for name in re.split(r"\s*,\s*", m.group("names").strip()):
+            samplers[name] = m.group("type")
+        decl_spans.append(m.span())
+    counts: dict[str, int] = {}
+    idents: set[str] = set()
+    pos = 0
+    rest_parts = []
+    for a, b in decl_spans:
+        rest_parts.append(code[pos:a])
+        pos = b
+    rest_parts.append(code[pos:])
+    body = " ".join(rest_parts)
+    for m in _IDENT_RE.finditer(body):
+        w = m.group(0)
+        idents.add(w)
+        if w in samplers:
+            counts[w] = counts.get(w, 0) + 1
+    return GlslFacts(
+        samplers=samplers,
+        used=frozenset(counts),
+        identifiers=frozenset(idents),
+        uses_derivatives=bool(idents & _DERIVATIVES),
+        uses_discard="discard" in idents,
+    )

@@ -1,0 +1,439 @@
+"""Resolve a parsed pack and a selection into everything the manifest needs (``resolve_pack``).
+
+Order of work (each step's inputs are the previous steps' outputs; the build is a pure function of
+the pack's files and the selection):
+
+1. layout, engine pack, fallback rules, include mode;
+2. include DAG over every program file (textual, Iris semantics);
+3. options discovered on the raw files; profiles from the original ``shaders.properties``; the
+   selection (defaults < profile < ``shaderbundle.yml`` < ``-D``);
+4. properties files preprocessed with option macros and interpreted;
+5. programs resolved per pass through the fallback chain, disabled programs removed;
+6. each used program stage flattened (option edits → includes → preprocessor) with a source map;
+7. directives read from active code; the pass plan, flip schedule and render-target plan (``plan.py``);
+8. materials, custom textures and custom uniforms.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Mapping
+
+import yaml
+
+from .._paths import pack_path
+from ..diagnostics import Diagnostics, Span
+from ..pack import DirSource, PackPathError, PackSource
+from ..parse.ast import PropEntry
+from ..parse.layout import PackLayout, ProgramSet, discover_layout
+from ..parse.properties import parse_properties
+from . import plan as planner
+from .cpp import Preprocessor  # noqa: F401  (re-exported for tests)
+from .flatten import FlatSource, flatten_stage
+from .includes import ENGINE_PREFIX, IncludeGraph
+from .macros import stage_macros, standard_macros
+from .options import apply_options, discover_options, macro_defines, parse_profiles, resolve_selection
+from .programs import FallbackRules, Resolution, load_rules, resolve_program
+from .properties import ShaderProperties, interpret_properties
+from .properties_pp import preprocess_properties
+
+ROOT = "shaders"
+
+
+@dataclass
+class Selection:
+    """What the user selected: a profile, option values, a sub-bundle and a dimension."""
+
+    profile: str | None = None
+    defines: dict[str, str] = field(default_factory=dict)
+    sub_bundle: str | None = None
+    dimension: str | None = None
+    use_selection_file: bool = True
+
+
+@dataclass
+class ProgramBuild:
+    """One resolved program: its resolution and its flattened stages."""
+
+    key: str  # unique name in the manifest (the resolved program name, or the pass name for computes)
+    resolution: Resolution
+    stages: dict[str, FlatSource]
+    entry_files: dict[str, str]
+
+
+@dataclass
+class ResolvedPack:
+    name: str
+    layout: str
+    include_mode: str
+    selection: dict
+    options: dict
+    programs: dict[str, ProgramBuild]
+    passes: list[dict]
+    targets: dict[str, dict]
+    shadow: dict
+    settings: dict
+    properties: ShaderProperties
+    materials: dict
+    custom_uniforms: list
+    textures: list[dict]
+    texture_files: dict[str, str]  # manifest-relative dest -> pack path
+    graph: IncludeGraph
+    program_files: dict[str, list[str]]  # program key -> every file its flattening used
+    diagnostics: list = field(default_factory=list)
+
+    def invalidated(self, changed: set[str]) -> set[str]:
+        """Program keys whose output may change when the pack files ``changed`` change.
+
+        A properties file or the layout metadata changes everything; a GLSL file invalidates the
+        programs whose include closure contains it (networkx ancestors).
+        """
+        global_files = {
+            f"{ROOT}/shaders.properties", f"{ROOT}/block.properties", f"{ROOT}/item.properties",
+            f"{ROOT}/entity.properties", f"{ROOT}/bundle.json", f"{ROOT}/fallback_rule.json",
+        }
+        if changed & global_files:
+            return set(self.programs)
+        affected = self.graph.dependants(changed) | set(changed)
+        out = set()
+        for key, files in self.program_files.items():
+            # graph closure covers includes in inactive branches too: a superset, never a miss.
+            closure: set[str] = set()
+            for f in self.programs[key].entry_files.values():
+                closure |= self.graph.closure(f)
+            if closure & affected or set(files) & affected:
+                out.add(key)
+        return out
+
+
+class _Reader:
+    """Reads pack files and engine files (``engine:`` prefix) with confinement errors as diagnostics."""
+
+    def __init__(self, pack: PackSource, engine: PackSource, diags: Diagnostics) -> None:
+        self.pack = pack
+        self.engine = engine
+        self.diags = diags
+        self._text: dict[str, str | None] = {}
+
+    def _src(self, path: str) -> tuple[PackSource, str]:
+        if path.startswith(ENGINE_PREFIX):
+            return self.engine, path[len(ENGINE_PREFIX):]
+        return self.pack, path
+
+    def exists(self, path: str) -> bool:
+        src, p = self._src(path)
+        return src.is_file(p)
+
+    def text(self, path: str, encoding: str = "utf-8") -> str | None:
+        key = f"{encoding}:{path}"
+        if key not in self._text:
+            src, p = self._src(path)
+            try:
+                self._text[key] = src.read_text(p, encoding)
+            except PackPathError as exc:
+                code = {"symlink": "EP103", "parent": "EP103", "absolute": "EP103", "too-large": "EP104"}.get(exc.reason, "EP105")
+                self.diags.emit(code, Span(path, 1, 1), f"`{path}` cannot be read ({exc.reason})")
+                self._text[key] = None
+            except OSError as exc:
+                self.diags.emit("EP105", Span(path, 1, 1), f"`{path}` cannot be read: {exc.strerror or exc}")
+                self._text[key] = None
+        return self._text[key]
+
+    def case_match(self, path: str) -> str | None:
+        src, p = self._src(path)
+        return src.case_insensitive_match(p)
+
+
+def _engine_source() -> DirSource:
+    return DirSource(pack_path("engine"))
+
+
+def _read_selection_file(pack: PackSource, diags: Diagnostics) -> dict:
+    for name in ("shaderbundle.yml", f"{ROOT}/shaderbundle.yml"):
+        if not pack.is_file(name):
+            continue
+        span = Span(name, 1, 1)
+        try:
+            data = yaml.safe_load(pack.read_text(name)) or {}
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None)
+            line = mark.line + 1 if mark else 1
+            diags.emit("EP268", Span(name, line, 1), f"`{name}` is not valid YAML")
+            return {}
+        except PackPathError:
+            return {}
+        if not isinstance(data, dict):
+            diags.emit("EP268", span, f"`{name}` must be a mapping")
+            return {}
+        out: dict = {"span": span}
+        for key in ("sub_bundle", "profile"):
+            if key in data:
+                if data[key] is not None and not isinstance(data[key], str):
+                    diags.emit("EP268", span, f"`{key}` in `{name}` must be a name")
+                else:
+                    out[key] = data[key]
+        opts = data.get("options") or {}
+        if not isinstance(opts, dict):
+            diags.emit("EP268", span, f"`options` in `{name}` must be a mapping of option names to values")
+            opts = {}
+        out["options"] = {str(k): (str(v).lower() if isinstance(v, bool) else str(v)) for k, v in opts.items()}
+        return out
+    return {}
+
+
+def _props_entries(reader: _Reader, path: str, defines: Mapping[str, str] | None, diags: Diagnostics) -> tuple[list[PropEntry], bool]:
+    if not reader.exists(path):
+        return [], False
+    text = reader.text(path, "latin-1")
+    if text is None:
+        return [], False
+    if defines is not None:
+        text = preprocess_properties(text, path, defines, diags)
+        if path.endswith("block.properties"):
+            from .materials import fixup_block_text
+
+            text = fixup_block_text(text)
+    return parse_properties(text, path, diags), True
+
+
+def _pick_dimension(layout: PackLayout, requested: str | None, diags: Diagnostics) -> tuple[str, ProgramSet]:
+    aliases = {
+        "overworld": "minecraft:overworld", "nether": "minecraft:the_nether", "the_nether": "minecraft:the_nether",
+        "end": "minecraft:the_end", "the_end": "minecraft:the_end",
+    }
+    if requested:
+        if requested in layout.dimensions:
+            return requested, layout.dimensions[requested]
+        dim = aliases.get(requested, requested)
+        folder = layout.dimension_map.get(dim) or layout.dimension_map.get("*")
+        if folder is None and dim not in aliases.values():
+            diags.emit(
+                "EP267",
+                None,
+                f"Unknown dimension `{requested}`",
+                help="Use `overworld`, `nether`, `end` or one of: " + ", ".join(sorted(layout.dimensions) or ["(none)"]),
+            )
+        if folder:
+            return folder, layout.dimensions[folder]
+        return layout.base.id, layout.base
+    folder = layout.dimension_map.get("minecraft:overworld") or layout.dimension_map.get("*")
+    if folder:
+        return folder, layout.dimensions[folder]
+    return layout.base.id, layout.base
+
+
+def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics) -> ResolvedPack | None:
+    engine_src = _engine_source()
+    reader = _Reader(source, engine_src, diags)
+    engine_diags = Diagnostics()
+
+    # 1. Fallback rules: the engine's (the Iris table) under the pack's own.
+    engine_rules = load_rules(engine_src.read_text(f"{ROOT}/fallback_rule.json"), f"{ENGINE_PREFIX}{ROOT}/fallback_rule.json", engine_diags)
+    pack_rules_text = reader.text(f"{ROOT}/fallback_rule.json") if reader.exists(f"{ROOT}/fallback_rule.json") else None
+    rules: FallbackRules = load_rules(pack_rules_text, f"{ROOT}/fallback_rule.json", diags, base=engine_rules)
+    known = rules.known
+
+    layout = discover_layout(source, known, diags)
+    if layout is None:
+        return None
+    engine_layout = discover_layout(engine_src, known | {"fullscreen"}, engine_diags)
+    assert engine_layout is not None, engine_diags.sorted()
+    engine_set = engine_layout.base
+    include_mode = layout.bundle.get("include_mode") or ("once" if layout.kind == "enigma" else "every")
+    if include_mode not in ("once", "every"):
+        diags.emit("EP106", layout.bundle_span, f"`include_mode` must be `once` or `every`, not `{include_mode}`")
+        include_mode = "once" if layout.kind == "enigma" else "every"
+
+    persisted = _read_selection_file(source, diags) if selection.use_selection_file else {}
+    sub_name = selection.sub_bundle or persisted.get("sub_bundle")
+    sub_set: ProgramSet | None = None
+    if sub_name:
+        sub_set = layout.sub_bundles.get(sub_name)
+        if sub_set is None:
+            diags.emit(
+                "EP266",
+                persisted.get("span") if not selection.sub_bundle else None,
+                f"Unknown sub-bundle `{sub_name}`",
+                help="Available: " + (", ".join(sorted(layout.sub_bundles)) or "(none: the pack has no `shaders/bundle/` folders)"),
+            )
+    dim_id, base_set = _pick_dimension(layout, selection.dimension, diags)
+
+    # 2. Include DAG over every program file of every set (change invalidation sees all of them).
+    starts: list[str] = []
+    for ps in [layout.base, *layout.sub_bundles.values(), *layout.dimensions.values()]:
+        for stages in ps.programs.values():
+            starts.extend(stages.values())
+        for entries in ps.computes.values():
+            starts.extend(p for _, p in entries)
+    engine_starts = [ENGINE_PREFIX + p for st in engine_set.programs.values() for p in st.values()]
+    graph = IncludeGraph.build(
+        sorted(starts) + sorted(engine_starts), reader.text, reader.exists, diags, case_match=reader.case_match
+    )
+
+    # 3. Options: discovered on the raw pack files (not the engine library).
+    raw_files = {p: n.lines for p, n in graph.nodes.items() if not p.startswith(ENGINE_PREFIX)}
+    options = discover_options(raw_files, diags)
+    original_entries, has_props = _props_entries(reader, f"{ROOT}/shaders.properties", None, diags)
+    profiles = parse_profiles(original_entries, options, diags)
+    overrides = dict(persisted.get("options", {}))
+    overrides.update(selection.defines)
+    sel = resolve_selection(
+        options, profiles, profile=selection.profile or persisted.get("profile"), overrides=overrides, diags=diags
+    )
+    env = standard_macros()
+    pdefines = {**env, **macro_defines(options, sel)}
+    pdefines = {k: (v if v != "" else "1") for k, v in pdefines.items()}
+
+    # 4. Properties files.
+    entries, _ = _props_entries(reader, f"{ROOT}/shaders.properties", pdefines, diags)
+    props = interpret_properties(entries, diags)
+
+    # 5. Disabled programs.
+    from .enabled import evaluate_enabled
+
+    bool_values = {n: sel.values.get(n) == "true" for n in options.booleans}
+    disabled: set[str] = set(sel.disabled_programs)
+    for prog, (expr, span) in sorted(props.enabled.items()):
+        if not evaluate_enabled(expr, span, bool_values, diags):
+            disabled.add(prog.split("/")[-1] if "/" not in prog or prog.startswith(dim_id + "/") else prog)
+    for prog in sorted(disabled):
+        diags.emit("EP269", None, f"Program `{prog}` is disabled by the selection")
+
+    # 6. Programs per pass, flattened.
+    layers: list[tuple[str, ProgramSet | None]] = []
+    if sub_set is not None:
+        layers.append((sub_set.id, sub_set))
+    layers.append((base_set.id, base_set))
+    edited: dict[str, list[str]] = {}
+
+    def file_lines(path: str) -> list[str]:
+        if path not in edited:
+            node = graph.nodes.get(path)
+            lines = node.lines if node else (reader.text(path) or "").splitlines()
+            edited[path] = lines if path.startswith(ENGINE_PREFIX) else apply_options(path, lines, options, sel.values)
+        return edited[path]
+
+    def flatten(entry_files: dict[str, str]) -> dict[str, FlatSource]:
+        out = {}
+        for stage, path in sorted(entry_files.items()):
+            if path is None:
+                continue
+            # The engine's files are referenced with their prefix so they never collide with pack files.
+            full = path if path.startswith(ENGINE_PREFIX) or path in graph.nodes else path
+            defines = {**env, **stage_macros(stage)}
+            fs = flatten_stage(full, graph, file_lines, defines, include_mode == "once", diags)
+            if fs is not None:
+                out[stage] = fs
+        return out
+
+    def with_engine_prefix(res: Resolution) -> Resolution:
+        if res.layer == "engine" or res.synthesized_vertex:
+            stages = {}
+            for st, p in res.stages.items():
+                if p is None:
+                    continue
+                is_engine = res.layer == "engine" or (st == "vertex" and res.synthesized_vertex)
+                stages[st] = ENGINE_PREFIX + p if is_engine and not p.startswith(ENGINE_PREFIX) else p
+            return dataclasses.replace(res, stages=stages)
+        return res
+
+    programs: dict[str, ProgramBuild] = {}
+
+    def build_program(pass_name: str, **kw) -> ProgramBuild | None:
+        res = with_engine_prefix(resolve_program(pass_name, layers, engine_set, rules, disabled, diags, **kw))
+        if res.program is None:
+            return None
+        key = res.program if res.layer != "engine" else f"engine_{res.program}"
+        if res.synthesized_vertex:
+            key = res.program
+        if key in programs:
+            pb = programs[key]
+            return ProgramBuild(key, res, pb.stages, pb.entry_files)
+        stages = flatten(res.stages)
+        pb = ProgramBuild(key, res, stages, dict(res.stages))
+        programs[key] = pb
+        return pb
+
+    def build_compute(slot: str) -> list[ProgramBuild]:
+        out = []
+        for ps in [sub_set, base_set]:
+            if ps is None or slot not in ps.computes:
+                continue
+            for name, path in ps.computes[slot]:
+                if name in disabled:
+                    continue
+                res = Resolution(name, name, ps.id, {"compute": path}, (f"{ps.id}:{name}",))
+                if name not in programs:
+                    programs[name] = ProgramBuild(name, res, flatten({"compute": path}), {"compute": path})
+                out.append(programs[name])
+            break  # the overlay's computes replace the base's for that slot
+        return out
+
+    plan = planner.plan_passes(
+        layout=layout,
+        base_set=base_set,
+        sub_set=sub_set,
+        props=props,
+        rules=rules,
+        build_program=build_program,
+        build_compute=build_compute,
+        disabled=disabled,
+        diags=diags,
+    )
+
+    # 8. Materials, textures, custom uniforms.
+    from .custom_uniforms import resolve_custom_uniforms
+    from .materials import build_material_table
+
+    block, has_block = _props_entries(reader, f"{ROOT}/block.properties", pdefines, diags)
+    item, _ = _props_entries(reader, f"{ROOT}/item.properties", pdefines, diags)
+    entity, _ = _props_entries(reader, f"{ROOT}/entity.properties", pdefines, diags)
+    materials = build_material_table(block, item, entity, diags, path_present=has_block)
+    custom = resolve_custom_uniforms(props.custom_uniform_entries, diags)
+    textures, texture_files = planner.plan_textures(props, plan, reader, layout, diags)
+
+    program_files = {k: sorted({f for fs in pb.stages.values() for f in fs.included}) for k, pb in programs.items()}
+    selection_json = {
+        "profile": sel.profile,
+        "sub_bundle": sub_set.id.split("/", 1)[1] if sub_set else None,
+        "dimension": dim_id,
+        "disabled_programs": sorted(disabled),
+    }
+    options_json = {
+        "values": dict(sorted(sel.values.items())),
+        "changed": dict(sorted(sel.changed.items())),
+        "booleans": sorted(options.booleans),
+        "strings": {n: {"default": o.default, "allowed": list(o.allowed)} for n, o in sorted(options.strings.items())},
+        "profiles": sorted(profiles),
+    }
+    return ResolvedPack(
+        name=source.name,
+        layout=layout.kind,
+        include_mode=include_mode,
+        selection=selection_json,
+        options=options_json,
+        programs=programs,
+        passes=plan.passes,
+        targets=plan.targets,
+        shadow=plan.shadow,
+        settings=plan.settings,
+        properties=props,
+        materials=materials.to_json(),
+        custom_uniforms=[_cu_json(c) for c in custom],
+        textures=textures,
+        texture_files=texture_files,
+        graph=graph,
+        program_files=program_files,
+    )
+
+
+def _cu_json(c) -> dict:
+    return {
+        "kind": c.kind,
+        "type": c.type,
+        "name": c.name,
+        "expr": c.ast,
+        "depends": list(c.depends),
+        "span": c.span.to_json() if c.span else None,
+    }

@@ -1,0 +1,73 @@
+# defaults.yaml: render-target and pack-directive defaults (the seed's RenderTargetConfig defaults).
+#
+# A pack's const directives (`const int colortex2Format = RGBA16F;`, `const float shadowDistance = 96.0;`,
+# ...) override these values key by key; whatever a pack leaves unset comes from here. The values are
+# Iris's defaults (IRIS-FORMAT.md sections 4 and 8), except that unsized `RGBA` is spelled `RGBA8`.
+#
+# Keys of a colour target: format (an internal format name), clear (cleared every frame), clear_color
+# ([r, g, b, a] in 0..1, or `fog`: the fog colour with alpha 1), mipmaps (colortexNMipmapEnabled).
+# Keys of a depth target: format, clear, clear_depth; shadowtexN also mipmaps and nearest
+# (shadowtexNMipmap, shadowtexNNearest). shadowcolorN: format, clear, clear_color, mipmaps, nearest.
+
+schema: 1
+
+colortex:
+  colortex0: {format: RGBA8, clear: true, clear_color: fog, mipmaps: false}
+  colortex1: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false}
+  colortex2: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  colortex3: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  colortex4: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  colortex5: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  colortex6: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  colortex7: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  colortex8: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  colortex9: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  colortex10: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  colortex11: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  colortex12: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  colortex13: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  colortex14: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  colortex15: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+
+# depthtex0 is the live depth buffer; depthtex1 is copied before translucents, depthtex2 before the hand.
+depthtex:
+  depthtex0: {format: DEPTH_COMPONENT24, clear: true, clear_depth: 1.0}
+  depthtex1: {format: DEPTH_COMPONENT24, clear: true, clear_depth: 1.0}
+  depthtex2: {format: DEPTH_COMPONENT24, clear: true, clear_depth: 1.0}
+
+# shadowtex0 holds every shadow caster, shadowtex1 only the opaque ones.
+shadowtex:
+  shadowtex0: {format: DEPTH_COMPONENT24, clear: true, clear_depth: 1.0, mipmaps: false, nearest: false}
+  shadowtex1: {format: DEPTH_COMPONENT24, clear: true, clear_depth: 1.0, mipmaps: false, nearest: false}
+
+shadowcolor:
+  shadowcolor0: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+  shadowcolor1: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+  shadowcolor2: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+  shadowcolor3: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+  shadowcolor4: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+  shadowcolor5: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+  shadowcolor6: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+  shadowcolor7: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+
+# Shadow map directives: shadowMapResolution, shadowDistance, shadowNearPlane, shadowFarPlane,
+# shadowDistanceRenderMul, shadowIntervalSize, shadowMapFov, shadowHardwareFiltering.
+shadow:
+  resolution: 1024           # texels per side (square)
+  distance: 160.0            # blocks covered by the orthographic shadow projection
+  near: 0.05
+  far: 256.0
+  distanceRenderMul: -1.0    # negative: not set by the pack
+  intervalSize: 2.0          # blocks the shadow camera snaps to, against shimmering
+  fov: null                  # null: orthographic; a number: perspective field of view in degrees
+  hardwareFiltering: false   # true: shadowtex0/1 are comparison samplers
+
+# Pack directives.
+pack:
+  noiseTextureResolution: 256   # size of the generated `noisetex`
+  sunPathRotation: 0.0          # degrees the sun path is tilted
+  ambientOcclusionLevel: 1.0    # vanilla ambient occlusion strength, clamped to 0..1
+  wetnessHalflife: 600.0        # half-life of `wetness` rising towards rainStrength
+  drynessHalflife: 200.0        # half-life of `wetness` falling back
+  eyeBrightnessHalflife: 10.0   # half-life of `eyeBrightnessSmooth`
+  centerDepthHalflife: 1.0      # half-life of `centerDepthSmooth`

@@ -1,0 +1,19 @@
+#version 330 core
+// gbuffers_skytextured (fragment): the sun or moon texture times the vertex colour.
+
+#define ENIGMA_USE_GTEXTURE
+#include "/include/core.glsl"
+
+in vec2 texCoord;
+in vec4 tint;
+
+/* RENDERTARGETS: 0 */
+layout(location = 0) out vec4 outColor0;
+
+void main() {
+    vec4 color = texture(gtexture, texCoord) * tint;
+    if (color.a < alphaTestRef) {
+        discard;
+    }
+    outColor0 = color;
+}
