@@ -95,6 +95,10 @@ class PackSource:
                 names.add(f[len(prefix):].split("/", 1)[0])
         return sorted(names)
 
+    def escapes_root(self, path: str) -> bool:
+        """True when ``path`` names an entry (a symlink, an archive entry) that points outside the root."""
+        return any(v == path for v, _ in getattr(self, "escapes", []))
+
     def read_text(self, path: str, encoding: str = "utf-8") -> str:
         data = self.read_bytes(path)
         if encoding == "utf-8":
@@ -172,6 +176,13 @@ class DirSource(PackSource):
         except PackPathError:
             return False
         return full.is_file()
+
+    def escapes_root(self, path: str) -> bool:
+        try:
+            self._checked(path)
+        except PackPathError as exc:
+            return exc.reason == "symlink"
+        return False
 
     def _checked(self, path: str) -> Path:
         vpath = normalize(path)
@@ -285,3 +296,6 @@ class _SubSource(PackSource):
         except PackPathError:
             return False
         return vpath.startswith(self.sub + "/") and self.inner.is_file(vpath)
+
+    def escapes_root(self, path: str) -> bool:
+        return self.inner.escapes_root(path)

@@ -313,8 +313,10 @@ APPLIED_VSH = {
     "// #define  volumetricLighting": "//// #define  volumetricLighting",
     "//#define ANNOYING_STUFF": "#define ANNOYING_STUFF",
     "//#define FSH": "////#define FSH",
-    "const int shadowDistance = 128; // [16 32 64 128 256 512]": "const int shadowDistance = 64; // [16 32 64 128 256 512]",
-    "const float ambientOcclusionLevel = 1.0; // [0.0 1.0]": "const float ambientOcclusionLevel = 0.0; // [0.0 1.0]",
+    "const int shadowDistance = 128; // [16 32 64 128 256 512]":
+        "const int shadowDistance = 64; // [16 32 64 128 256 512]",
+    "const float ambientOcclusionLevel = 1.0; // [0.0 1.0]":
+        "const float ambientOcclusionLevel = 0.0; // [0.0 1.0]",
 }
 APPLIED_FSH = {"//#define VSH": "////#define VSH"}
 
@@ -368,7 +370,8 @@ def test_unreferenced_define_keeps_its_own_default_and_ignores_values():
     lines = ["#define ON", "//#define OFF"]
     opts, _ = discover({"a": lines})
     assert not opts.booleans
-    assert apply_options("a", lines, opts, {"ON": "false", "OFF": "true"}) == ["#define ON", "////#define OFF"]
+    out = apply_options("a", lines, opts, {"ON": "false", "OFF": "true"})
+    assert out == ["#define ON", "////#define OFF"]
 
 
 def test_apply_keeps_line_count_and_terminators():
@@ -379,7 +382,11 @@ def test_apply_keeps_line_count_and_terminators():
 
 
 def test_const_bool_option_needs_reference_and_edits_first_occurrence():
-    lines = ["const bool shadowHardwareFiltering = true; // true here", "#ifdef shadowHardwareFiltering", "#endif"]
+    lines = [
+        "const bool shadowHardwareFiltering = true; // true here",
+        "#ifdef shadowHardwareFiltering",
+        "#endif",
+    ]
     opts, _ = discover({"a": lines})
     opt = opts.booleans["shadowHardwareFiltering"]
     assert (opt.kind, opt.default, opt.comment) == ("const", True, "true here")
@@ -412,6 +419,8 @@ LINE_CASES = [
     # id, lines, expected booleans {name: default}, expected strings {name: default}, expected codes
     ("ifdef-trailing-comment-no-ref", ["#define X // tip", "#ifdef X // why"], {}, {}, ["EP226"]),
     ("if-defined-no-ref", ["//#define X", "#if defined(X)"], {}, {}, ["EP226"]),
+    ("elif-defined-no-ref", ["//#define X", "#elif defined X && Y"], {}, {}, ["EP226"]),
+    ("spaced-hash-ifdef-no-ref", ["//#define X", "# ifdef X"], {}, {}, ["EP226"]),
     ("internal-flag-no-note", ["#define X", "#if defined(X)"], {}, {}, []),
     ("ifndef-counts", ["//#define X", "#ifndef X"], {"X": False}, {}, []),
     ("ifdef-no-space", ["#define X", "#ifdefX"], {}, {}, []),
@@ -426,11 +435,23 @@ LINE_CASES = [
     ("unknown-const-annotated", ["const float cloudHeight = 128.0; // [64.0 128.0]"], {}, {}, ["EP224"]),
     ("unknown-const-plain", ["const float cloudHeight = 128.0;"], {}, {}, []),
     ("const-bool-bad-value", ["const bool generateShadowMipmap = 1;"], {}, {}, ["EP225"]),
-    ("const-expression-annotated", ["const float sunPathRotation = 2.0 * x; // [0.0 2.0]"], {}, {}, ["EP223"]),
-    ("const-int-float-type-unchecked", ["const int sunPathRotation = 25.0; // [0.0 25.0]"], {}, {"sunPathRotation": "25.0"}, []),
+    ("const-expr-annotated", ["const float sunPathRotation = 2.0 * x; // [0.0 2.0]"], {}, {}, ["EP223"]),
+    (
+        "const-int-float-type-unchecked",
+        ["const int sunPathRotation = 25.0; // [0.0 25.0]"],
+        {},
+        {"sunPathRotation": "25.0"},
+        [],
+    ),
     ("doubled-space-empty-entry", ["#define X 1 // [1  2]"], {}, {"X": "1"}, []),
     ("unclosed-define-list", ["#define X 1 // [1 2"], {}, {}, ["EP222"]),
-    ("garbage", ["#ifdef", "const", "#define \x00", "const int = ;", "// #define", "#ifndef  "], {}, {}, ["EP221"]),
+    (
+        "garbage",
+        ["#ifdef", "const", "#define \x00", "const int = ;", "// #define", "#ifndef  ", "#if defined("],
+        {},
+        {},
+        ["EP221"],
+    ),
 ]
 
 
@@ -452,7 +473,8 @@ def test_allowed_values_split_on_single_spaces():
 
 def test_references_are_recorded_per_name_with_spans():
     opts, _ = discover({"a.glsl": ["  #ifdef FOO", "#ifndef FOO"], "b.glsl": ["#ifdef BAR"]})
-    assert [(s.path, s.line, s.column) for s in opts.references["FOO"]] == [("a.glsl", 1, 10), ("a.glsl", 2, 9)]
+    found = [(s.path, s.line, s.column) for s in opts.references["FOO"]]
+    assert found == [("a.glsl", 1, 10), ("a.glsl", 2, 9)]
     assert list(opts.references) == ["FOO", "BAR"]
 
 
@@ -475,8 +497,12 @@ def test_merge_pools_locations_and_keeps_first_comment():
 
 
 def test_string_merge_and_ambiguity():
-    files = {"a": ["#define Q 1 // [1 2] Quality"], "b": ["#define Q 1 // [1 2 3]"], "c": ["#define R 1 // [1 2]"],
-             "d": ["#define R 2 // [1 2]"]}
+    files = {
+        "a": ["#define Q 1 // [1 2] Quality"],
+        "b": ["#define Q 1 // [1 2 3]"],
+        "c": ["#define R 1 // [1 2]"],
+        "d": ["#define R 2 // [1 2]"],
+    }
     opts, diags = discover(files)
     assert opts.strings["Q"].allowed == ("1", "2") and len(opts.strings["Q"].locations) == 2
     assert "R" not in opts.strings and codes(diags) == ["EP220"]
@@ -501,7 +527,9 @@ def test_booleans_and_strings_are_separate_namespaces():
 
 def test_configurable_const_list():
     assert {"shadowMapResolution", "noiseTextureResolution", "superSamplingLevel"} <= CONFIGURABLE_CONSTS
-    assert {"shadowcolor7Mipmap", "shadowColor0MinMagNearest", "shadowHardwareFiltering3"} <= CONFIGURABLE_CONSTS
+    assert {"shadowcolor7Mipmap", "shadowColor0MinMagNearest", "shadowHardwareFiltering3"} <= (
+        CONFIGURABLE_CONSTS
+    )
     assert "shadowcolor8Mipmap" not in CONFIGURABLE_CONSTS and "colortex0Format" not in CONFIGURABLE_CONSTS
     assert len(CONFIGURABLE_CONSTS) == 25 + 7 * 8
 
@@ -557,7 +585,9 @@ def test_overrides(small_pack, overrides, changed, expected_codes):
 def test_unknown_option_suggests_and_uses_override_span(small_pack):
     diags = Diagnostics()
     where = Span("shaders/shaderbundle.yml", 4, 3)
-    resolve_selection(small_pack, {}, profile=None, overrides={"SHADOW": "false"}, diags=diags, override_span=where)
+    resolve_selection(
+        small_pack, {}, profile=None, overrides={"SHADOW": "false"}, diags=diags, override_span=where
+    )
     (d,) = list(diags)
     assert d.severity is Severity.ERROR and d.span == where
     assert d.message == "Unknown option `SHADOW`" and d.help == "Did you mean `SHADOWS`?"
@@ -630,7 +660,8 @@ def test_duplicate_profile_key_last_value_first_position(small_pack):
 
 def test_profile_cycle_is_an_error_and_still_returns(small_pack):
     diags = Diagnostics()
-    profs = parse_profiles(props("profile.A=profile.B BLOOM\nprofile.B=profile.A !SHADOWS"), small_pack, diags)
+    text = "profile.A=profile.B BLOOM\nprofile.B=profile.A !SHADOWS"
+    profs = parse_profiles(props(text), small_pack, diags)
     (d,) = [d for d in diags if d.code == "EP232"]
     assert d.severity is Severity.ERROR and "`A` -> `B` -> `A`" in d.message
     assert d.span.line == 2 and d.span.column == len("profile.B=") + 1
@@ -675,7 +706,9 @@ PROFILE_TOKEN_CASES = [
 
 
 @pytest.mark.parametrize(
-    "value, values, expected_codes", [c[1:] for c in PROFILE_TOKEN_CASES], ids=[c[0] for c in PROFILE_TOKEN_CASES]
+    "value, values, expected_codes",
+    [c[1:] for c in PROFILE_TOKEN_CASES],
+    ids=[c[0] for c in PROFILE_TOKEN_CASES],
 )
 def test_profile_token_cases(small_pack, value, values, expected_codes):
     diags = Diagnostics()
@@ -689,7 +722,8 @@ def test_unknown_profile_option_has_did_you_mean_and_token_span(small_pack):
     parse_profiles(props("profile.LOW=BLOOM !SHADOW"), small_pack, diags)
     (d,) = list(diags)
     assert d.code == "EP233" and d.help == "Did you mean `SHADOWS`?"
-    assert (d.span.line, d.span.column, d.span.end_column) == (1, len("profile.LOW=BLOOM ") + 1, len("profile.LOW=BLOOM !SHADOW") + 1)
+    start = len("profile.LOW=BLOOM ") + 1
+    assert (d.span.line, d.span.column, d.span.end_column) == (1, start, start + len("!SHADOW"))
 
 
 def test_empty_profile_name_warns(small_pack):
@@ -716,7 +750,9 @@ def test_precedence_defaults_profile_overrides(small_pack, profiles):
 
 def test_override_can_restore_a_default_over_a_profile(small_pack, profiles):
     profs, _ = profiles
-    sel = resolve_selection(small_pack, profs, profile="LOW", overrides={"SHADOWS": "true"}, diags=Diagnostics())
+    sel = resolve_selection(
+        small_pack, profs, profile="LOW", overrides={"SHADOWS": "true"}, diags=Diagnostics()
+    )
     assert sel.values["SHADOWS"] == "true" and "SHADOWS" not in sel.changed
 
 
@@ -739,7 +775,10 @@ def test_without_profile_the_matching_profile_is_reported(small_pack, profiles):
     assert sel.profile == "LOW" and sel.disabled_programs == ("composite2", "deferred1")
     # More constrained profiles are tried first: HIGH (4 values) before MEDIUM (2 values).
     sel = resolve_selection(
-        small_pack, profs, profile=None, overrides={"BLOOM": "true", "GODRAYS": "64", "sunPathRotation": "20.0"},
+        small_pack,
+        profs,
+        profile=None,
+        overrides={"BLOOM": "true", "GODRAYS": "64", "sunPathRotation": "20.0"},
         diags=Diagnostics(),
     )
     assert sel.profile == "HIGH"
@@ -788,3 +827,24 @@ def test_codes_registered_in_range_with_docs():
         assert reg[code].area == "options"
         for key in ("name", "severity", "summary", "what", "why", "example", "fix"):
             assert str(body[key]).strip(), (code, key)
+
+
+# --------------------------------------------------------------------------------------------------
+# No input raises
+
+
+def test_random_lines_never_raise():
+    import random
+
+    rnd = random.Random(7)
+    pieces = ["#define", " ", "//", "/", "#ifdef", "#ifndef", "const", "int", "bool", "vec3", "=", ";",
+              "[", "]", "1", "0.5", "f", "X", "-", "\t", "\u2003", "\x00", "(", "true", "profile.", "!", ":"]
+    for _ in range(1500):
+        line = "".join(rnd.choice(pieces) for _ in range(rnd.randint(0, 10)))
+        lines = [line, "#ifdef X"]
+        diags = Diagnostics()
+        opts = discover_options({"a": lines}, diags)
+        assert len(apply_options("a", lines, opts, {"X": "false"})) == 2
+        entry = PropEntry("profile.A", line, Span("p", 1, 1), Span("p", 1, 11))
+        profs = parse_profiles([entry], opts, diags)
+        resolve_selection(opts, profs, profile="A", overrides={"X": line[:2]}, diags=diags)

@@ -130,7 +130,10 @@ class DirectiveMatch:
 
 
 def _match_at(text: str, key: str, idx: int) -> DirectiveMatch | str:
-    """The directive whose ``KEY:`` starts at ``idx``, or why there is none (``"line"``, ``"open"``, ``"text"``)."""
+    """The directive whose ``KEY:`` starts at ``idx``, or why there is none.
+
+    The reason is ``"line"`` (inside a ``//`` comment), ``"open"`` (no closing ``*/``) or ``"text"``.
+    """
     before = text[:idx].rstrip(_JAVA_WS)
     if not before.endswith("/*"):
         return "line" if before.endswith("//") else "text"
@@ -277,7 +280,8 @@ def _check_index(
         )
         return False
     if value in seen:
-        diags.emit("EP173", span, f"Render target {value} is listed twice in `{key}`", help="Remove the repeated index")
+        message = f"Render target {value} is listed twice in `{key}`"
+        diags.emit("EP173", span, message, help="Remove the repeated index")
         return False
     seen.add(value)
     return True
@@ -334,7 +338,8 @@ def _render_targets(match: DirectiveMatch, joined: _Joined, diags: Diagnostics) 
 
 def _draw_buffers(match: DirectiveMatch, joined: _Joined, diags: Diagnostics) -> tuple[int, ...] | None:
     help = "Write one digit per buffer such as `034`, or `RENDERTARGETS: 0,3,4`"
-    tree = _parse_body("draw_buffers", match, joined, diags, f"Malformed `DRAWBUFFERS` value `{match.value}`", help)
+    message = f"Malformed `DRAWBUFFERS` value `{match.value}`"
+    tree = _parse_body("draw_buffers", match, joined, diags, message, help)
     if tree is None:
         return None
     _warn_spaces(match, joined, diags)
@@ -589,7 +594,11 @@ def _build_settings() -> dict[str, _Setting]:
     for n in range(2):
         add([f"shadowtex{n}Format"], _Setting(f"shadowtex{n}Format", "format", "shadowtex", n, "format"))
     for n in range(8):
-        for suffix, kind, fld in (("Format", "format", "format"), ("Clear", "bool", "clear"), ("ClearColor", "vec4", "clear_color")):
+        for suffix, kind, fld in (
+            ("Format", "format", "format"),
+            ("Clear", "bool", "clear"),
+            ("ClearColor", "vec4", "clear_color"),
+        ):
             add([f"shadowcolor{n}{suffix}"], _Setting(f"shadowcolor{n}{suffix}", kind, "shadowcolor", n, fld))
         # Iris registers these per-index names in a loop over a map that is still empty at that point,
         # so in practice it never reads them (IRIS-FORMAT.md §4.4). OptiFine documents them and the
@@ -717,11 +726,14 @@ def _java_number(text: str) -> float:
 
 def _integer(text: str) -> tuple[int, str | None] | None:
     if re.fullmatch(r"[+-]?[0-9]+", text):
-        return int(text), None
-    number = _java_number(text)
-    if math.isfinite(number) and number.is_integer():
-        return int(number), f"Iris reads it with `Integer.parseInt`, which rejects `{text}`"
-    return None
+        value, note = int(text), None
+    else:
+        number = _java_number(text)
+        if not (math.isfinite(number) and number.is_integer()):
+            return None
+        value, note = int(number), f"Iris reads it with `Integer.parseInt`, which rejects `{text}`"
+    # Integer.parseInt fails outside 32 bits; keeping that bound also keeps absurd sizes out.
+    return (value, note) if -(2**31) <= value < 2**31 else None
 
 
 def _convert(kind: str, value: str) -> tuple[object, str | None] | None:
@@ -749,6 +761,8 @@ def _convert(kind: str, value: str) -> tuple[object, str | None] | None:
         return None
     args = parts[1:]
     notes: list[str] = []
+    if parts[0] != kind:
+        notes.append(f"Iris only reads values that start with `{kind}(`")
     if len(args) == 1 and size > 1:
         args = args * size
         notes.append(f"Iris needs all {size} components and fails to load the pack on `{value}`")
@@ -777,10 +791,14 @@ def _read_value(setting: _Setting, directive: ConstDirective, diags: Diagnostics
     expected = "int" if setting.kind == "format" else setting.kind
     converted = _convert(setting.kind, directive.value)
     if converted is None:
+        if directive.value:
+            problem = f"`{directive.value}` is not {_KIND_WORDS[setting.kind]}"
+        else:
+            problem = "it has no value"
         diags.emit(
             "EP179",
             directive.span,
-            f"Const directive `{directive.name}` is ignored: `{directive.value}` is not {_KIND_WORDS[setting.kind]}",
+            f"Const directive `{directive.name}` is ignored: {problem}",
             help=f"Write a literal such as `{_KIND_EXAMPLES[setting.kind]}`",
         )
         return _IGNORED
@@ -876,13 +894,15 @@ def _format_value(setting: _Setting, directive: ConstDirective, raw: str, diags:
             "EP182",
             directive.span,
             f"`{raw}` is not a {what} format, but `{target}` needs one",
-            help="Use a depth format such as `DEPTH_COMPONENT24`" if wants_depth else "Use a colour format such as `RGBA8`",
+            help=f"Use a {what} format such as `{'DEPTH_COMPONENT24' if wants_depth else 'RGBA8'}`",
         )
         return _IGNORED
     return canonical
 
 
-def apply_const_directives(state: DirectiveState, directives: Sequence[ConstDirective], diags: Diagnostics) -> None:
+def apply_const_directives(
+    state: DirectiveState, directives: Sequence[ConstDirective], diags: Diagnostics
+) -> None:
     """Apply one source's const directives to the pack-wide state, in order (later ones overwrite).
 
     Per-program names (``colortexNMipmapEnabled``, ``workGroups``, ``workGroupsRender``) are left to
@@ -916,7 +936,8 @@ def apply_const_directives(state: DirectiveState, directives: Sequence[ConstDire
                 help="Use a positive resolution such as `2048`",
             )
             continue
-        if setting.canonical == "ambientOcclusionLevel" and isinstance(value, float) and not 0.0 <= value <= 1.0:
+        clamp = setting.canonical == "ambientOcclusionLevel"
+        if clamp and isinstance(value, float) and not 0.0 <= value <= 1.0:
             clamped = min(max(value, 0.0), 1.0)
             diags.emit(
                 "EP183",

@@ -131,6 +131,7 @@ class IncludeGraph:
         diags: Diagnostics,
         *,
         case_match: Callable[[str], str | None] | None = None,
+        escaped: Callable[[str], bool] | None = None,
     ) -> "IncludeGraph":
         """Breadth-first from the start files. ``read(path)`` returns text or None (already reported).
 
@@ -172,6 +173,14 @@ class IncludeGraph:
                             site_span,
                             f"Include `{target}` {what}",
                             help="Include files inside the pack; `/` means the pack's `shaders/` folder",
+                        )
+                        candidate = None
+                    if candidate is not None and escaped is not None and escaped(candidate):
+                        diags.emit(
+                            "EP203",
+                            site_span,
+                            f"Include `{target}` resolves through a symlink to a file outside the pack",
+                            help="Copy the file into the pack instead of linking to it",
                         )
                         candidate = None
                     if candidate is not None:

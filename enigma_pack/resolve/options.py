@@ -1,4 +1,4 @@
-"""Turn annotated `#define`/`const` lines into options, profiles and values into a selection, and a selection into edited lines.
+"""Turn annotated `#define`/`const` lines into options, values into a selection, a selection into edits.
 
 The format is Iris's (IRIS-FORMAT.md §6): every line of every file of the include graph is scanned on
 its own, *before* preprocessing, for
@@ -382,9 +382,10 @@ def _near_references(text: str) -> tuple[tuple[str, int, int, str], ...]:
         for m in _DEFINED.finditer(text):
             found.append((m.group(1), m.start(1), m.end(1), f"`#{directive.group(1)} defined`"))
     else:
+        # `# ifdef X`: the preprocessor accepts the space after `#`, the option scan does not.
         m = _NEAR_IFDEF.search(text)
         if m:
-            found.append((m.group(1), m.start(1), m.end(1), "an `#ifdef`/`#ifndef` with text after the name"))
+            found.append((m.group(1), m.start(1), m.end(1), "a space between `#` and `ifdef`/`ifndef`"))
     return tuple(found)
 
 
@@ -481,7 +482,9 @@ def _scan_const(cur: _Cursor) -> _LineScan:
                 )
             )
         return _LineScan(
-            option=_LineOption(True, "const", name[0], name[1], name[2], value[0], _comment_text(comment or ""), (), False)
+            option=_LineOption(
+                True, "const", name[0], name[1], name[2], value[0], _comment_text(comment or ""), (), False
+            )
         )
     if comment is None:
         return _EMPTY_SCAN
@@ -522,7 +525,10 @@ def _scan_define(cur: _Cursor) -> _LineScan:
     if name is None:
         return _LineScan(
             problem=_Problem(
-                "EP221", line_start, cur.end, "`#define` is not followed by a name, so this line is no option",
+                "EP221",
+                line_start,
+                cur.end,
+                "`#define` is not followed by a name, so this line is no option",
                 help="Write `#define NAME` or `//#define NAME`",
             )
         )
@@ -657,7 +663,8 @@ def discover_options(files: Mapping[str, Sequence[str]], diags: Diagnostics) -> 
             diags.emit(
                 "EP226",
                 span,
-                f"`{name}` is no option: the pack never tests it with a bare `#ifdef {name}` or `#ifndef {name}`",
+                f"`{name}` is no option: the pack never tests it with a bare "
+                f"`#ifdef {name}` or `#ifndef {name}`",
                 help=f"Add a line `#ifdef {name}` with nothing after the name where it is tested",
                 notes=(f"`{site}` tests it with {how}, which does not count",),
             )
@@ -823,7 +830,9 @@ def _tokens(entry: PropEntry) -> list[_Token]:
 _MAX_PROFILE_DEPTH = 256
 
 
-def parse_profiles(entries: Sequence[PropEntry], options: OptionSet, diags: Diagnostics) -> dict[str, Profile]:
+def parse_profiles(
+    entries: Sequence[PropEntry], options: OptionSet, diags: Diagnostics
+) -> dict[str, Profile]:
     """Read the ``profile.*`` entries of the original ``shaders.properties``.
 
     Tokens are split on runs of whitespace: ``!program.<prog>`` disables a program, ``profile.OTHER``
@@ -845,7 +854,9 @@ def parse_profiles(entries: Sequence[PropEntry], options: OptionSet, diags: Diag
             continue
         name = entry.key[len("profile.") :]
         if not name:
-            diags.emit("EP237", entry.key_span, "Profile key `profile.` has no name", help="Write `profile.NAME=...`")
+            diags.emit(
+                "EP237", entry.key_span, "Profile key `profile.` has no name", help="Write `profile.NAME=...`"
+            )
             continue
         # Java properties: a repeated key keeps its first position and takes the last value, which
         # is exactly what re-assigning a dict key does.
@@ -878,7 +889,9 @@ def parse_profiles(entries: Sequence[PropEntry], options: OptionSet, diags: Diag
                         "EP234",
                         tok.span,
                         f"Profile `{name}` inherits unknown profile `{parent}`",
-                        help=f"Did you mean `{near}`?" if near else "Define it with a `profile." + parent + "=` line",
+                        help=(
+                            f"Did you mean `{near}`?" if near else f"Define it with a `profile.{parent}=` line"
+                        ),
                     )
                 elif parent in stack:
                     cycle = " -> ".join(f"`{p}`" for p in [*stack[stack.index(parent) :], parent])
@@ -1021,7 +1034,9 @@ def _defaults(options: OptionSet) -> dict[str, str]:
     return values
 
 
-def _matching_profile(options: OptionSet, profiles: Mapping[str, Profile], values: Mapping[str, str]) -> str | None:
+def _matching_profile(
+    options: OptionSet, profiles: Mapping[str, Profile], values: Mapping[str, str]
+) -> str | None:
     # Iris shows as "current" the first profile whose every known value holds, trying profiles with
     # more constraints first (stable, so ties keep file order).
     ranked = sorted(profiles.values(), key=lambda p: -len(p.values))

@@ -140,6 +140,10 @@ class _Reader:
                 self._text[key] = None
         return self._text[key]
 
+    def escaped(self, path: str) -> bool:
+        src, p = self._src(path)
+        return src.escapes_root(p)
+
     def case_match(self, path: str) -> str | None:
         src, p = self._src(path)
         return src.case_insensitive_match(p)
@@ -268,7 +272,7 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics) -
             starts.extend(p for _, p in entries)
     engine_starts = [ENGINE_PREFIX + p for st in engine_set.programs.values() for p in st.values()]
     graph = IncludeGraph.build(
-        sorted(starts) + sorted(engine_starts), reader.text, reader.exists, diags, case_match=reader.case_match
+        sorted(starts) + sorted(engine_starts), reader.text, reader.exists, diags, case_match=reader.case_match, escaped=reader.escaped
     )
 
     # 3. Options: discovered on the raw pack files (not the engine library).

@@ -125,7 +125,7 @@ EP185:
   name: const-value-out-of-range
   severity: error
   summary: A const directive's value is impossible
-  what: A resolution or work-group count that is zero or negative, a non-positive `workGroupsRender` scale, or a value that is not finite.
+  what: A resolution or work-group count that is zero or negative, or a non-positive `workGroupsRender` scale.
   why: No texture or dispatch of that size exists; the setting is ignored.
   example: "const int shadowMapResolution = 0;"
   fix: Use a positive value.

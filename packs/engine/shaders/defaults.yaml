@@ -4,6 +4,7 @@
 # ...) override these values key by key; whatever a pack leaves unset comes from here. The values are
 # Iris's defaults (IRIS-FORMAT.md sections 4 and 8), except that unsized `RGBA` is spelled `RGBA8`.
 #
+# Each section is keyed by target index (colortex 0..15, depthtex 0..2, shadowtex 0..1, shadowcolor 0..7).
 # Keys of a colour target: format (an internal format name), clear (cleared every frame), clear_color
 # ([r, g, b, a] in 0..1, or `fog`: the fog colour with alpha 1), mipmaps (colortexNMipmapEnabled).
 # Keys of a depth target: format, clear, clear_depth; shadowtexN also mipmaps and nearest
@@ -12,43 +13,43 @@
 schema: 1
 
 colortex:
-  colortex0: {format: RGBA8, clear: true, clear_color: fog, mipmaps: false}
-  colortex1: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false}
-  colortex2: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
-  colortex3: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
-  colortex4: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
-  colortex5: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
-  colortex6: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
-  colortex7: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
-  colortex8: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
-  colortex9: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
-  colortex10: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
-  colortex11: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
-  colortex12: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
-  colortex13: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
-  colortex14: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
-  colortex15: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  0: {format: RGBA8, clear: true, clear_color: fog, mipmaps: false}
+  1: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false}
+  2: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  3: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  4: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  5: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  6: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  7: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  8: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  9: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  10: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  11: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  12: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  13: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  14: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
+  15: {format: RGBA8, clear: true, clear_color: [0.0, 0.0, 0.0, 0.0], mipmaps: false}
 
 # depthtex0 is the live depth buffer; depthtex1 is copied before translucents, depthtex2 before the hand.
 depthtex:
-  depthtex0: {format: DEPTH_COMPONENT24, clear: true, clear_depth: 1.0}
-  depthtex1: {format: DEPTH_COMPONENT24, clear: true, clear_depth: 1.0}
-  depthtex2: {format: DEPTH_COMPONENT24, clear: true, clear_depth: 1.0}
+  0: {format: DEPTH_COMPONENT24, clear: true, clear_depth: 1.0}
+  1: {format: DEPTH_COMPONENT24, clear: true, clear_depth: 1.0}
+  2: {format: DEPTH_COMPONENT24, clear: true, clear_depth: 1.0}
 
 # shadowtex0 holds every shadow caster, shadowtex1 only the opaque ones.
 shadowtex:
-  shadowtex0: {format: DEPTH_COMPONENT24, clear: true, clear_depth: 1.0, mipmaps: false, nearest: false}
-  shadowtex1: {format: DEPTH_COMPONENT24, clear: true, clear_depth: 1.0, mipmaps: false, nearest: false}
+  0: {format: DEPTH_COMPONENT24, clear: true, clear_depth: 1.0, mipmaps: false, nearest: false}
+  1: {format: DEPTH_COMPONENT24, clear: true, clear_depth: 1.0, mipmaps: false, nearest: false}
 
 shadowcolor:
-  shadowcolor0: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
-  shadowcolor1: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
-  shadowcolor2: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
-  shadowcolor3: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
-  shadowcolor4: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
-  shadowcolor5: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
-  shadowcolor6: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
-  shadowcolor7: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+  0: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+  1: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+  2: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+  3: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+  4: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+  5: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+  6: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
+  7: {format: RGBA8, clear: true, clear_color: [1.0, 1.0, 1.0, 1.0], mipmaps: false, nearest: false}
 
 # Shadow map directives: shadowMapResolution, shadowDistance, shadowNearPlane, shadowFarPlane,
 # shadowDistanceRenderMul, shadowIntervalSize, shadowMapFov, shadowHardwareFiltering.

@@ -1,0 +1,4 @@
+code: EP171
+path: shaders/composite.fsh
+line: 2
+exit: 1

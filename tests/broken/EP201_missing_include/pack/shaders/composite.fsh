@@ -1,0 +1,3 @@
+#version 330 core
+#include "/lib/a.glsl"
+void main() {}

@@ -1,0 +1,3 @@
+// level 2
+
+#include "/lib/missing.glsl"

@@ -1,0 +1,4 @@
+code: EP203
+path: shaders/composite.fsh
+line: 3
+exit: 1

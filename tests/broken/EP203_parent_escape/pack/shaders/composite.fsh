@@ -1,0 +1,4 @@
+#version 330 core
+
+#include "../../outside.glsl"
+void main() {}

@@ -1,0 +1,2 @@
+#include "common.glsl"
+float a() { return half_(); }

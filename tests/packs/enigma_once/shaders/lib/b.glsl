@@ -1,0 +1,2 @@
+#include "common.glsl"
+float b() { return half_(); }
