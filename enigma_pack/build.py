@@ -41,7 +41,7 @@ def open_source(pack: str | os.PathLike, diags: Diagnostics) -> PackSource | Non
     return None
 
 
-def resolve(pack: str | os.PathLike | PackSource, selection=None, diags: Diagnostics | None = None):
+def resolve(pack: str | os.PathLike | PackSource, selection=None, diags: Diagnostics | None = None, cache=None):
     """Parse + resolve only (no files written). Returns (ResolvedPack | None, Diagnostics)."""
     from .resolve.resolver import Selection, resolve_pack
 
@@ -49,18 +49,18 @@ def resolve(pack: str | os.PathLike | PackSource, selection=None, diags: Diagnos
     source = pack if isinstance(pack, PackSource) else open_source(pack, diags)
     if source is None:
         return None, diags
-    resolved = resolve_pack(source, selection or Selection(), diags)
+    resolved = resolve_pack(source, selection or Selection(), diags, cache)
     return resolved, diags
 
 
-def build_pack(pack, out: str | os.PathLike | None, selection=None, diags: Diagnostics | None = None) -> BuildResult:
+def build_pack(pack, out: str | os.PathLike | None, selection=None, diags: Diagnostics | None = None, cache=None) -> BuildResult:
     from .manifest.build import build_manifest, dump
 
     diags = diags or Diagnostics()
     source = pack if isinstance(pack, PackSource) else open_source(pack, diags)
     if source is None:
         return BuildResult(diags.sorted(), errors=diags.errors)
-    resolved, diags = resolve(source, selection, diags)
+    resolved, diags = resolve(source, selection, diags, cache)
     result = BuildResult(diags.sorted(), resolved=resolved, errors=diags.errors)
     if resolved is None or diags.has_errors:
         return result

@@ -413,12 +413,13 @@ def test_defaults_top_level_sections(defaults):
     ids=["colortex", "depthtex", "shadowtex", "shadowcolor"],
 )
 def test_defaults_have_every_target_of_a_kind(defaults, section, count):
-    assert list(defaults[section]) == [f"{section}{i}" for i in range(count)]
+    # Keyed by integer index, the way the target plan looks them up.
+    assert list(defaults[section]) == list(range(count))
 
 
 @pytest.mark.parametrize("index", range(16), ids=[f"colortex{i}" for i in range(16)])
 def test_colortex_default_has_valid_keys(defaults, index):
-    entry = defaults["colortex"][f"colortex{index}"]
+    entry = defaults["colortex"][index]
     assert set(entry) == {"format", "clear", "clear_color", "mipmaps"}
     assert entry["format"] == "RGBA8" and entry["format"] in COLOR_FORMATS
     assert entry["clear"] is True
@@ -430,7 +431,7 @@ def test_colortex_default_has_valid_keys(defaults, index):
 
 @pytest.mark.parametrize("index", range(8), ids=[f"shadowcolor{i}" for i in range(8)])
 def test_shadowcolor_default_is_cleared_white(defaults, index):
-    entry = defaults["shadowcolor"][f"shadowcolor{index}"]
+    entry = defaults["shadowcolor"][index]
     assert set(entry) == {"format", "clear", "clear_color", "mipmaps", "nearest"}
     assert entry["format"] == "RGBA8"
     assert entry["clear"] is True
@@ -439,12 +440,12 @@ def test_shadowcolor_default_is_cleared_white(defaults, index):
 
 
 @pytest.mark.parametrize(
-    ("section", "name"),
-    [("depthtex", f"depthtex{i}") for i in range(3)] + [("shadowtex", f"shadowtex{i}") for i in range(2)],
+    ("section", "index"),
+    [("depthtex", i) for i in range(3)] + [("shadowtex", i) for i in range(2)],
     ids=[f"depthtex{i}" for i in range(3)] + [f"shadowtex{i}" for i in range(2)],
 )
-def test_depth_default_is_a_cleared_depth_format(defaults, section, name):
-    entry = defaults[section][name]
+def test_depth_default_is_a_cleared_depth_format(defaults, section, index):
+    entry = defaults[section][index]
     expected_keys = {"format", "clear", "clear_depth"}
     if section == "shadowtex":
         expected_keys |= {"mipmaps", "nearest"}
@@ -456,16 +457,16 @@ def test_depth_default_is_a_cleared_depth_format(defaults, section, name):
 
 def test_shadow_defaults_match_iris(defaults):
     assert defaults["shadow"] == {
-        "resolution": 1024,
-        "distance": 160.0,
-        "near": 0.05,
-        "far": 256.0,
-        "distanceRenderMul": -1.0,
-        "intervalSize": 2.0,
-        "fov": None,
-        "hardwareFiltering": False,
+        "shadowMapResolution": 1024,
+        "shadowDistance": 160.0,
+        "shadowNearPlane": 0.05,
+        "shadowFarPlane": 256.0,
+        "shadowDistanceRenderMul": -1.0,
+        "shadowIntervalSize": 2.0,
+        "shadowMapFov": None,
+        "shadowHardwareFiltering": False,
     }
-    assert isinstance(defaults["shadow"]["resolution"], int)
+    assert isinstance(defaults["shadow"]["shadowMapResolution"], int)
 
 
 def test_pack_defaults_match_iris(defaults):
@@ -616,9 +617,17 @@ def test_core_declares_no_uniform_outside_the_tables(core_lines):
 
 @pytest.mark.parametrize("sampler", SAMPLERS)
 def test_core_declares_sampler_only_behind_its_macro(core_lines, sampler):
-    found = [conds for line, conds in core_lines if re.match(rf"uniform\s+\w+\s+{sampler}\s*;", line.strip())]
-    assert len(found) == 1
-    assert found[0][-1] == f"#ifdef ENIGMA_USE_{sampler.upper()}"
+    found = [(line.split()[1], conds) for line, conds in core_lines
+             if re.match(rf"uniform\s+\w+\s+{sampler}\s*;", line.strip())]
+    if sampler.startswith("shadowtex"):
+        # A comparison sampler under hardware filtering, a plain one otherwise.
+        assert [t for t, _ in found] == ["sampler2DShadow", "sampler2D"]
+        assert [c[-1] for _, c in found] == ["#ifdef ENIGMA_SHADOW_HARDWARE_FILTERING",
+                                            "#ifdef ENIGMA_SHADOW_HARDWARE_FILTERING / #else"]
+        assert all(c[-2] == f"#ifdef ENIGMA_USE_{sampler.upper()}" for _, c in found)
+    else:
+        assert [t for t, _ in found] == ["sampler2D"]
+        assert found[0][1][-1] == f"#ifdef ENIGMA_USE_{sampler.upper()}"
 
 
 @pytest.mark.parametrize(("name", "glsl_type"), VERTEX_INPUTS, ids=[name for name, _ in VERTEX_INPUTS])

@@ -85,6 +85,25 @@ def _slot_names(group: str) -> list[str]:
     return [group] + [f"{group}{i}" for i in range(1, 100)]
 
 
+def _fs_memo(fs, name: str, diags: Diagnostics, compute):
+    """Memoise a per-source computation on the flattened source object, replaying its diagnostics.
+
+    Flattened sources are reused across incremental builds (``cache.py``), so facts read from them
+    are too.
+    """
+    store = fs.__dict__.setdefault("_memo", {})
+    if name in store:
+        value, items = store[name]
+        diags.extend(items)
+        return value
+    local = Diagnostics()
+    value = compute(local)
+    items = list(local)
+    diags.extend(items)
+    store[name] = (value, items)
+    return value
+
+
 def _program_facts(pb) -> dict:
     """Comment directives, per-program const directives and sampled targets of a program (cached)."""
     cached = getattr(pb, "_facts", None)
@@ -92,10 +111,10 @@ def _program_facts(pb) -> dict:
         return cached
     from .directives import program_directives, read_comment_directives, scan_const_directives
 
-    diags_local = pb._diags
+    diags = pb._diags
     facts: dict = {"samples": set(), "derivatives": False, "discard": False}
     for stage, fs in pb.stages.items():
-        g = scan("\n".join(fs.expanded))
+        g = _fs_memo(fs, "scan", diags, lambda d, fs=fs: scan("\n".join(fs.expanded)))
         facts["samples"] |= g.sampled_targets()
         if stage == "fragment":
             facts["derivatives"] = g.uses_derivatives
@@ -103,10 +122,12 @@ def _program_facts(pb) -> dict:
     frag = pb.stages.get("fragment") or pb.stages.get("compute")
     if frag is not None:
         if "fragment" in pb.stages:
-            facts["comment"] = read_comment_directives(frag.lines, diags_local)
-        consts = scan_const_directives(frag.lines, frag.expanded)
+            facts["comment"] = _fs_memo(frag, "comment", diags, lambda d: read_comment_directives(frag.lines, d))
+        else:
+            facts["comment"] = None
+        consts = _fs_memo(frag, "consts", diags, lambda d: scan_const_directives(frag.lines, frag.expanded))
         facts["consts"] = consts
-        facts["program"] = program_directives(consts, diags_local)
+        facts["program"] = _fs_memo(frag, "program", diags, lambda d: program_directives(consts, d))
     else:
         facts["comment"] = None
         facts["consts"] = []

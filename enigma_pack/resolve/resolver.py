@@ -110,10 +110,11 @@ class ResolvedPack:
 class _Reader:
     """Reads pack files and engine files (``engine:`` prefix) with confinement errors as diagnostics."""
 
-    def __init__(self, pack: PackSource, engine: PackSource, diags: Diagnostics) -> None:
+    def __init__(self, pack: PackSource, engine: PackSource, diags: Diagnostics, cache=None) -> None:
         self.pack = pack
         self.engine = engine
         self.diags = diags
+        self.cache = cache
         self._text: dict[str, str | None] = {}
 
     def _src(self, path: str) -> tuple[PackSource, str]:
@@ -130,7 +131,10 @@ class _Reader:
         if key not in self._text:
             src, p = self._src(path)
             try:
-                self._text[key] = src.read_text(p, encoding)
+                if self.cache is not None:
+                    self._text[key] = self.cache.read_text(src, p, encoding, lambda: src.read_text(p, encoding))
+                else:
+                    self._text[key] = src.read_text(p, encoding)
             except PackPathError as exc:
                 code = {"symlink": "EP103", "parent": "EP103", "absolute": "EP103", "too-large": "EP104"}.get(exc.reason, "EP105")
                 self.diags.emit(code, Span(path, 1, 1), f"`{path}` cannot be read ({exc.reason})")
@@ -227,9 +231,11 @@ def _pick_dimension(layout: PackLayout, requested: str | None, diags: Diagnostic
     return layout.base.id, layout.base
 
 
-def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics) -> ResolvedPack | None:
-    engine_src = _engine_source()
-    reader = _Reader(source, engine_src, diags)
+def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, cache=None) -> ResolvedPack | None:
+    """Resolve ``source`` for ``selection``. ``cache`` (a :class:`~.cache.BuildCache`) makes repeated
+    resolves of a changing pack incremental."""
+    engine_src = _engine_source() if cache is None else cache.__dict__.setdefault("_engine", _engine_source())
+    reader = _Reader(source, engine_src, diags, cache)
     engine_diags = Diagnostics()
 
     # 1. Fallback rules: the engine's (the Iris table) under the pack's own.
@@ -326,7 +332,18 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics) -
             # The engine's files are referenced with their prefix so they never collide with pack files.
             full = path if path.startswith(ENGINE_PREFIX) or path in graph.nodes else path
             defines = {**env, **stage_macros(stage)}
-            fs = flatten_stage(full, graph, file_lines, defines, include_mode == "once", diags)
+            if cache is None:
+                fs = flatten_stage(full, graph, file_lines, defines, include_mode == "once", diags)
+            else:
+                closure = sorted(graph.closure(full))
+                key = (
+                    "flatten", full, stage, include_mode, tuple(sorted(sel.values.items())),
+                    tuple((p, graph.nodes[p].sha256) for p in closure if p in graph.nodes),
+                )
+                fs = cache.memo(
+                    key, diags,
+                    lambda d, full=full, defines=defines: flatten_stage(full, graph, file_lines, defines, include_mode == "once", d),
+                )
             if fs is not None:
                 out[stage] = fs
         return out

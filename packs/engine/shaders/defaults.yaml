@@ -53,15 +53,16 @@ shadowcolor:
 
 # Shadow map directives: shadowMapResolution, shadowDistance, shadowNearPlane, shadowFarPlane,
 # shadowDistanceRenderMul, shadowIntervalSize, shadowMapFov, shadowHardwareFiltering.
+# Keys are the Iris const-directive names, so a pack's directives override them one to one.
 shadow:
-  resolution: 1024           # texels per side (square)
-  distance: 160.0            # blocks covered by the orthographic shadow projection
-  near: 0.05
-  far: 256.0
-  distanceRenderMul: -1.0    # negative: not set by the pack
-  intervalSize: 2.0          # blocks the shadow camera snaps to, against shimmering
-  fov: null                  # null: orthographic; a number: perspective field of view in degrees
-  hardwareFiltering: false   # true: shadowtex0/1 are comparison samplers
+  shadowMapResolution: 1024           # texels per side (square)
+  shadowDistance: 160.0            # blocks covered by the orthographic shadow projection
+  shadowNearPlane: 0.05
+  shadowFarPlane: 256.0
+  shadowDistanceRenderMul: -1.0    # negative: not set by the pack
+  shadowIntervalSize: 2.0          # blocks the shadow camera snaps to, against shimmering
+  shadowMapFov: null                  # null: orthographic; a number: perspective field of view in degrees
+  shadowHardwareFiltering: false   # true: shadowtex0/1 are comparison samplers
 
 # Pack directives.
 pack:

@@ -10,10 +10,10 @@
 // `ENIGMA_STAGE_GEOMETRY`, `ENIGMA_STAGE_FRAGMENT`, `ENIGMA_STAGE_COMPUTE` before the first line.
 //
 // Uniforms are always declared: a uniform the program never reads is dropped by the GLSL compiler
-// and costs nothing. Samplers are declared only on request (`ENIGMA_USE_<NAME>`, see below) because
-// the build allocates a render target only when some active program declares its sampler, and the
-// shadow pass only exists when a program samples a shadow texture. Names follow Iris; legacy
-// aliases (`gcolor`, `gaux1`, `shadow`, `texture`, ...) are not declared, use the canonical names.
+// and costs nothing. Samplers are declared only on request (`ENIGMA_USE_<NAME>`, see below), so a
+// program names the targets it reads: the build allocates render targets, and runs the shadow pass,
+// only for what active programs sample. Names follow Iris; legacy aliases (`gcolor`, `gaux1`,
+// `shadow`, `texture`, ...) are not declared, use the canonical names.
 //
 // Declare each name once: GLSL rejects a second `uniform float frameTimeCounter;` in the same
 // program, so a program that includes this file must not redeclare what it declares.
@@ -297,16 +297,21 @@ uniform sampler2D depthtex1;               // before translucents
 uniform sampler2D depthtex2;               // before the hand (fullscreen passes only)
 #endif
 
-#ifdef ENIGMA_SHADOW_HARDWARE_FILTERING
-#define ENIGMA_SHADOW_SAMPLER sampler2DShadow
-#else
-#define ENIGMA_SHADOW_SAMPLER sampler2D
-#endif
+// Spelled out twice rather than through a type macro, so the declaration reads as a sampler even to a
+// scan that does not expand macros.
 #ifdef ENIGMA_USE_SHADOWTEX0
-uniform ENIGMA_SHADOW_SAMPLER shadowtex0;  // all shadow casters
+#ifdef ENIGMA_SHADOW_HARDWARE_FILTERING
+uniform sampler2DShadow shadowtex0;        // all shadow casters
+#else
+uniform sampler2D shadowtex0;
+#endif
 #endif
 #ifdef ENIGMA_USE_SHADOWTEX1
-uniform ENIGMA_SHADOW_SAMPLER shadowtex1;  // opaque shadow casters only
+#ifdef ENIGMA_SHADOW_HARDWARE_FILTERING
+uniform sampler2DShadow shadowtex1;        // opaque shadow casters only
+#else
+uniform sampler2D shadowtex1;
+#endif
 #endif
 
 #ifdef ENIGMA_USE_SHADOWCOLOR0
