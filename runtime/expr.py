@@ -24,10 +24,12 @@ Semantics of the Iris functions (IRIS-FORMAT.md §9.7) where Iris leaves a choic
 * ``if(c1, v1, [c2, v2, ...], else)`` evaluates only the chosen value; ``&&``/``||`` evaluate both
   sides (they are plain functions in Iris, which matters for ``smooth`` state).
 * ``smooth([id,] value[, halfLifeUp[, halfLifeDown]])``: the first of 2–4 arguments is an id when it
-  is a number literal (OptiFine's optional id). Exponential smoothing towards ``value`` by
-  ``frameTime`` (from the environment, seconds) with the given half-lives in seconds (default 1;
-  ``halfLifeDown`` defaults to ``halfLifeUp``); the first evaluation returns ``value``. State lives in
-  :class:`EvalState`, keyed by the id or by the call's position in its uniform.
+  is a number literal (OptiFine's optional id; like Iris we accept and ignore it, every call keeps its
+  own state, so two uniforms copy-pasted with the same id do not disturb each other). Exponential
+  smoothing towards ``value`` by ``frameTime`` (from the environment, seconds) with the given
+  half-lives in seconds (default 1; ``halfLifeDown`` defaults to ``halfLifeUp``); the first
+  evaluation returns ``value``. State lives in :class:`EvalState`, keyed by the uniform's name and the
+  call's position in its expression.
 * ``random()`` is uniform in [0, 1), ``random(min, max)`` in [min, max); ``randomInt()`` is any int32,
   ``randomInt(n)`` in [0, n), ``randomInt(a, b)`` in [a, b) (an empty range gives its lower end).
   All draw from :class:`EvalState`'s seeded generator, so a run is reproducible.
@@ -201,20 +203,17 @@ def _fmod(a, b):
     return _java_rem(_java_rem(a, b) + b, b)
 
 
+def _has_nan(values) -> bool:
+    return any(isinstance(x, float) and math.isnan(x) for x in values)
+
+
 def _min(*values):
-    return values[0] if len(values) == 1 else min(values, key=_nan_last)
+    # NaN propagates, as with Java's Math.min that Iris calls.
+    return _NAN if _has_nan(values) else min(values)
 
 
 def _max(*values):
-    return values[0] if len(values) == 1 else max(values, key=_nan_first)
-
-
-def _nan_last(x):
-    return _INF if isinstance(x, float) and math.isnan(x) else x
-
-
-def _nan_first(x):
-    return -_INF if isinstance(x, float) and math.isnan(x) else x
+    return _NAN if _has_nan(values) else max(values)
 
 
 def _clamp(x, lo, hi):
@@ -222,7 +221,7 @@ def _clamp(x, lo, hi):
 
 
 def _mix(a, b, t):
-    return a + (b - a) * t if math.isfinite(t) or a != b else a
+    return a + (b - a) * t
 
 
 def _edge(edge, x):
@@ -338,7 +337,7 @@ def _arith(fn: str, a, b):
 _BINARY_NUMERIC = {
     "+": (lambda x, y: x + y, lambda x, y: x + y),
     "-": (lambda x, y: x - y, lambda x, y: x - y),
-    "*": (lambda x, y: x * y, lambda x, y: x * y if not (x == 0 and math.isinf(y) or y == 0 and math.isinf(x)) else _NAN),
+    "*": (lambda x, y: x * y, lambda x, y: x * y),
     "%": (_int_rem, _java_rem),
 }
 
@@ -483,12 +482,8 @@ class _Evaluator:
         args = node["args"]
         if not 1 <= len(args) <= 4:
             raise EvalError("`smooth` takes 1 to 4 arguments")
-        if len(args) >= 2 and args[0].get("op") in ("int", "num"):
-            key: tuple = ("id", float(args[0]["value"]))
-            offset = 1
-        else:
-            key = ("site", self.state.scope, path)
-            offset = 0
+        offset = 1 if len(args) >= 2 and args[0].get("op") in ("int", "num") else 0
+        key = (self.state.scope, path)
         values = [float(self.eval(a, path + (i,))) for i, a in enumerate(args) if i >= offset]
         target = values[0]
         up = values[1] if len(values) > 1 else 1.0
@@ -498,7 +493,7 @@ class _Evaluator:
             result = target
         else:
             half_life = up if target > previous else down
-            dt = self.env.get("frameTime", 0.0) if hasattr(self.env, "get") else 0.0
+            dt = self.env.get("frameTime", 0.0)
             dt = float(dt) if isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0 else 0.0
             if not half_life > 0 or not math.isfinite(half_life):
                 result = target
@@ -542,7 +537,14 @@ def evaluate(ast: dict, env: Mapping[str, object], state: EvalState | None = Non
         ...           "rhs": {"op": "int", "value": 2}}, {})
         0.5
     """
-    return _Evaluator(env, state or EvalState()).eval(ast, ())
+    return _run(ast, env, state or EvalState())
+
+
+def _run(ast: dict, env: Mapping[str, object], state: EvalState):
+    try:
+        return _Evaluator(env, state).eval(ast, ())
+    except RecursionError:
+        raise EvalError("expression nested too deeply") from None
 
 
 def coerce(value, type_: str):
@@ -562,24 +564,33 @@ def coerce(value, type_: str):
     raise EvalError(f"unknown type `{type_}`")
 
 
-def _dependency_order(uniforms: Iterable[dict]) -> list[dict]:
-    """Uniforms ordered so each comes after its ``depends`` (input order kept where free)."""
+def _dependency_order(uniforms: Iterable[dict], errors: list) -> list[dict]:
+    """Uniforms ordered so each comes after its ``depends`` (input order kept where free).
+
+    Members of a dependency cycle (the compiler rejects those) and their users are left out, with a
+    message in ``errors``.
+    """
     by_name = {u["name"]: u for u in uniforms}
-    done: set[str] = set()
-    active: set[str] = set()
+    placed: set[str] = set()
+    failed: set[str] = set()
+    visiting: set[str] = set()
     ordered: list[dict] = []
 
-    def visit(name: str) -> None:
-        if name in done or name not in by_name:
-            return
-        if name in active:
-            raise EvalError(f"custom uniforms form a cycle through `{name}`")
-        active.add(name)
-        for dep in by_name[name].get("depends", ()):
-            visit(dep)
-        active.discard(name)
-        done.add(name)
-        ordered.append(by_name[name])
+    def visit(name: str) -> bool:
+        if name not in by_name or name in placed:
+            return True  # not a custom uniform (an input from the environment), or already placed
+        if name in failed:
+            return False
+        if name in visiting:
+            errors.append(f"`{name}`: custom uniforms form a cycle")
+            return False
+        visiting.add(name)
+        ok = all([visit(dep) for dep in by_name[name].get("depends", ())])
+        visiting.discard(name)
+        (placed if ok else failed).add(name)
+        if ok:
+            ordered.append(by_name[name])
+        return ok
 
     for name in by_name:
         visit(name)
@@ -603,17 +614,12 @@ def evaluate_all(uniforms: list[dict], env: Mapping[str, object], state: EvalSta
     state = state or EvalState()
     values: dict = {}
     scope = dict(env)
-    try:
-        ordered = _dependency_order(uniforms)
-    except EvalError as exc:
-        state.errors.append(str(exc))
-        return values
-    for record in ordered:
+    for record in _dependency_order(uniforms, state.errors):
         name = record["name"]
         state.scope = name
         try:
             ast = record["expr"] if "expr" in record else record["ast"]
-            value = coerce(_Evaluator(scope, state).eval(ast, ()), record["type"])
+            value = coerce(_run(ast, scope, state), record["type"])
         except (EvalError, KeyError, TypeError, ValueError) as exc:
             state.errors.append(f"`{name}`: {exc}")
             continue

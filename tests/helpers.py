@@ -9,20 +9,36 @@ from pathlib import Path
 GOLDEN = Path(__file__).resolve().parent / "golden"
 
 
-def _tree(root: Path) -> dict[str, bytes]:
-    return {p.relative_to(root).as_posix(): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
+def _tree(root: Path, skip) -> dict[str, bytes]:
+    out = {}
+    for p in sorted(root.rglob("*")):
+        rel = p.relative_to(root).as_posix()
+        if p.is_file() and not skip(rel):
+            out[rel] = p.read_bytes()
+    return out
 
 
-def assert_golden_dir(produced: Path, name: str, update: bool) -> None:
-    """Every file of ``produced`` equals the golden copy, and no file is missing or extra."""
+def assert_golden_dir(produced: Path, name: str, update: bool, engine_programs: bool = False) -> None:
+    """Every file of ``produced`` equals the golden copy, and no file is missing or extra.
+
+    Flattened engine programs (``programs/engine_*``) are left out of fixture goldens unless
+    ``engine_programs``: their text is pinned by the sha256 in ``manifest.json`` and in full by the
+    engine pack's own golden, so an engine edit does not rewrite every fixture's golden.
+    """
     golden = GOLDEN / name
+
+    def skip(rel: str) -> bool:
+        return not engine_programs and rel.startswith("programs/engine_")
+
     if update:
         if golden.exists():
             shutil.rmtree(golden)
-        shutil.copytree(produced, golden)
+        for rel, data in _tree(produced, skip).items():
+            (golden / rel).parent.mkdir(parents=True, exist_ok=True)
+            (golden / rel).write_bytes(data)
         return
     assert golden.is_dir(), f"no golden for {name}: run pytest --update-goldens"
-    got, want = _tree(produced), _tree(golden)
+    got, want = _tree(produced, skip), _tree(golden, skip)
     missing = sorted(set(want) - set(got))
     extra = sorted(set(got) - set(want))
     assert not missing and not extra, f"golden {name}: missing {missing}, extra {extra}"

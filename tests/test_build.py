@@ -44,7 +44,7 @@ def test_sub_bundle_golden(tmp_path, update_goldens):
 @pytest.mark.parametrize("name", SHIPPED_PACKS)
 def test_shipped_pack_golden(name, tmp_path, update_goldens):
     _build(REPO / "packs" / name, tmp_path / "out")
-    assert_golden_dir(tmp_path / "out", f"packs/{name}", update_goldens)
+    assert_golden_dir(tmp_path / "out", f"packs/{name}", update_goldens, engine_programs=True)
 
 
 def _manifest(out: Path) -> dict:
@@ -98,7 +98,7 @@ def test_fallback_to_engine_records_tried(tmp_path):
     assert water["resolution"]["tried"][-1] == "engine:gbuffers_water"
     assert _pass(m, "final")["resolution"]["layer"] == "engine"
     comp = m["programs"]["composite"]
-    assert comp["stages"]["vertex"]["entry"] == "engine:shaders/program/fullscreen.vsh"
+    assert comp["stages"]["vertex"]["entry"] == "engine:shaders/include/fullscreen.vsh"
 
 
 def test_per_rt_blend_lands_on_physical_slot(tmp_path):

@@ -45,7 +45,15 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedTok
 from .._paths import grammar_path
 from ..diagnostics import Diagnostics, Span
 
-__all__ = ["ParsedExpr", "parse_expr", "parse_expr_located", "span_in_value", "BINARY_OPS"]
+__all__ = [
+    "BINARY_OPS",
+    "MAX_DEPTH",
+    "ParsedExpr",
+    "parse_expr",
+    "parse_expr_located",
+    "span_in_value",
+    "tree_depth",
+]
 
 #: Binary operator spellings as they appear in ``{"op": "bin", "fn": ...}``.
 BINARY_OPS = ("*", "/", "%", "+", "-", "==", "!=", "<", ">", "<=", ">=", "&&", "||")
@@ -56,6 +64,10 @@ _FLOAT_RE = re.compile(r"(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?[fFdD]?
 _MEMBER_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*|[0-9]+")
 _INT_MAX = 2**31 - 1
 
+# Deeper trees would exhaust Python's recursion in the transformer, the checker or the runtime; no
+# real expression comes close.
+MAX_DEPTH = 200
+
 # Terminal names lark gives the tokens that may start an operand (used to word syntax errors).
 _OPERAND_START = {"NAME", "NUMBER", "LPAR", "MINUS", "BANG"}
 
@@ -65,6 +77,16 @@ def _parser() -> Lark:
     return Lark.open(
         str(grammar_path("expr")), parser="lalr", propagate_positions=True, strict=True
     )
+
+
+def tree_depth(tree: Tree) -> int:
+    """The nesting depth of a lark tree, computed without recursion."""
+    deepest, stack = 0, [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        deepest = max(deepest, depth)
+        stack.extend((child, depth + 1) for child in node.children if isinstance(child, Tree))
+    return deepest
 
 
 def span_in_value(base: Span, start: int, end: int | None = None) -> Span:
@@ -95,10 +117,6 @@ class ParsedExpr:
     def span_of(self, node: dict, default: Span | None = None) -> Span | None:
         """The span of ``node`` (a dict inside :attr:`ast`), or ``default``."""
         return self.spans.get(id(node), default)
-
-
-class _NumberError(Exception):
-    """Internal: a malformed number literal found while building the AST."""
 
 
 @v_args(meta=True, inline=True)
@@ -154,6 +172,9 @@ class _ToAst(Transformer):
     def field(self, meta, of: dict, token: Token) -> dict:
         # A NUMBER token such as `0.1` (from `m.0.1`) is several accesses in a row.
         parts = str(token).split(".") if token.type == "NUMBER" else [str(token)]
+        if len(parts) > 4:  # a matrix element needs two; this also bounds the AST's depth
+            self.bad_fields.append(token)
+            parts = parts[:1]
         node = of
         for part in parts:
             if not _MEMBER_RE.fullmatch(part):
@@ -188,6 +209,11 @@ for _alias, _fn in {
 del _alias, _fn
 
 
+def _shorten(text: str, limit: int = 24) -> str:
+    text = str(text)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
 def _describe_error(exc: UnexpectedInput, text: str) -> tuple[int, int, str, str | None]:
     """(start, end, message, help) for a lark syntax error, offsets 0-based into ``text``."""
     if isinstance(exc, UnexpectedCharacters):
@@ -197,7 +223,8 @@ def _describe_error(exc: UnexpectedInput, text: str) -> tuple[int, int, str, str
                 f"Write `{char * 2}`; a single `{char}` is not an operator"
             )
         return exc.pos_in_stream, exc.pos_in_stream + 1, f"Unexpected character `{char}`", None
-    assert isinstance(exc, UnexpectedToken)
+    if not isinstance(exc, UnexpectedToken):  # lark's LALR raises only the two above; be safe
+        return 0, len(text), "Invalid expression", None
     token = exc.token
     expected = set(exc.expected)
     wants_operand = bool(expected & _OPERAND_START) and not expected & {"DOT", "STAR", "PLUS"}
@@ -212,7 +239,7 @@ def _describe_error(exc: UnexpectedInput, text: str) -> tuple[int, int, str, str
         return end, end, "Unexpected end of the expression", None
     start = token.start_pos if token.start_pos is not None else 0
     end = token.end_pos if token.end_pos is not None else start + len(token)
-    shown = str(token)
+    shown = _shorten(token)
     if token.type == "COMMA":
         return start, end, "Unexpected `,`", "Use commas only between the arguments of a function call"
     if token.type == "RPAR" and "RPAR" not in expected:
@@ -247,13 +274,19 @@ def parse_expr_located(text: str, span: Span, diags: Diagnostics) -> ParsedExpr 
         start, end, message, help_ = _describe_error(exc, text)
         diags.emit("EP150", span_in_value(span, start, end), message, help=help_)
         return None
+    if tree_depth(tree) > MAX_DEPTH:
+        diags.emit(
+            "EP150", span_in_value(span, 0, len(text)), "Expression is nested too deeply",
+            help=f"Split it into `variable.*` definitions of at most {MAX_DEPTH} levels",
+        )
+        return None
     builder = _ToAst()
-    ast = builder.transform(tree) if isinstance(tree, Tree) else tree
+    ast = builder.transform(tree)
     for token in builder.bad_fields:
         diags.emit(
             "EP150",
             span_in_value(span, token.start_pos, token.end_pos),
-            f"Invalid field name `{token}`",
+            f"Invalid field name `{_shorten(token)}`",
             help="Write a component such as `x`, `y` or `0` after the dot",
         )
     if builder.bad_numbers or builder.bad_fields:
@@ -261,7 +294,7 @@ def parse_expr_located(text: str, span: Span, diags: Diagnostics) -> ParsedExpr 
             diags.emit(
                 "EP151",
                 span_in_value(span, token.start_pos, token.end_pos),
-                f"Invalid number `{token}`",
+                f"Invalid number `{_shorten(token)}`",
                 help="Write a decimal number such as `2`, `0.5` or `1.0e3`",
             )
         return None

@@ -163,6 +163,29 @@ def _unknown_program(stem: str, path: str, known: set[str], diags: Diagnostics, 
     )
 
 
+def _dimension_properties(source: PackSource, diags: Diagnostics) -> dict[str, list[tuple[str, Span | None]]] | None:
+    """``dimension.<folder>=<id> …`` → {folder: [(dimension id, span)]}; None when absent or empty."""
+    path = f"{ROOT}/dimension.properties"
+    if not source.is_file(path):
+        return None
+    from .properties import parse_properties
+
+    entries = parse_properties(source.read_text(path, "latin-1"), path, diags)
+    if not entries:
+        return None
+    out: dict[str, list[tuple[str, Span | None]]] = {}
+    for e in entries:
+        if not e.key.startswith("dimension."):
+            diags.emit("EP107", e.key_span, f"Unknown key `{e.key}` in `dimension.properties`", help="Write `dimension.<folder>=<dimension id> …`")
+            continue
+        folder = e.key[len("dimension."):]
+        for ident in e.value.split():
+            if ident != "*" and ":" not in ident:
+                ident = f"minecraft:{ident}"
+            out.setdefault(folder, []).append((ident, e.value_span))
+    return out
+
+
 def discover_layout(source: PackSource, known_programs: set[str], diags: Diagnostics) -> PackLayout | None:
     files = source.files()
     if not any(f.startswith(ROOT + "/") for f in files):
@@ -205,14 +228,30 @@ def discover_layout(source: PackSource, known_programs: set[str], diags: Diagnos
         kind = "enigma"
     else:
         base = _scan_folder(source, "root", ROOT, known_programs, diags)
-        for folder, dim in (("world0", "minecraft:overworld"), ("world-1", "minecraft:the_nether"), ("world1", "minecraft:the_end")):
-            if source.is_dir(f"{ROOT}/{folder}"):
-                ps = _scan_folder(source, folder, f"{ROOT}/{folder}", known_programs, diags)
-                if ps.programs or ps.computes:
-                    dimensions[folder] = ps
-                    dimension_map[dim] = folder
+        mapping = _dimension_properties(source, diags)
+        if mapping is None:
+            # No (or an empty) dimension.properties: the conventional folders (IRIS-FORMAT.md §7.6).
+            mapping = {}
+            for folder, dim in (("world0", "minecraft:overworld"), ("world-1", "minecraft:the_nether"), ("world1", "minecraft:the_end")):
+                if source.is_dir(f"{ROOT}/{folder}"):
+                    mapping.setdefault(folder, []).append((dim, None))
                     if folder == "world0":
-                        dimension_map["*"] = folder
+                        mapping[folder].append(("*", None))
+        for folder, dims in mapping.items():
+            ps = _scan_folder(source, folder, f"{ROOT}/{folder}", known_programs, diags)
+            if not (ps.programs or ps.computes):
+                span = next((s for _, s in dims if s is not None), None)
+                if span is not None:
+                    diags.emit(
+                        "EP107",
+                        span,
+                        f"Dimension folder `{folder}` has no programs; the base programs are used",
+                        help=f"Add programs to `shaders/{folder}/` or remove the mapping",
+                    )
+                continue
+            dimensions[folder] = ps
+            for dim, _ in dims:
+                dimension_map[dim] = folder
         kind = "iris"
     if not base.programs and not base.computes and not sub_bundles and not dimensions:
         diags.emit(

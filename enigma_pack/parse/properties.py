@@ -54,8 +54,8 @@ def parse_properties(text: str, path: str, diags: Diagnostics) -> list[PropEntry
         >>> [(e.key, e.value) for e in parse_properties("a = 1\\nb:2\\\\\\n  3\\n", "p", d)]
         [('a', '1'), ('b', '23')]
     """
-    if text and not text.endswith(("\n", "\r")):
-        text += "\n"
+    # Two line breaks: one ends the last line, the other ends it even when it is a continuation.
+    text += "\n\n"
     for _ in range(_MAX_RECOVERIES):
         try:
             tree = _parser().parse(text)
@@ -87,12 +87,14 @@ def _entries(tree: Tree, path: str, diags: Diagnostics) -> list[PropEntry]:
 def _entry(tree: Tree, path: str, diags: Diagnostics) -> PropEntry | None:
     key_tree: Tree | None = None
     value_tree: Tree | None = None
-    # Where a missing key or value would start: right after the last token before it.
+    # Where a missing value would start: right after the last token before it; a missing key
+    # is placed on the separator.
     after: Token | None = None
     first: Token | None = None
     for child in tree.children:
         if isinstance(child, Token):
-            first = first or child
+            if child.type == "SEP" and first is None:
+                first = child
             after = child
         elif child.data == "key":
             key_tree = child
@@ -108,7 +110,7 @@ def _entry(tree: Tree, path: str, diags: Diagnostics) -> PropEntry | None:
         ok = ok and ok_key
     else:
         key = ""
-        anchor = first or after
+        anchor = first
         key_span = Span(path, anchor.line, anchor.column, anchor.line, anchor.column)
     if value_tree is not None:
         value, ok_value = _unescape(value_tree.children, path, diags)

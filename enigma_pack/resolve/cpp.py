@@ -63,7 +63,8 @@ _CONDITIONALS = frozenset(("if", "ifdef", "ifndef", "elif", "else", "endif"))
 # Predefined by every GLSL compiler (GLSL spec §3.4); values come from the current line/version.
 _GLSL_BUILTINS = frozenset(("__LINE__", "__FILE__", "__VERSION__"))
 _MAX_INCLUDE_DEPTH = 100
-# Tokens one line (or one `#if`) may produce, and tokens one `process` run may produce in total.
+# Tokens one line (or one `#if`) may produce (at least; long lines get 8 per input token), and tokens
+# one `process` run may produce in total.
 _LINE_BUDGET = 100_000
 _RUN_BUDGET = 5_000_000
 
@@ -282,8 +283,9 @@ def parse_directive(text: str) -> DirectiveLine:
     """Split a directive line (comments removed, blanks trimmed) into its parts.
 
     Examples:
-        >>> parse_directive("#define MIX(a, b) (a + b)")
-        DirectiveLine(directive='define', name='MIX', params=('a', 'b'), body='(a + b)', error=None, error_column=None, missing_space=False)
+        >>> d = parse_directive("#define MIX(a, b) (a + b)")
+        >>> (d.directive, d.name, d.params, d.body, d.error)
+        ('define', 'MIX', ('a', 'b'), '(a + b)', None)
         >>> parse_directive("#define 1X").error
         'Invalid macro name `1X`'
     """
@@ -327,7 +329,7 @@ def _directive_error(text: str, exc: UnexpectedInput) -> DirectiveLine:
         head = _DEFINE_HEAD_RE.match(text)
         if head is not None and pos >= head.end():
             name = head.group(1)
-            if text[head.end()] == "(":
+            if head.end() < len(text) and text[head.end()] == "(":
                 return DirectiveLine(
                     "define", name, None, "",
                     error=f"Malformed parameter list of macro `{name}`", error_column=column,
@@ -464,7 +466,8 @@ class _Evaluator:
         if cmp is not None:
             return int(cmp(a, b))
         if op in ("div", "mod") and b == 0:
-            raise _EvalError("EP192", "Division by zero in `#if`" if op == "div" else "Modulo by zero in `#if`")
+            what = "Division" if op == "div" else "Modulo"
+            raise _EvalError("EP192", f"{what} by zero in `#if`")
         if isinstance(a, float) or isinstance(b, float):
             if op in _FLOAT_OPS:
                 return _FLOAT_OPS[op](float(a), float(b))
@@ -558,10 +561,12 @@ class Preprocessor:
         self._glsl = mode == "glsl"
         self._macros: dict[str, Macro] = {}
         self._poisoned: set[str] = set()
-        self._budget = _LINE_BUDGET
+        self._budget = self._limit = _LINE_BUDGET
         self._run_budget = _RUN_BUDGET
         self._root: str | None = None
         self._line = 0
+        self._at_span: Span | None = None
+        self._in_if = False
         self._version: str | None = None
         self._reset_run()
         for name, value in defines.items():
@@ -581,6 +586,7 @@ class Preprocessor:
             glsl mode) the active ``#version``/``#extension`` lines, which are not in ``lines``.
         """
         self._reset_run()
+        self._version = None
         self._process(lines, 0)
         for cond in self._conds:
             self.diags.emit(
@@ -623,6 +629,7 @@ class Preprocessor:
         self._out_version: list[SourceLine] = []
         self._out_extensions: list[SourceLine] = []
         self._run_budget = _RUN_BUDGET
+        self._run_exhausted = False
 
     def _process(self, lines: Sequence[SourceLine], depth: int) -> None:
         in_comment = False
@@ -653,7 +660,9 @@ class Preprocessor:
                 if self._glsl:
                     self._out_lines.append(line)
                 else:
-                    self._out_lines.append(line if expanded == text else SourceLine(expanded, line.path, line.line))
+                    if expanded != text:
+                        line = SourceLine(expanded, line.path, line.line)
+                    self._out_lines.append(line)
                 self._out_expanded.append(expanded)
             now = _comment_after(text, in_comment)
             if now and not in_comment:
@@ -689,7 +698,11 @@ class Preprocessor:
         if not self._on:
             return open_comment
         handler = _HANDLERS.get(word)
-        if handler is None or (not self._glsl and word in ("version", "extension")):
+        if (
+            handler is None
+            or (not word and clean[1:].strip())  # `#` followed by something that is not a word
+            or (not self._glsl and word in ("version", "extension"))
+        ):
             self._unknown_directive(word, clean, span)
         else:
             handler(self, group, clean, clean[word_match.end():].strip(), span, depth)
@@ -740,7 +753,6 @@ class Preprocessor:
         else:  # elif: evaluated only when no earlier branch was taken
             cond.taking = False
             if cond.parent_active and not cond.taken:
-                self._on = True  # the expression sees the macro table of the enclosing branch
                 cond.taking = self._eval_if(rest, span, "elif")
                 cond.taken = cond.taking
         self._set_on()
@@ -756,7 +768,9 @@ class Preprocessor:
         parsed = parse_directive(clean)
         if parsed.error is not None or parsed.name is None:
             self.diags.emit(
-                "EP137", _column_span(span, parsed.error_column), parsed.error or f"Missing macro name after `#{word}`",
+                "EP137",
+                _column_span(span, parsed.error_column),
+                parsed.error or f"Missing macro name after `#{word}`",
                 help="Write one macro name after the directive",
             )
             return False
@@ -784,7 +798,10 @@ class Preprocessor:
                     "EP135", where, parsed.error, help=f"Put a space between `{parsed.name}` and its value",
                 )
             else:
-                self.diags.emit("EP125", where, parsed.error, help="Write `#define NAME value` or `#define NAME(a, b) value`")
+                self.diags.emit(
+                    "EP125", where, parsed.error,
+                    help="Write `#define NAME value` or `#define NAME(a, b) value`",
+                )
                 return
         if parsed.name is None:
             return
@@ -813,7 +830,9 @@ class Preprocessor:
             self._emit_kept(group)
         if parsed.error is not None or parsed.name is None:
             self.diags.emit(
-                "EP137", _column_span(span, parsed.error_column), parsed.error or "Missing macro name after `#undef`",
+                "EP137",
+                _column_span(span, parsed.error_column),
+                parsed.error or "Missing macro name after `#undef`",
                 help="Write one macro name after `#undef`",
             )
             return
@@ -828,7 +847,9 @@ class Preprocessor:
         if len(target) >= 2 and (target[0], target[-1]) in (('"', '"'), ("<", ">")):
             target = target[1:-1].strip()
         if not target:
-            self.diags.emit("EP137", span, "`#include` needs a file name", help='Write `#include "path/to/file.glsl"`')
+            self.diags.emit(
+                "EP137", span, "`#include` needs a file name", help='Write `#include "path/to/file.glsl"`'
+            )
             return
         if self.include is None:
             self.diags.emit(
@@ -871,32 +892,37 @@ class Preprocessor:
         )
 
     def _do_error(self, group, clean, rest, span, depth) -> None:
-        self.diags.emit("EP190", span, f"`#error` {rest}".rstrip() if rest else "`#error` reached")
+        message = f"`#error` directive: {rest}" if rest else "`#error` directive reached"
+        self.diags.emit("EP190", span, message)
 
     def _do_warning(self, group, clean, rest, span, depth) -> None:
-        self.diags.emit("EP197", span, f"`#warning` {rest}".rstrip() if rest else "`#warning` reached")
+        message = f"`#warning` directive: {rest}" if rest else "`#warning` directive reached"
+        self.diags.emit("EP197", span, message)
 
     def _do_null(self, group, clean, rest, span, depth) -> None:
         pass  # `#` alone is the null directive: allowed and meaningless
 
     def _unknown_directive(self, word: str, clean: str, span: Span) -> None:
         if not word:
-            self.diags.emit("EP128", span, f"Invalid preprocessor directive `{clean[:40]}`", help="Start the line with a directive word after `#`")
+            self.diags.emit(
+                "EP128", span, f"Invalid preprocessor directive `{clean[:40]}`",
+                help="Start the line with a directive word after `#`",
+            )
             return
         known = [w for w in KNOWN_DIRECTIVES if self._glsl or w not in ("version", "extension")]
         close = difflib.get_close_matches(word, known, n=1)
-        hint = f"Did you mean `#{close[0]}`?" if close else None
         self.diags.emit(
             "EP128", span, f"Unknown preprocessor directive `#{word}`; the line is dropped",
-            help=f"Use `#{close[0]}`" if close else None,
-            notes=[hint] if hint else (),
+            help=f"Use `#{close[0]}`, the closest directive" if close else "Make the line a comment",
         )
 
     # ------------------------------------------------------------------------------ macro table
 
     def _define_env(self, name: str, value: str) -> None:
         if not _NAME_RE.match(name):
-            self.diags.emit("EP125", None, f"Invalid macro name `{name}` in the defines", help="Use a C identifier")
+            self.diags.emit(
+                "EP125", None, f"Invalid macro name `{name}` in the defines", help="Use a C identifier"
+            )
             return
         value = str(value)
         tokens = _body_tokens(value, None)
@@ -904,7 +930,9 @@ class Preprocessor:
 
     def _check_reserved(self, name: str, span: Span, verb: str) -> None:
         if name == "defined":
-            self.diags.emit("EP127", span, f"`defined` cannot be used with `#{verb}`", help="Pick another name")
+            self.diags.emit(
+                "EP127", span, f"`defined` cannot be used with `#{verb}`", help="Pick another name"
+            )
         elif self._glsl and (name in _GLSL_BUILTINS or name.startswith("GL_")):
             self.diags.emit(
                 "EP127", span, f"Macro name `{name}` is reserved by GLSL",
@@ -943,13 +971,22 @@ class Preprocessor:
     def _expand_top(self, toks: list[tuple], span: Span | None) -> list[tuple] | None:
         """Expand a token list; on hitting a bound report EP133 and return None."""
         if self._run_budget <= 0:
+            if not self._run_exhausted:
+                self._run_exhausted = True
+                self.diags.emit(
+                    "EP133", span, f"Macro expansion stopped: more than {_RUN_BUDGET} tokens in this run",
+                    help="Check the macros for exponential growth",
+                )
             return None
-        self._budget = min(_LINE_BUDGET, self._run_budget)
+        # Long lines get proportionally more room; exponential growth still hits the bound.
+        start = self._budget = min(max(_LINE_BUDGET, 8 * len(toks)), self._run_budget)
+        self._limit = start
         self._root = None
+        self._at_span = span
         try:
             out = self._expand(toks, 0)
         except _Limit as limit:
-            self._run_budget -= _LINE_BUDGET - self._budget
+            self._run_budget -= start - self._budget
             culprit = self._root
             if culprit:
                 self._poisoned.add(culprit)
@@ -959,13 +996,15 @@ class Preprocessor:
                 help="Check the macro for runaway recursion or exponential growth",
             )
             return None
-        self._run_budget -= _LINE_BUDGET - self._budget
+        finally:
+            self._at_span = None
+        self._run_budget -= start - self._budget
         return out
 
     def _charge(self, count: int) -> None:
         self._budget -= count
         if self._budget < 0:
-            raise _Limit(f"more than {min(_LINE_BUDGET, _RUN_BUDGET)} tokens produced")
+            raise _Limit(f"more than {self._limit} tokens produced")
 
     def _expand(self, toks: list[tuple], depth: int) -> list[tuple]:
         if depth > self.max_expansion_depth:
@@ -982,9 +1021,23 @@ class Preprocessor:
             if hide is not None and name in hide:
                 out.append(tok)
                 continue
+            if name == "defined" and self._in_if:
+                # The operand of `defined` is never expanded, also when `defined` itself came out of
+                # a macro (as gcc allows): paint it with its own name.
+                out.append(tok)
+                j = len(stack) - 1
+                while j >= 0 and stack[j][0] in ("w", "c"):
+                    j -= 1
+                if j >= 0 and stack[j][1] == "(":
+                    j -= 1
+                    while j >= 0 and stack[j][0] in ("w", "c"):
+                        j -= 1
+                if j >= 0 and stack[j][0] == "i":
+                    stack[j] = ("i", stack[j][1], _hide_add(stack[j][2], stack[j][1]))
+                continue
             macro = macros.get(name)
             if macro is None or name in self._poisoned:
-                value = self._builtin(name) if macro is None and self._glsl and hide is None else None
+                value = self._builtin(name) if macro is None and self._glsl else None
                 out.append(("n", value, None) if value is not None else tok)
                 continue
             if depth == 0 and hide is None:
@@ -1001,7 +1054,10 @@ class Preprocessor:
                 if j < 0 or stack[j][0] != "o" or stack[j][1] != "(":
                     out.append(tok)  # a function-like macro name without `(` is just a name
                     continue
-                collected = _collect_args(stack, j)
+                collected, scanned = _collect_args(stack, j)
+                # Scanning counts against the budget: a line of many unclosed calls would
+                # otherwise rescan its tail once per call.
+                self._charge(scanned)
                 if collected is None:
                     out.append(tok)  # `)` not on this line: leave it to the driver
                     continue
@@ -1010,9 +1066,10 @@ class Preprocessor:
                 if len(args) == 1 and not args[0] and not macro.params:
                     args = []
                 if len(args) != len(macro.params):
+                    count = len(macro.params)
                     self.diags.emit(
-                        "EP134", self._span_here(),
-                        f"Macro `{name}` takes {len(macro.params)} argument{'s' if len(macro.params) != 1 else ''}, "
+                        "EP134", self._at_span,
+                        f"Macro `{name}` takes {count} argument{'s' if count != 1 else ''}, "
                         f"{len(args)} given",
                         help=f"Call it as `{name}({', '.join(macro.params)})`",
                     )
@@ -1024,14 +1081,8 @@ class Preprocessor:
                 if len(hs) > self.max_expansion_depth:
                     raise _Limit(f"nesting deeper than {self.max_expansion_depth} levels")
                 repl = self._substitute(macro, args, hs, depth)
-            self._charge(len(repl))
             stack.extend(reversed(repl))
         return out
-
-    def _span_here(self) -> Span | None:
-        return None if self._at_span is None else self._at_span
-
-    _at_span: Span | None = None
 
     def _substitute(self, macro: Macro, args, hs: frozenset, depth: int) -> list[tuple]:
         body = macro.tokens
@@ -1044,14 +1095,17 @@ class Preprocessor:
                 idx = tok[2]
                 if idx not in expanded:
                     expanded[idx] = self._expand(list(args[idx]), depth + 1)
+                self._charge(len(expanded[idx]))
                 out.extend(expanded[idx])
             elif kind == "r":
+                self._charge(len(args[tok[2]]))
                 out.extend(args[tok[2]] or (_PLACEMARKER,))
             elif kind == "S":
                 out.append(("s", _stringify(args[tok[2]]), None))
             else:
                 pastes = pastes or kind == "#"
                 out.append(tok)
+        self._charge(len(body))
         if pastes:
             out = _paste(out)
         result = []
@@ -1067,19 +1121,12 @@ class Preprocessor:
     def _evaluate(self, expr: str, span: Span, word: str) -> int | float | None:
         """Expand and evaluate an `#if`/`#elif` expression; None after a reported error."""
         toks = list(_tokenize(expr, False)[0])
-        # The operand of `defined` is never expanded: paint it with its own name.
-        for i, tok in enumerate(toks):
-            if tok[0] == "i" and tok[1] == "defined":
-                j = _next_solid(toks, i + 1)
-                if j < len(toks) and toks[j][1] == "(":
-                    j = _next_solid(toks, j + 1)
-                if j < len(toks) and toks[j][0] == "i":
-                    toks[j] = ("i", toks[j][1], _single(toks[j][1]))
-        self._at_span = span
+        self._line = span.line
+        self._in_if = True
         try:
             out = self._expand_top(toks, span)
         finally:
-            self._at_span = None
+            self._in_if = False
         if out is None:
             return None
         text = "".join(" " if kind == "c" else t for kind, t, _ in out).strip()
@@ -1104,8 +1151,10 @@ class Preprocessor:
             self.diags.emit(
                 "EP196", span, f"Floating-point value `{evaluator.first_float}` in `#{word}`",
                 help="Compare integers (for example `MC_RENDER_QUALITY` scaled by 100)",
-                notes=["C and Iris's preprocessor reject floats in `#if`; enigma-pack compares them as floats"]
-                + notes,
+                notes=[
+                    "C and Iris's preprocessor reject floats in `#if`; enigma-pack compares them as floats",
+                    *notes,
+                ],
             )
         if evaluator.shift_warning is not None:
             self.diags.emit("EP198", span, evaluator.shift_warning, help="Shift by 0 to 63 bits")
@@ -1151,17 +1200,11 @@ def _spelling(macro: Macro) -> tuple[str, ...]:
     return tuple(tok[1] for tok in macro.tokens)
 
 
-def _next_solid(toks: list[tuple], i: int) -> int:
-    while i < len(toks) and toks[i][0] in ("w", "c"):
-        i += 1
-    return i
-
-
-def _collect_args(stack: list[tuple], lparen: int) -> tuple[list[list[tuple]], int] | None:
+def _collect_args(stack: list[tuple], lparen: int) -> tuple[tuple[list[list[tuple]], int] | None, int]:
     """Read a parenthesised argument list off the reversed token ``stack``.
 
     Returns the arguments (blank-normalized, in order) and the stack index of the closing ``)``,
-    or None when the line ends first.
+    or None when the line ends first; and the number of tokens looked at.
     """
     args: list[list[tuple]] = []
     current: list[tuple] = []
@@ -1176,7 +1219,7 @@ def _collect_args(stack: list[tuple], lparen: int) -> tuple[list[list[tuple]], i
             elif text == ")":
                 if level == 0:
                     args.append(_normalize_blanks(current))
-                    return args, k
+                    return (args, k), lparen - k
                 level -= 1
             elif text == "," and level == 0:
                 args.append(_normalize_blanks(current))
@@ -1185,7 +1228,7 @@ def _collect_args(stack: list[tuple], lparen: int) -> tuple[list[list[tuple]], i
                 continue
         current.append(tok)
         k -= 1
-    return None
+    return None, lparen
 
 
 def _paste(toks: list[tuple]) -> list[tuple]:

@@ -1,4 +1,4 @@
-"""Resolve `uniform.*` / `variable.*` properties entries into type-checked custom uniforms in dependency order.
+"""Resolve `uniform.*`/`variable.*` properties entries into type-checked custom uniforms, in dependency order.
 
 Iris semantics (IRIS-FORMAT.md §9.7, ``CustomUniforms.java``): the key is ``uniform.<type>.<name>``
 (uploaded to programs) or ``variable.<type>.<name>`` (internal, only usable by other expressions);
@@ -247,7 +247,8 @@ def _vec_of(element: str, size: int) -> str:
 def _common_size(types: Sequence[str]) -> int:
     sizes = {_shape(t)[1] for t in types} - {1}
     if len(sizes) > 1:
-        raise _Mismatch("vectors of different sizes are combined (" + ", ".join(f"`{t}`" for t in types) + ")")
+        shown = ", ".join(f"`{t}`" for t in types)
+        raise _Mismatch(f"vectors of different sizes are combined ({shown})")
     return sizes.pop() if sizes else 1
 
 

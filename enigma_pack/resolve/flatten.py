@@ -144,6 +144,8 @@ def flatten_stage(
 
     if version_line is not None:
         emit(version_line.text.strip(), version_line.path, version_line.line, directive_ok=False)
+        # Always follow `#version` with a `#line`, so driver logs name our file ids from line 2 on.
+        state["file"] = None
     for ext in result.extensions:
         emit(ext.text.strip(), ext.path, ext.line)
     # Environment macros: only the ones the program mentions (model only what the program needs).

@@ -19,6 +19,10 @@ from ..diagnostics import Diagnostics, Span
 from ..parse.layout import ProgramSet
 
 
+#: The engine's fullscreen vertex shader, used by fullscreen programs that ship only a ``.fsh``.
+FULLSCREEN_VSH = "shaders/include/fullscreen.vsh"
+
+
 @dataclass(frozen=True, slots=True)
 class Resolution:
     requested: str
@@ -143,7 +147,7 @@ def resolve_program(
             if "fragment" in stages and fullscreen:
                 # A fullscreen program without its .vsh gets the engine's fullscreen vertex shader.
                 full = dict(stages)
-                full["vertex"] = engine.programs.get("fullscreen", {}).get("vertex")
+                full["vertex"] = FULLSCREEN_VSH
                 return Resolution(name, step, layer_id, full, tuple(tried), synthesized_vertex=True)
             half = "fragment" if "vertex" in stages else "vertex"
             path = stages.get("vertex") or stages.get("fragment")

@@ -34,7 +34,7 @@ from .flatten import FlatSource, flatten_stage
 from .includes import ENGINE_PREFIX, IncludeGraph
 from .macros import stage_macros, standard_macros
 from .options import apply_options, discover_options, macro_defines, parse_profiles, resolve_selection
-from .programs import FallbackRules, Resolution, load_rules, resolve_program
+from .programs import FULLSCREEN_VSH, FallbackRules, Resolution, load_rules, resolve_program
 from .properties import ShaderProperties, interpret_properties
 from .properties_pp import preprocess_properties
 
@@ -247,7 +247,7 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     layout = discover_layout(source, known, diags)
     if layout is None:
         return None
-    engine_layout = discover_layout(engine_src, known | {"fullscreen"}, engine_diags)
+    engine_layout = discover_layout(engine_src, known, engine_diags)
     assert engine_layout is not None, engine_diags.sorted()
     engine_set = engine_layout.base
     include_mode = layout.bundle.get("include_mode") or ("once" if layout.kind == "enigma" else "every")
@@ -277,6 +277,7 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
         for entries in ps.computes.values():
             starts.extend(p for _, p in entries)
     engine_starts = [ENGINE_PREFIX + p for st in engine_set.programs.values() for p in st.values()]
+    engine_starts.append(ENGINE_PREFIX + FULLSCREEN_VSH)
     graph = IncludeGraph.build(
         sorted(starts) + sorted(engine_starts), reader.text, reader.exists, diags, case_match=reader.case_match, escaped=reader.escaped
     )

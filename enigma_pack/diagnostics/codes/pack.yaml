@@ -46,3 +46,11 @@ EP106:
   why: These files choose the include mode and fallback rules; a broken one would silently change the build.
   example: '{"name": "MyPack",}   # trailing comma'
   fix: Fix the JSON syntax at the reported line and column.
+EP107:
+  name: bad-dimension-mapping
+  severity: warning
+  summary: "`dimension.properties` maps a dimension to an unusable folder, or has an unknown key"
+  what: A mapped dimension folder holds no program files, or a key is not `dimension.<folder>`.
+  why: Iris logs an error and uses the base programs for that dimension (OptiFine disables shaders there).
+  example: "dimension.world7 = minecraft:the_nether   (shaders/world7/ is empty)"
+  fix: Add the programs to the folder or remove the mapping.
