@@ -349,7 +349,7 @@ def _directive_error(text: str, exc: UnexpectedInput) -> DirectiveLine:
             msg = f"Invalid macro name `{rest.split()[0]}` after `#{word}`"
         return DirectiveLine(word, error=msg, error_column=column)
     shown = text[: 40] + ("…" if len(text) > 40 else "")
-    return DirectiveLine(word or text, error=f"Invalid directive `{shown}`", error_column=column)
+    return DirectiveLine(word, error=f"Invalid directive `{shown}`", error_column=column)
 
 
 # --------------------------------------------------------------------------------------------------
