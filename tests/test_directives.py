@@ -328,8 +328,8 @@ APPLY_CASES = [
     ("format-depthtex", "const int depthtex1Format = D32_FLOAT;",
      ("depthtex", 1, {"format": "DEPTH_COMPONENT32F"}), []),
     ("format-colour-on-shadowtex", "const int shadowtex0Format = RGBA8;", None, ["EP182"]),
-    ("format-depthtex-out-of-range", "const int depthtex3Format = DEPTH_COMPONENT24;", None, ["EP171"]),
-    ("format-colortex16", "const int colortex16Format = RGBA8;", None, ["EP171"]),
+    ("format-depthtex-out-of-range", "const int depthtex3Format = DEPTH_COMPONENT24;", None, ["EP186"]),
+    ("format-colortex16", "const int colortex16Format = RGBA8;", None, ["EP186"]),
     ("format-shadowcolor", "const int shadowcolor1Format = RGB16F;",
      ("shadowcolor", 1, {"format": "RGB16F"}), []),
     ("clear", "const bool colortex6Clear = false;", ("colortex", 6, {"clear": False}), []),
@@ -463,7 +463,7 @@ PROGRAM_CASES = [
     ("pack-names-skipped", "const float shadowDistance = 64.0;",
      {"mipmap": [], "work_groups": None, "work_groups_render": None}, []),
     ("mipmap-out-of-range", "const bool colortex16MipmapEnabled = true;",
-     {"mipmap": [], "work_groups": None, "work_groups_render": None}, ["EP171"]),
+     {"mipmap": [], "work_groups": None, "work_groups_render": None}, ["EP186"]),
 ]
 
 

@@ -205,7 +205,19 @@ def discover_layout(source: PackSource, known_programs: set[str], diags: Diagnos
         )
     bundle: dict = {}
     bundle_span = None
-    is_enigma = source.is_file(f"{ROOT}/bundle.json") or any(f.startswith(f"{ROOT}/program/") for f in files)
+    # Iris packs often keep shared code in a `program/` folder too, so `bundle.json` decides; without
+    # it a pack is Enigma only when its programs live nowhere but `program/`.
+    def has_programs(prefix: str) -> bool:
+        return any(
+            f.startswith(prefix) and "/" not in f[len(prefix):] and f[f.rfind("."):] in STAGES for f in files
+        )
+
+    is_enigma = source.is_file(f"{ROOT}/bundle.json") or (
+        has_programs(f"{ROOT}/program/")
+        and not has_programs(f"{ROOT}/")
+        and not any(source.is_dir(f"{ROOT}/{w}") for w in ("world0", "world-1", "world1"))
+        and not source.is_file(f"{ROOT}/dimension.properties")
+    )
     if source.is_file(f"{ROOT}/bundle.json"):
         bundle_span = Span(f"{ROOT}/bundle.json", 1, 1)
         try:

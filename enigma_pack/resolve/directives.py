@@ -837,10 +837,12 @@ def _check_unknown(directive: ConstDirective, diags: Diagnostics) -> None:
         family = target.group(1).lower()
         count = _TARGET_COUNTS[family]
         if int(target.group(2)) >= count:
+            # Iris silently ignores such a const (it is no directive), so this is a warning; a draw
+            # buffer index out of range (a comment directive) stays an error (EP171).
             diags.emit(
-                "EP171",
+                "EP186",
                 directive.span,
-                f"Render target index {int(target.group(2))} in `{name}` is out of range",
+                f"Render target index {int(target.group(2))} in `{name}` is out of range; the directive is ignored",
                 help=f"Use a `{family}` index from 0 to {count - 1}",
             )
             return

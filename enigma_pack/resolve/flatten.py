@@ -115,13 +115,6 @@ def flatten_stage(
         m = _VERSION_RE.match(version_line.text)
         if m:
             version, profile = int(m.group(1)), m.group(2)
-        for extra in result.version[1:]:
-            diags.emit(
-                "EP196",
-                extra.span,
-                "A second active `#version` line is ignored",
-                notes=[f"the first is at `{version_line.path}:{version_line.line}`"],
-            )
     es = profile == "es"
 
     files: list[str] = [GENERATED]
@@ -165,7 +158,20 @@ def flatten_stage(
             value = defines[name]
             emit(f"#define {name} {value}".rstrip(), GENERATED, gen)
             gen += 1
+    # Our preprocessor, like JCPP in Iris, lets a macro be redefined (with a warning); a GLSL driver
+    # rejects that, so a redefinition gets a generated `#undef` right before it.
+    defined = {n for n in defines if n in used and n not in in_source}
     for sl in result.lines:
+        m = _DEFINE_RE.match(sl.text)
+        if m:
+            name = m.group(1)
+            if sl.text.lstrip()[1:].lstrip().startswith("undef"):
+                defined.discard(name)
+            else:
+                if name in defined:
+                    emit(f"#undef {name}", GENERATED, gen)
+                    gen += 1
+                defined.add(name)
         emit(sl.text, sl.path, sl.line)
     text = "\n".join(out) + "\n"
     return FlatSource(

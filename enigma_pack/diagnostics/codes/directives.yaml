@@ -129,3 +129,11 @@ EP185:
   why: No texture or dispatch of that size exists; the setting is ignored.
   example: "const int shadowMapResolution = 0;"
   fix: Use a positive value.
+EP186:
+  name: const-directive-index-out-of-range
+  severity: warning
+  summary: A const directive names a render target index that does not exist
+  what: "A `const` line looks like a render-target directive (`colortex16Format`, `shadowcolor8Clear`, …) but the index is beyond the last target."
+  why: Iris reads only colortex0–15, depthtex0–2, shadowtex0–1 and shadowcolor0–7; the line is ignored, often a leftover for another mod's extra buffers.
+  example: "const int colortex16Format = RGBA16;"
+  fix: Use an existing index, or guard the line so it is not seen (const directives are read even inside block comments).
