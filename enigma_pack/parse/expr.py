@@ -75,7 +75,7 @@ _OPERAND_START = {"NAME", "NUMBER", "LPAR", "MINUS", "BANG"}
 @functools.lru_cache(maxsize=1)
 def _parser() -> Lark:
     return Lark.open(
-        str(grammar_path("expr")), parser="lalr", propagate_positions=True, strict=True
+        str(grammar_path("expr")), parser="lalr", propagate_positions=True
     )
 
 

@@ -32,7 +32,7 @@ _LITERALS = {"true": True, "1": True, "false": False, "0": False}
 @functools.lru_cache(maxsize=1)
 def _parser() -> Lark:
     return Lark.open(
-        str(grammar_path("boolexpr")), parser="lalr", propagate_positions=True, strict=True
+        str(grammar_path("boolexpr")), parser="lalr", propagate_positions=True
     )
 
 

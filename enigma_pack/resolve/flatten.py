@@ -160,18 +160,20 @@ def flatten_stage(
             gen += 1
     # Our preprocessor, like JCPP in Iris, lets a macro be redefined (with a warning); a GLSL driver
     # rejects that, so a redefinition gets a generated `#undef` right before it.
-    defined = {n for n in defines if n in used and n not in in_source}
+    # An identical redefinition is legal GLSL and left alone.
+    defined: dict[str, str] = {n: " ".join(str(defines[n]).split()) for n in defines if n in used and n not in in_source}
     for sl in result.lines:
         m = _DEFINE_RE.match(sl.text)
         if m:
             name = m.group(1)
             if sl.text.lstrip()[1:].lstrip().startswith("undef"):
-                defined.discard(name)
+                defined.pop(name, None)
             else:
-                if name in defined:
+                body = " ".join(_strip_line_comment(sl.text[m.end():]).split())
+                if name in defined and defined[name] != body:
                     emit(f"#undef {name}", GENERATED, gen)
                     gen += 1
-                defined.add(name)
+                defined[name] = body
         emit(sl.text, sl.path, sl.line)
     text = "\n".join(out) + "\n"
     return FlatSource(
@@ -184,6 +186,13 @@ def flatten_stage(
         expanded=list(result.expanded),
         included=included,
     )
+
+
+def _strip_line_comment(text: str) -> str:
+    i = text.find("//")
+    j = text.find("/*")
+    cut = [k for k in (i, j) if k >= 0]
+    return text[: min(cut)] if cut else text
 
 
 def map_line(source_map: Mapping, generated_line: int) -> tuple[str, int] | None:

@@ -147,7 +147,7 @@ _INT_MIN, _INT_MAX = -(2**31), 2**31 - 1
 @functools.lru_cache(maxsize=1)
 def _parser() -> Lark:
     return Lark.open(
-        str(grammar_path("blockentry")), parser="lalr", propagate_positions=True, strict=True
+        str(grammar_path("blockentry")), parser="lalr", propagate_positions=True
     )
 
 
