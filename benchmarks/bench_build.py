@@ -48,7 +48,7 @@ def main() -> None:
     from enigma_pack.build import build_pack
     from enigma_pack.resolve.cache import BuildCache
 
-    console = Console()
+    console = Console(width=170)
     tmp = Path(tempfile.mkdtemp(prefix="enigma-bench-"))
     rows = []
     for n in (a.programs, 2 * a.programs):
@@ -105,9 +105,12 @@ def main() -> None:
                   f"{b_t:.2f} / {b_n}", f"{l_t:.2f} / {l_n}")
     console.print(t)
     if len(rows) == 2:
-        (n1, f1, *_r1), (n2, f2, *_r2) = rows
+        (n1, f1, p1, s1, *_r1), (n2, f2, p2, s2, *_r2) = rows
         w1, w2 = rows[0][5][0], rows[1][5][0]
-        console.print(f"scaling N→2N files ({f1}→{f2}): warm build ×{w2 / w1:.2f} (linear would be ×{f2 / f1:.2f})")
+        console.print(
+            f"scaling N→2N program files: pack files ×{f2 / f1:.2f}, flattened stages ×{s2 / s1:.2f}, "
+            f"warm build time ×{w2 / w1:.2f} (≈ linear in flattened stages: ×{(w2 / w1) / (s2 / s1):.2f} per stage)"
+        )
 
 
 if __name__ == "__main__":

@@ -230,7 +230,7 @@ def test_broken_pack_diagnostic(name, tmp_path, runner):
     assert f"{expect['path']}:{expect['line']}:" in cli.stderr and expect["code"] in cli.stderr
 
 
-def test_symlink_escape_is_refused(make_pack, tmp_path):
+def test_symlink_escape_is_refused(make_pack, tmp_path, runner):
     secret = tmp_path / "secret.glsl"
     secret.write_text("SECRET_CONTENT\n")
     pack = make_pack({"shaders/composite.fsh": '#version 330 core\n#include "/lib/link.glsl"\nvoid main() {}\n'})
@@ -239,8 +239,13 @@ def test_symlink_escape_is_refused(make_pack, tmp_path):
     result = build_pack(pack, tmp_path / "out")
     codes = {(d.code, d.span.path, d.span.line) for d in result.diagnostics if d.span}
     assert ("EP203", "shaders/composite.fsh", 2) in codes
+    assert ("EP103", "shaders/lib/link.glsl", 1) in codes
     assert not result.ok
     assert not (tmp_path / "out").exists()
+    cli = runner.invoke(main, ["build", str(pack), "-o", str(tmp_path / "out"), "--format", "concise"])
+    assert cli.exit_code == 1 and "Traceback" not in cli.output
+    assert "SECRET_CONTENT" not in cli.output
+    assert "shaders/composite.fsh:2:1: EP203" in cli.stderr
 
 
 def test_failed_build_keeps_previous_output(make_pack, tmp_path):

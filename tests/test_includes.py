@@ -117,3 +117,32 @@ def test_case_mismatch_suggestion():
     )
     (d,) = list(diags)
     assert d.code == "EP201" and "shaders/lib/common.glsl" in d.help
+
+
+@pytest.mark.parametrize(
+    "text, guard",
+    [
+        ("// header\n#ifndef A_GLSL\n#define A_GLSL\nfloat a;\n#endif\n", "A_GLSL"),
+        ("#ifndef A\n#define A\n#ifdef X\nfloat x;\n#endif\n#endif // A\n", "A"),
+        ("#ifndef A\n#define A\n#endif\nfloat outside;\n", None),
+        ("#ifndef A\n#define B\nfloat a;\n#endif\n", None),
+        ("#ifndef A\n#define A\n#endif\n#ifdef Q\n#endif\n", None),
+        ("float a;\n", None),
+    ],
+    ids=["guarded", "nested", "code-after", "mismatched-define", "two-blocks", "no-guard"],
+)
+def test_include_guard_detection(text, guard):
+    from enigma_pack.resolve.includes import FileNode
+
+    assert FileNode("x", text.splitlines(), "").guard() == guard
+
+
+def test_guarded_header_every_occurrence_same_code(make_pack, tmp_path):
+    from enigma_pack.build import build_pack
+
+    body = '#version 330 core\n#include "/lib/g.glsl"\n#include "/lib/g.glsl"\nout vec4 c;\nvoid main() { c = vec4(G); }\n'
+    header = "#ifndef G_GLSL\n#define G_GLSL\n#define G 1.0\n#endif\n"
+    pack = make_pack({"shaders/composite.fsh": body, "shaders/lib/g.glsl": header})
+    assert build_pack(pack, tmp_path / "out").ok
+    text = (tmp_path / "out" / "programs" / "composite.fsh").read_text()
+    assert text.count("#define G 1.0") == 1 and "#define G_GLSL" in text

@@ -829,6 +829,14 @@ def _iris_spelling(kind: str, value: object) -> str:
     return str(value)
 
 
+@functools.lru_cache(maxsize=1)
+def _settings_by_length() -> dict[int, tuple[str, ...]]:
+    out: dict[int, list[str]] = {}
+    for n in _SETTINGS:
+        out.setdefault(len(n), []).append(n)
+    return {k: tuple(v) for k, v in out.items()}
+
+
 def _check_unknown(directive: ConstDirective, diags: Diagnostics) -> None:
     """Diagnose a name that is no directive but evidently meant one (out-of-range index, near miss)."""
     name = directive.name
@@ -850,7 +858,7 @@ def _check_unknown(directive: ConstDirective, diags: Diagnostics) -> None:
     candidate = _SETTINGS_BY_LOWER.get(name.lower())
     if candidate is None:
         lower = name.lower()
-        similar = [n for n in _SETTINGS if abs(len(n) - len(name)) <= 1]
+        similar = [n for k in (len(name) - 1, len(name), len(name) + 1) for n in _settings_by_length().get(k, ())]
         for near in difflib.get_close_matches(name, similar, n=3, cutoff=0.9):
             # Appending to a directive name (`shadowDistanceSq`) is a naming habit, not a typo.
             near_lower = near.lower()

@@ -79,15 +79,17 @@ def flatten_stage(
 
     def on_include(target: str, at: SourceLine) -> list[SourceLine] | None:
         node = graph.nodes.get(at.path)
-        site = None
-        if node is not None:
-            for s in node.includes:
-                if s.line == at.line:
-                    site = s
-                    break
+        site = node.site_at(at.line) if node is not None else None
         if site is None or site.resolved is None:
             return None  # reported while building the graph
         if include_once and site.resolved in seen:
+            return []
+        guard = graph.guard_of(site.resolved)
+        if guard is not None and guard in pp.macros:
+            # The classic `#ifndef G / #define G … #endif` header whose guard is already defined would
+            # splice only inactive lines (and its `//` comments outside the guard): skip it, the
+            # multiple-include optimisation of C compilers. The GLSL is the same; only those comment
+            # lines are not repeated.
             return []
         seen.add(site.resolved)
         if site.resolved not in included:

@@ -105,12 +105,55 @@ def resolve_target(includer: str, target: str) -> str:
     return ENGINE_PREFIX + out if engine else out
 
 
+_GUARD_OPEN_RE = re.compile(r"^\s*#\s*ifndef\s+([A-Za-z_]\w*)\s*(?://.*)?$")
+_GUARD_DEFINE_RE = re.compile(r"^\s*#\s*define\s+([A-Za-z_]\w*)\b")
+_COND_RE = re.compile(r"^\s*#\s*(if|ifdef|ifndef|endif)\b")
+
+
 @dataclass
 class FileNode:
     path: str
     lines: list[str]
     sha256: str
     includes: list[IncludeSite] = field(default_factory=list)
+    _sites: dict[int, IncludeSite] | None = None
+    _guard: str | None | bool = False  # False: not computed yet
+
+    def site_at(self, line: int) -> IncludeSite | None:
+        if self._sites is None:
+            self._sites = {s.line: s for s in self.includes}
+        return self._sites.get(line)
+
+    def guard(self) -> str | None:
+        """The include-guard macro when the whole file is ``#ifndef G / #define G … #endif``.
+
+        Only blank lines and ``//`` comments may stand outside the guard; a block comment or any code
+        outside it means no guard (conservative: a wrong "no" only costs time).
+        """
+        if self._guard is not False:
+            return self._guard  # type: ignore[return-value]
+        self._guard = None
+        body = [(i, t) for i, t in enumerate(self.lines) if t.strip() and not t.strip().startswith("//")]
+        if len(body) < 3:
+            return None
+        m = _GUARD_OPEN_RE.match(body[0][1])
+        d = _GUARD_DEFINE_RE.match(body[1][1])
+        if not m or not d or m.group(1) != d.group(1):
+            return None
+        if "/*" in "".join(t for _, t in body[:2]):
+            return None
+        depth = 0
+        for k, (_, t) in enumerate(body):
+            c = _COND_RE.match(t)
+            if not c:
+                continue
+            depth += -1 if c.group(1) == "endif" else 1
+            if depth == 0 and k != len(body) - 1:
+                return None  # the guard closes before the end of the file
+        if depth != 0 or not _COND_RE.match(body[-1][1]):
+            return None
+        self._guard = m.group(1)
+        return self._guard
 
 
 class IncludeGraph:
@@ -240,6 +283,10 @@ class IncludeGraph:
                 break
 
     # -- queries ------------------------------------------------------------------------------
+    def guard_of(self, path: str) -> str | None:
+        node = self.nodes.get(path)
+        return node.guard() if node is not None else None
+
     def closure(self, path: str) -> set[str]:
         """Every file reachable from ``path`` (including itself)."""
         if path not in self.graph:

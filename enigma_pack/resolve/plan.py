@@ -623,7 +623,9 @@ def plan_textures(props: ShaderProperties, plan: Plan, reader, layout: PackLayou
             )
             continue
         data = reader.pack.read_bytes(rel)
-        dest = "textures/" + rel[len(ROOT) + 1:]
+        # Copied under `assets/`, mirroring the pack's `shaders/` tree, so names never collide with
+        # `programs/` or `manifest.json`.
+        dest = "assets/" + rel[len(ROOT) + 1:]
         files[dest] = rel
         entry["path"] = dest
         entry["source"] = rel

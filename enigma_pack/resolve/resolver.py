@@ -333,17 +333,19 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
             # The engine's files are referenced with their prefix so they never collide with pack files.
             full = path if path.startswith(ENGINE_PREFIX) or path in graph.nodes else path
             defines = {**env, **stage_macros(stage)}
+            # The engine library is written for include-once (its bundle.json), whatever the pack uses.
+            once = include_mode == "once" or full.startswith(ENGINE_PREFIX)
             if cache is None:
-                fs = flatten_stage(full, graph, file_lines, defines, include_mode == "once", diags)
+                fs = flatten_stage(full, graph, file_lines, defines, once, diags)
             else:
                 closure = sorted(graph.closure(full))
                 key = (
-                    "flatten", full, stage, include_mode, tuple(sorted(sel.values.items())),
+                    "flatten", full, stage, once, tuple(sorted(sel.values.items())),
                     tuple((p, graph.nodes[p].sha256) for p in closure if p in graph.nodes),
                 )
                 fs = cache.memo(
                     key, diags,
-                    lambda d, full=full, defines=defines: flatten_stage(full, graph, file_lines, defines, include_mode == "once", d),
+                    lambda d, full=full, defines=defines, once=once: flatten_stage(full, graph, file_lines, defines, once, d),
                 )
             if fs is not None:
                 out[stage] = fs
@@ -385,10 +387,13 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
             for name, path in ps.computes[slot]:
                 if name in disabled:
                     continue
+                # `composite.csh` shares its stem with the fragment program `composite`: its key
+                # (and pass id) is `composite_compute`; lettered computes keep their stem.
+                key = f"{name}_compute" if name == slot else name
                 res = Resolution(name, name, ps.id, {"compute": path}, (f"{ps.id}:{name}",))
-                if name not in programs:
-                    programs[name] = ProgramBuild(name, res, flatten({"compute": path}), {"compute": path})
-                out.append(programs[name])
+                if key not in programs:
+                    programs[key] = ProgramBuild(key, res, flatten({"compute": path}), {"compute": path})
+                out.append(programs[key])
             break  # the overlay's computes replace the base's for that slot
         return out
 

@@ -1,0 +1,205 @@
+"""Resolve-stage features seen through a build: dimensions, disabled programs, directives read from
+active code only, custom textures with sidecars, materials, custom uniforms, compute dispatch."""
+
+from __future__ import annotations
+
+import json
+import struct
+import zlib
+
+from enigma_pack.build import build_pack
+from enigma_pack.resolve.resolver import Selection
+
+FSH = "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
+
+
+def _png(w: int, h: int) -> bytes:
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+    raw = b"".join(b"\x00" + b"\x80\x80\x80\xff" * w for _ in range(h))
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0)) + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b"")
+
+
+def _build(pack, out, **sel):
+    r = build_pack(pack, out, Selection(**sel))
+    assert r.ok, [d.concise() for d in r.errors]
+    return r, json.loads((out / "manifest.json").read_text())
+
+
+def _ids(m):
+    return [p["id"] for p in m["passes"]]
+
+
+def test_dimension_properties_maps_folders(make_pack, tmp_path):
+    pack = make_pack(
+        {
+            "shaders/dimension.properties": "dimension.world_hot = minecraft:the_nether\ndimension.world_cold = the_end\n",
+            "shaders/composite.fsh": FSH,
+            "shaders/world_hot/composite1.fsh": FSH,
+            "shaders/world_cold/composite2.fsh": FSH,
+        }
+    )
+    _, base = _build(pack, tmp_path / "a")
+    _, hot = _build(pack, tmp_path / "b", dimension="nether")
+    _, cold = _build(pack, tmp_path / "c", dimension="end")
+    assert "composite" in _ids(base) and "composite1" not in _ids(base)
+    # A dimension folder is a complete program set of its own: no merging with the root programs.
+    assert "composite1" in _ids(hot) and "composite" not in _ids(hot)
+    assert "composite2" in _ids(cold)
+    assert hot["selection"]["dimension"] == "world_hot"
+
+
+def test_world0_is_base_for_every_dimension(make_pack, tmp_path):
+    pack = make_pack({"shaders/composite.fsh": FSH, "shaders/world0/composite3.fsh": FSH})
+    _, m = _build(pack, tmp_path / "a", dimension="nether")
+    assert "composite3" in _ids(m) and "composite" not in _ids(m)
+
+
+def test_program_enabled_expression_disables_pass(make_pack, tmp_path):
+    pack = make_pack(
+        {
+            "shaders/shaders.properties": "program.composite1.enabled = BLOOM\n",
+            "shaders/composite.fsh": "#version 330 core\n//#define BLOOM // bloom\n#ifdef BLOOM\n#endif\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n",
+            "shaders/composite1.fsh": FSH,
+        }
+    )
+    r, m = _build(pack, tmp_path / "a")
+    assert "composite1" not in _ids(m) and "composite1" in m["selection"]["disabled_programs"]
+    assert any(d.code == "EP269" for d in r.diagnostics)
+    _, m = _build(pack, tmp_path / "b", defines={"BLOOM": "true"})
+    assert "composite1" in _ids(m)
+
+
+def test_directives_in_inactive_code_are_invisible(make_pack, tmp_path):
+    pack = make_pack(
+        {
+            "shaders/composite.fsh": (
+                "#version 330 core\n#ifdef NEVER\n/* RENDERTARGETS: 0,3 */\nconst int colortex3Format = RGBA16F;\n#endif\n"
+                "/* RENDERTARGETS: 0,2 */\nlayout(location = 0) out vec4 a;\nlayout(location = 1) out vec4 b;\n"
+                "void main() { a = vec4(1.0); b = vec4(0.0); }\n"
+            ),
+        }
+    )
+    _, m = _build(pack, tmp_path / "a")
+    comp = next(p for p in m["passes"] if p["id"] == "composite")
+    assert comp["draw_buffers"] == [0, 2]
+    assert "colortex3" not in m["targets"] and "colortex2" in m["targets"]
+
+
+def test_const_directives_set_formats_and_clears(make_pack, tmp_path):
+    pack = make_pack(
+        {
+            "shaders/composite.fsh": (
+                "#version 330 core\n#define HDR_FORMAT RGBA16F\n/*\nconst int colortex2Format = R16G16B16A16_FLOAT;\n*/\n"
+                "const bool colortex2Clear = false;\nconst vec4 colortex2ClearColor = vec4(0.5, 0.25, 0.0, 1.0);\n"
+                "const float sunPathRotation = -30.0;\nconst int shadowMapResolution = 2048;\n"
+                "/* RENDERTARGETS: 2 */\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
+            ),
+        }
+    )
+    _, m = _build(pack, tmp_path / "a")
+    t = m["targets"]["colortex2"]
+    assert (t["format"], t["clear"], t["clear_color"]) == ("RGBA16F", False, [0.5, 0.25, 0.0, 1.0])
+    assert m["settings"]["sunPathRotation"] == -30.0
+    assert m["shadow"]["shadowMapResolution"] == 2048
+
+
+def test_custom_textures_with_sidecars_and_slots(make_pack, tmp_path):
+    pack = make_pack(
+        {
+            "shaders/bundle.json": "{}",
+            "shaders/shaders.properties": (
+                "texture.deferred.3 = textures/cloud-water.png\ntexture.composite.lut = /textures/lut.png\n"
+                "texture.gbuffers.gaux1.2 = textures/lut.png\ntexture.noise = minecraft:dynamic/lightmap_1\n"
+            ),
+            "shaders/program/deferred.fsh": FSH,
+            "shaders/program/composite.fsh": FSH,
+            "shaders/textures/cloud-water.png": _png(4, 2),
+            "shaders/textures/cloud-water.png.enigmeta": "filter: nearest\nwrap: clamp\nmipmaps: true\nformat: R8G8B8A8_UNORM\n",
+            "shaders/textures/lut.png": _png(16, 1),
+        }
+    )
+    _, m = _build(pack, tmp_path / "a")
+    tex = {(t["stage"], t["name"]): t for t in m["textures"]}
+    cw = tex[("deferred", "3")]
+    assert (cw["slot"], cw["width"], cw["height"], cw["filter"], cw["wrap"], cw["mipmaps"], cw["format"]) == (
+        3, 4, 2, "nearest", "clamp", True, "RGBA8")
+    assert tex[("gbuffers", "gaux1")]["path"] == "assets/textures/lut.png"
+    assert tex[("*", "noisetex")]["resource_kind"] == "lightmap"
+    assert (tmp_path / "a" / "assets" / "textures" / "cloud-water.png").read_bytes()[:4] == b"\x89PNG"
+    deferred = next(p for p in m["passes"] if p["id"] == "deferred")
+    composite = next(p for p in m["passes"] if p["id"] == "composite")
+    assert "3" in deferred["textures"] and "3" not in composite.get("textures", [])
+    assert "lut" in composite["textures"]
+
+
+def test_missing_texture_is_an_error(make_pack, tmp_path):
+    pack = make_pack({"shaders/shaders.properties": "\ntexture.composite.lut = textures/nope.png\n", "shaders/composite.fsh": FSH})
+    r = build_pack(pack, tmp_path / "a")
+    (d,) = [d for d in r.errors]
+    assert (d.code, d.span.path, d.span.line) == ("EP280", "shaders/shaders.properties", 2)
+
+
+def test_materials_first_claim_wins_and_layers(make_pack, tmp_path):
+    pack = make_pack(
+        {
+            "shaders/block.properties": "block.10 = water stone\nblock.11 = stone:axis=y\nlayer.translucent = glass\n",
+            "shaders/composite.fsh": FSH,
+        }
+    )
+    r, m = _build(pack, tmp_path / "a")
+    blocks = [(b["block"], b["id"]) for b in m["materials"]["blocks"]]
+    assert ("minecraft:water", 10) in blocks and ("minecraft:stone", 10) in blocks
+    assert m["materials"]["layers"]["minecraft:glass"] == "translucent"
+    assert any(d.code == "EP142" for d in r.diagnostics)  # stone claimed twice
+
+
+def test_custom_uniforms_reach_manifest_in_dependency_order(make_pack, tmp_path):
+    pack = make_pack(
+        {
+            "shaders/shaders.properties": (
+                "uniform.float.sunHeight = clamp(sunDir + 1.0, 0.0, 1.0)\n"
+                "variable.float.sunDir = sunPosition.y / 100.0\n"
+            ),
+            "shaders/composite.fsh": FSH,
+        }
+    )
+    _, m = _build(pack, tmp_path / "a")
+    names = [u["name"] for u in m["custom_uniforms"]]
+    assert names == ["sunDir", "sunHeight"]
+    assert m["custom_uniforms"][1]["depends"] == ["sunDir"]
+
+
+def test_compute_programs_with_letters_run_before_their_slot(make_pack, tmp_path):
+    csh = "#version 430\nlayout(local_size_x = 8, local_size_y = 8) in;\nconst ivec3 workGroups = ivec3(4, 2, 1);\nvoid main() {}\n"
+    pack = make_pack(
+        {
+            "shaders/composite.fsh": FSH,
+            "shaders/composite.csh": csh,
+            "shaders/composite_a.csh": csh.replace("const ivec3 workGroups = ivec3(4, 2, 1);", "const vec2 workGroupsRender = vec2(0.5, 0.5);"),
+            "shaders/composite_c.csh": csh,
+        }
+    )
+    r, m = _build(pack, tmp_path / "a")
+    ids = _ids(m)
+    # composite.csh, composite_a.csh, then the fragment pass of the slot.
+    assert ids.index("composite_compute") + 1 == ids.index("composite_a") == ids.index("composite") - 1
+    comp = [p for p in m["passes"] if p["kind"] == "compute"]
+    assert [(p["id"], p["work_groups"], p["work_groups_render"]) for p in comp] == [
+        ("composite_compute", [4, 2, 1], None), ("composite_a", None, [0.5, 0.5])]
+    assert m["programs"]["composite_compute"]["stages"]["compute"]["entry"] == "shaders/composite.csh"
+    assert set(m["programs"]["composite"]["stages"]) == {"vertex", "fragment"}
+    assert any(d.code == "EP263" for d in r.diagnostics)  # composite_c after the missing _b
+
+
+def test_per_buffer_blend_for_unwritten_buffer_warns(make_pack, tmp_path):
+    pack = make_pack(
+        {
+            "shaders/shaders.properties": "blend.composite.colortex5 = off\n",
+            "shaders/composite.fsh": "#version 330 core\n/* RENDERTARGETS: 0 */\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n",
+        }
+    )
+    r, _ = _build(pack, tmp_path / "a")
+    (d,) = [d for d in r.diagnostics if d.code == "EP247"]
+    assert (d.span.path, d.span.line) == ("shaders/shaders.properties", 1)
