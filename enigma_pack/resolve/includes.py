@@ -182,6 +182,19 @@ class IncludeGraph:
         (``engine:shaders/…``) before it is reported: the engine library is the last fallback layer.
         """
         g = cls()
+
+        def chain(path: str) -> list[str]:
+            """`included from` notes: one path back from ``path`` to a program file."""
+            notes, seen_chain, cur = [], {path}, path
+            while True:
+                preds = sorted(g.graph.predecessors(cur)) if cur in g.graph else []
+                if not preds or preds[0] in seen_chain:
+                    return notes
+                site = g.graph.edges[preds[0], cur]["sites"][0]
+                notes.append(f"`{cur}` is included from `{preds[0]}:{site.line}`")
+                seen_chain.add(preds[0])
+                cur = preds[0]
+
         queue = list(dict.fromkeys(starts))
         seen = set(queue)
         while queue:
@@ -216,6 +229,7 @@ class IncludeGraph:
                             site_span,
                             f"Include `{target}` {what}",
                             help="Include files inside the pack; `/` means the pack's `shaders/` folder",
+                            notes=chain(path),
                         )
                         candidate = None
                     if candidate is not None and escaped is not None and escaped(candidate):
@@ -241,6 +255,7 @@ class IncludeGraph:
                                 site_span,
                                 f"Included file `{target}` does not exist (looked for `{candidate}`)",
                                 help=help_text or "Check the path; `/` means the pack's `shaders/` folder",
+                                notes=chain(path),
                             )
                 site = IncludeSite(path, i, col, end_col, target, delim, trailing, resolved)
                 node.includes.append(site)
