@@ -85,8 +85,14 @@ def report(diags, pack: Path, fmt: str, max_errors: int | None = None) -> None:
     display = _display_fn(pack)
     if fmt == "full":
         RENDERERS["full"](items, err, display, _line_reader(pack))
+    elif fmt == "sarif":
+        RENDERERS["sarif"](items, console.stdout(), display, read_line=_line_reader(pack),
+                           anchor="shaders/shaders.properties")
     else:
         RENDERERS[fmt](items, err if fmt != "json" else console.stdout(), display)
+    hidden = len(list(diags)) - len(items)
+    if hidden and fmt in ("full", "concise"):
+        err.print(f"… and {hidden} more error{'s' if hidden != 1 else ''} (--max-errors)", markup=False)
 
 
 selection_options = [
@@ -111,7 +117,7 @@ def _selection(profile, defines, sub_bundle, dimension):
 
 PACK_ARG = click.argument("pack", type=click.Path(exists=True, path_type=Path))
 FORMAT_OPT = click.option(
-    "--format", "fmt", type=click.Choice(["full", "concise", "json", "github"]), default=None,
+    "--format", "fmt", type=click.Choice(["full", "concise", "json", "github", "sarif"]), default=None,
     help="Diagnostic format (default: full on a terminal, concise otherwise).",
 )
 
@@ -187,6 +193,61 @@ def graph(pack: Path, dot: bool, profile, defines, sub_bundle, dimension, fmt) -
             add(tree.add(r), r, (r,))
         out.print(tree)
     sys.exit(1 if diags.has_errors else 0)
+
+
+@main.command()
+@PACK_ARG
+@with_selection
+@FORMAT_OPT
+@click.option("--no-driver", is_flag=True, help="Skip the compile + link through the GL driver.")
+@click.option("--all-profiles", is_flag=True, help="Also lint every `profile.*` of shaders.properties.")
+@click.option(
+    "--options", "options_mode", type=click.Choice(["default", "pairwise", "exhaustive"]), default="default",
+    help="Boolean option combinations to lint (pairwise when exhaustive is too many).",
+)
+@click.option("--max-errors", type=click.IntRange(min=1), default=None, help="Print at most N errors.")
+@click.option("--no-cache", is_flag=True, help="Compile every program even if an identical one was compiled before.")
+@click.option("--cache-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Driver result cache folder.")
+@click.option("--keep-unused", is_flag=True, help="Compile unused functions too (Iris removes them before compiling).")
+def lint(pack: Path, profile, defines, sub_bundle, dimension, fmt, no_driver, all_profiles, options_mode,
+         max_errors, no_cache, cache_dir, keep_unused) -> None:
+    """Report every diagnostic of PACK: properties, includes, directives, fallbacks, pack rules, and
+    GLSL compile + link errors from the real driver, each at its pack file and line."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from . import console
+    from .lint.run import LintOptions, lint_pack
+
+    opts = LintOptions(
+        selection=_selection(profile, defines, sub_bundle, dimension),
+        driver=not no_driver,
+        all_profiles=all_profiles,
+        options=options_mode,
+        cache_dir=cache_dir,
+        use_cache=not no_cache,
+        iris_unused=not keep_unused,
+    )
+    err = console.stderr()
+    with Progress(
+        TextColumn("[progress.description]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+        console=err, transient=True, disable=not err.is_terminal,
+    ) as bar:
+        task = bar.add_task("lint", total=None)
+
+        def progress(what: str, i: int, n: int) -> None:
+            bar.update(task, description=what[:60], completed=i, total=n)
+
+        result = lint_pack(pack, opts, progress)
+    fmt = _fmt(fmt)
+    report(result.diagnostics, pack, fmt, max_errors)
+    if fmt in ("full", "concise"):
+        n_err = len(result.errors)
+        n_warn = sum(1 for d in result.diagnostics if d.severity.value == "warning")
+        how = f"{result.programs} program compiles ({result.compiled} compiled, {result.cached} cached) on {result.driver}" if result.driver else "no driver"
+        variants = f", {len(result.variants)} selections" if len(result.variants) > 1 else ""
+        style = "diag.error" if n_err else ("diag.warning" if n_warn else "result.ok")
+        err.print(f"[{style}]{n_err} error{'s' if n_err != 1 else ''}, {n_warn} warning{'s' if n_warn != 1 else ''}[/] — {how}{variants}", markup=True, highlight=False)
+    sys.exit(1 if result.errors else 0)
 
 
 @main.command()

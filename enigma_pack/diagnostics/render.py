@@ -10,6 +10,7 @@ from rich.console import Console
 from rich.text import Text
 
 from . import Diagnostic, Severity
+from .sarif import render_sarif
 
 PathFn = Callable[[str], str]
 
@@ -79,4 +80,10 @@ def render_github(diags: Iterable[Diagnostic], console: Console, display: PathFn
         console.print(Text(f"::{kind[d.severity]} {props}::{d.code} {msg}"), soft_wrap=True)
 
 
-RENDERERS = {"concise": render_concise, "full": render_full, "json": render_json, "github": render_github}
+RENDERERS = {
+    "concise": render_concise,
+    "full": render_full,
+    "json": render_json,
+    "github": render_github,
+    "sarif": render_sarif,
+}

@@ -82,6 +82,9 @@ class ResolvedPack:
     graph: IncludeGraph
     program_files: dict[str, list[str]]  # program key -> every file its flattening used
     diagnostics: list = field(default_factory=list)
+    option_set: object | None = None  # resolve.options.OptionSet (for lint rules)
+    layout_obj: PackLayout | None = None
+    fallback_rules: FallbackRules | None = None
 
     def invalidated(self, changed: set[str]) -> set[str]:
         """Program keys whose output may change when the pack files ``changed`` change.
@@ -452,6 +455,9 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
         texture_files=texture_files,
         graph=graph,
         program_files=program_files,
+        option_set=options,
+        layout_obj=layout,
+        fallback_rules=rules,
     )
 
 

@@ -12,7 +12,7 @@ EP102:
   summary: The pack has no `shaders/` folder and no program files
   what: Neither a `shaders/` folder nor program files (`*.vsh`, `*.fsh`, `*.csh`) were found at the pack root.
   why: Both the Enigma and the Iris layouts keep every program under `shaders/`.
-  example: MyPack/composite.fsh   # should be MyPack/shaders/composite.fsh
+  example: "MyPack/composite.fsh   (should be MyPack/shaders/composite.fsh)"
   fix: Move the programs into `shaders/` (Iris layout) or `shaders/program/` (Enigma layout).
 EP103:
   name: path-escapes-root

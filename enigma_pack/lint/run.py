@@ -1,0 +1,243 @@
+"""`enigma-pack lint`: the whole front end in collect mode, pack rules, and a compile + link of every
+resolved program through the real GL driver, for one selection or many (profiles, option combinations).
+
+Driver line numbers are never trusted on their own: sources are compiled with their ``#line`` lines
+blanked (``driver.prepare_source``), so every driver reports lines of the flattened file, which the
+manifest's source map turns into pack file:line — the same on Mesa, NVIDIA and AMD.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from ..build import open_source
+from ..diagnostics import Diagnostic, Diagnostics, Severity, Span
+from ..resolve.resolver import Selection, resolve_pack
+from .cache import DriverCache
+from .rules import run_rules
+
+#: Diagnostic codes of driver results (registered in ``codes/gl.yaml``).
+GL_CODES = {
+    "compile_error": "EP401",
+    "compile_warning": "EP402",
+    "link_error": "EP403",
+    "link_warning": "EP404",
+    "unavailable": "EP400",
+}
+
+
+@dataclass
+class LintOptions:
+    selection: Selection = field(default_factory=Selection)
+    driver: bool = True
+    all_profiles: bool = False
+    options: str = "default"  # default | pairwise | exhaustive
+    cache_dir: Path | None = None
+    use_cache: bool = True
+    iris_unused: bool = True  # remove unused functions before compiling, as Iris does
+
+
+@dataclass
+class LintResult:
+    diagnostics: list[Diagnostic]
+    variants: list[str]
+    programs: int = 0
+    compiled: int = 0
+    cached: int = 0
+    driver: str | None = None
+
+    @property
+    def errors(self) -> list[Diagnostic]:
+        return [d for d in self.diagnostics if d.severity is Severity.ERROR]
+
+
+def _variants(base_resolved, opts: LintOptions) -> list[tuple[str, Selection]]:
+    from .combos import changed_from_default, combinations, describe
+
+    out: list[tuple[str, Selection]] = [("default", opts.selection)]
+    if opts.all_profiles:
+        for prof in base_resolved.options["profiles"]:
+            if prof != opts.selection.profile:
+                out.append((f"--profile {prof}", dataclasses.replace(opts.selection, profile=prof)))
+    if opts.options != "default" and base_resolved.option_set is not None:
+        values = base_resolved.options["values"]
+        booleans = {n: values.get(n) == "true" for n in base_resolved.option_set.booleans}
+        mode = opts.options
+        try:
+            rows = combinations(booleans, mode)
+        except ValueError:
+            rows = combinations(booleans, "pairwise")
+        for row in rows:
+            changed = changed_from_default(row, booleans)
+            if not changed:
+                continue
+            defines = dict(opts.selection.defines)
+            defines.update({k: "true" if v else "false" for k, v in changed.items()})
+            out.append((describe(changed), dataclasses.replace(opts.selection, defines=defines)))
+    return out
+
+
+def _driver_diagnostics(program_key: str, pb, result, diags: Diagnostics, renderer: str) -> None:
+    from .driver import map_entry
+
+    for st in result.stages:
+        fs = pb.stages.get(st.stage)
+        sm = fs.source_map() if fs is not None else None
+        for e in st.entries:
+            where = map_entry(e, sm) if sm is not None and e.line is not None else None
+            span = Span(where[0], where[1], e.column or 1) if where else (Span(pb.entry_files.get(st.stage) or "<pack>", 1, 1))
+            code = GL_CODES["compile_error"] if e.severity == "error" else GL_CODES["compile_warning"]
+            if e.severity == "info":
+                continue
+            diags.emit(
+                code,
+                span,
+                f"{st.stage} shader of `{program_key}`: {e.message}",
+                notes=[f"{renderer}: `{e.raw.strip()}`"],
+            )
+    for e in result.link_entries:
+        code = GL_CODES["link_error"] if e.severity == "error" else GL_CODES["link_warning"]
+        if e.severity == "info":
+            continue
+        entry = next(iter(pb.entry_files.values()), None)
+        diags.emit(code, Span(entry, 1, 1) if entry else None, f"Linking `{program_key}`: {e.message}",
+                   notes=[f"{renderer}: `{e.raw.strip()}`"])
+    if not result.ok and not any(True for st in result.stages for _ in st.entries) and not result.link_entries:
+        entry = next(iter(pb.entry_files.values()), None)
+        diags.emit(GL_CODES["link_error"], Span(entry, 1, 1) if entry else None,
+                   f"`{program_key}` failed to compile or link without a log")
+
+
+class _Compiler:
+    """Compiles resolved programs once per distinct prepared source (memory + disk cache)."""
+
+    def __init__(self, opts: LintOptions) -> None:
+        self.opts = opts
+        self.cache = DriverCache(opts.cache_dir, enabled=opts.use_cache)
+        self.driver = None
+        self.compiled = 0
+        self.unavailable: str | None = None
+
+    def start(self) -> bool:
+        from .driver import Driver, DriverUnavailable
+
+        try:
+            self.driver = Driver(compat=True)
+        except DriverUnavailable as exc:
+            self.unavailable = f"{exc}. {getattr(exc, 'fix', '')}".strip()
+            return False
+        return True
+
+    def prepare(self, pb) -> dict[str, str]:
+        from .driver import prepare_source
+
+        out = {}
+        for stage, fs in pb.stages.items():
+            text = prepare_source(fs.text)
+            if self.opts.iris_unused:
+                try:
+                    from .unused import remove_unused_functions
+                except ImportError:  # pragma: no cover
+                    remove_unused_functions = None
+                if remove_unused_functions is not None:
+                    text, _removed = remove_unused_functions(text)
+            out[stage] = text
+        return out
+
+    def compile(self, pb):
+        from .driver import ProgramResult, StageResult
+        from .logs import parse_log
+
+        stages = self.prepare(pb)
+        key = DriverCache.key(self.driver.info.identity(), stages, f"unused={self.opts.iris_unused}")
+        hit = self.cache.get(key)
+        fam = self.driver.info.family
+        if hit is not None:
+            self.cache.hits += 1
+            return ProgramResult(
+                ok=hit["ok"],
+                stages=tuple(
+                    StageResult(s["stage"], s["ok"], s["log"], tuple(parse_log(s["log"], fam))) for s in hit["stages"]
+                ),
+                link_log=hit["link_log"],
+                link_entries=tuple(parse_log(hit["link_log"], fam)),
+            )
+        self.cache.misses += 1
+        self.compiled += 1
+        result = self.driver.compile_program(stages)
+        self.cache.put(
+            key,
+            {
+                "ok": result.ok,
+                "stages": [{"stage": s.stage, "ok": s.ok, "log": s.log} for s in result.stages],
+                "link_log": result.link_log,
+            },
+        )
+        return result
+
+    def close(self) -> None:
+        if self.driver is not None:
+            self.driver.close()
+
+
+def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, int, int], None] | None = None) -> LintResult:
+    """Lint ``pack`` (path or PackSource). Never raises for problems in the pack."""
+    opts = opts or LintOptions()
+    diags = Diagnostics()
+    source = open_source(pack, diags) if not hasattr(pack, "files") else pack
+    if source is None:
+        return LintResult(diags.sorted(), [])
+    base = resolve_pack(source, opts.selection, diags)
+    if base is None:
+        return LintResult(diags.sorted(), [])
+    run_rules(base, diags)
+    variants = _variants(base, opts)
+    compiler = _Compiler(opts) if opts.driver else None
+    driver_name = None
+    if compiler is not None and not compiler.start():
+        diags.emit(GL_CODES["unavailable"], None, f"No GL driver: {compiler.unavailable}",
+                   help="Install Mesa's EGL and llvmpipe (`apt-get install libegl1 libgl1-mesa-dri`) or pass `--no-driver`")
+        compiler = None
+    if compiler is not None:
+        driver_name = f"{compiler.driver.info.vendor} {compiler.driver.info.renderer}"
+    base_keys = set()
+    programs_total = 0
+    try:
+        for vi, (label, sel) in enumerate(variants):
+            if vi == 0:
+                resolved, vdiags = base, diags
+            else:
+                vdiags = Diagnostics()
+                resolved = resolve_pack(source, sel, vdiags)
+            if resolved is not None and compiler is not None:
+                keys = sorted(resolved.programs)
+                for i, key in enumerate(keys):
+                    if progress:
+                        progress(f"{label}: {key}", i + 1, len(keys))
+                    pb = resolved.programs[key]
+                    result = compiler.compile(pb)
+                    _driver_diagnostics(key, pb, result, vdiags, driver_name or "driver")
+                programs_total += len(keys)
+            if vi == 0:
+                base_keys = {(d.code, d.span, d.message) for d in diags}
+                continue
+            for d in vdiags:
+                if (d.code, d.span, d.message) in base_keys:
+                    continue
+                base_keys.add((d.code, d.span, d.message))
+                diags.add(dataclasses.replace(d, notes=d.notes + (f"only with `{label}`",)))
+    finally:
+        if compiler is not None:
+            compiler.close()
+    return LintResult(
+        diagnostics=diags.sorted(),
+        variants=[v[0] for v in variants],
+        programs=programs_total,
+        compiled=compiler.compiled if compiler else 0,
+        cached=compiler.cache.hits if compiler else 0,
+        driver=driver_name,
+    )

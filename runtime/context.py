@@ -1,0 +1,137 @@
+"""Turn "give me a GPU" into a headless moderngl context, plus the few GL calls moderngl lacks.
+
+The runtime needs OpenGL 4.3 core (compute shaders, image load/store, per-draw-buffer blending).
+Headless means EGL: Mesa's llvmpipe in CI, the vendor driver on a GPU machine. moderngl has no API
+for per-attachment blend state, so :class:`IndexedGL` fetches ``glEnablei`` and friends through the
+window system's ``GetProcAddress`` and calls them with ctypes.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+
+__all__ = ["ContextError", "create_context", "IndexedGL", "REQUIRED_GL"]
+
+#: OpenGL version the runtime needs, as moderngl's ``version_code``.
+REQUIRED_GL = 430
+
+_INSTALL_HINT = "install Mesa's EGL and GL drivers (`apt-get install libegl1 libgl1-mesa-dri`)"
+
+
+class ContextError(RuntimeError):
+    """No usable OpenGL context: no EGL library, no driver, or a GL older than 4.3."""
+
+    fix = _INSTALL_HINT
+
+
+def create_context(require: int = REQUIRED_GL, backend: str = "egl"):
+    """Create a standalone (headless) moderngl context.
+
+    Args:
+        require: Minimum OpenGL version as moderngl's version code (430 = 4.3).
+        backend: moderngl standalone backend; ``"egl"`` works without a display.
+
+    Returns:
+        A ``moderngl.Context`` of at least version ``require``.
+
+    Raises:
+        ContextError: The context cannot be created; the message says what to install.
+    """
+    try:
+        import moderngl
+    except ImportError as exc:  # pragma: no cover - moderngl is a hard dependency
+        raise ContextError(f"moderngl is not importable ({exc}); reinstall enigma-pack") from None
+    major, minor = divmod(require, 100)
+    minor //= 10
+    try:
+        ctx = moderngl.create_standalone_context(backend=backend, require=require)
+    except Exception as exc:  # noqa: BLE001 - glcontext raises bare Exceptions for missing libraries
+        reason = str(exc).strip() or type(exc).__name__
+        raise ContextError(
+            f"cannot create a headless OpenGL {major}.{minor} core context through {backend.upper()} "
+            f"({reason}); {_INSTALL_HINT}"
+        ) from None
+    if ctx.version_code < require:
+        found = ctx.version_code
+        ctx.release()
+        raise ContextError(
+            f"the driver offers OpenGL {found // 100}.{found % 100 // 10}, the runtime needs {major}.{minor}; "
+            f"{_INSTALL_HINT}"
+        )
+    return ctx
+
+
+def _proc_address_loader():
+    """Return ``name -> address`` for GL entry points of the current context, or None."""
+    for lib, fn in (("EGL", "eglGetProcAddress"), ("GL", "glXGetProcAddressARB")):
+        path = ctypes.util.find_library(lib)
+        if path is None:
+            continue
+        try:
+            handle = ctypes.CDLL(path)
+            get = getattr(handle, fn)
+        except (OSError, AttributeError):
+            continue
+        get.restype = ctypes.c_void_p
+        get.argtypes = [ctypes.c_char_p]
+        return lambda name, get=get: get(name.encode("ascii"))
+    return None
+
+
+_GL_BLEND = 0x0BE2
+_FACTORS = {
+    "ZERO": 0,
+    "ONE": 1,
+    "SRC_COLOR": 0x0300,
+    "ONE_MINUS_SRC_COLOR": 0x0301,
+    "SRC_ALPHA": 0x0302,
+    "ONE_MINUS_SRC_ALPHA": 0x0303,
+    "DST_ALPHA": 0x0304,
+    "ONE_MINUS_DST_ALPHA": 0x0305,
+    "DST_COLOR": 0x0306,
+    "ONE_MINUS_DST_COLOR": 0x0307,
+    "SRC_ALPHA_SATURATE": 0x0308,
+}
+
+
+def blend_factor(name: str) -> int:
+    """GL enum of a manifest blend factor name (``SRC_ALPHA`` -> 0x0302)."""
+    return _FACTORS[name]
+
+
+class IndexedGL:
+    """Per-draw-buffer blend state (GL 4.0 ``glEnablei``/``glBlendFuncSeparatei``) through ctypes.
+
+    ``available`` is False when the entry points cannot be found (an unusual window system); the
+    pipeline then blends every attachment like the first and reports it.
+    """
+
+    def __init__(self) -> None:
+        self.available = False
+        loader = _proc_address_loader()
+        if loader is None:
+            return
+        two = ctypes.CFUNCTYPE(None, ctypes.c_uint, ctypes.c_uint)
+        five = ctypes.CFUNCTYPE(None, ctypes.c_uint, ctypes.c_uint, ctypes.c_uint, ctypes.c_uint, ctypes.c_uint)
+        addresses = {n: loader(n) for n in ("glEnablei", "glDisablei", "glBlendFuncSeparatei")}
+        if not all(addresses.values()):
+            return
+        self._enable = two(addresses["glEnablei"])
+        self._disable = two(addresses["glDisablei"])
+        self._func = five(addresses["glBlendFuncSeparatei"])
+        self.available = True
+
+    def set_blend(self, index: int, blend) -> None:
+        """Set draw buffer ``index`` to a manifest blend value (``"off"`` or a factor mapping)."""
+        if blend == "off" or blend is None:
+            self._disable(_GL_BLEND, index)
+            return
+        self._enable(_GL_BLEND, index)
+        self._func(
+            index,
+            _FACTORS[blend["src"]],
+            _FACTORS[blend["dst"]],
+            _FACTORS[blend["src_alpha"]],
+            _FACTORS[blend["dst_alpha"]],
+        )

@@ -1,0 +1,144 @@
+"""`enigma-pack lint`: pack rules, driver errors mapped to pack lines through the source map (both
+`#line` conventions), option combinations, the driver cache, exit codes and formats."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from enigma_pack.cli import main
+from enigma_pack.lint.run import LintOptions, lint_pack
+from enigma_pack.resolve.resolver import Selection
+
+VSH_330 = "#version 330 core\nin vec3 vaPosition;\nvoid main() { gl_Position = vec4(vaPosition, 1.0); }\n"
+
+
+def _deep_pack(make_pack, version: str, name: str):
+    out_decl = "" if version == "120" else "out vec4 fragColor;\n"
+    write = "gl_FragData[0]" if version == "120" else "fragColor"
+    return make_pack(
+        {
+            "shaders/composite.fsh": (
+                f"#version {version}\n#include \"/lib/a.glsl\"\n{out_decl}"
+                f"void main() {{ {write} = vec4(level_a()); }}\n"
+            ),
+            "shaders/lib/a.glsl": '// level 1\n#include "b.glsl"\nfloat level_a() { return level_b(); }\n',
+            "shaders/lib/b.glsl": '// level 2\n#include "deep/c.glsl"\nfloat level_b() { return level_c(); }\n',
+            "shaders/lib/deep/c.glsl": "// level 3\nfloat level_c() {\n    return undefinedThing * 2.0;\n}\n",
+        },
+        name=name,
+    )
+
+
+def _errors(result, code=None):
+    return [d for d in result.errors if code is None or d.code == code]
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("version", ["120", "330 core"], ids=["glsl120-same-line", "glsl330-next-line"])
+def test_driver_error_three_includes_deep_maps_to_pack_line(make_pack, tmp_path, version):
+    pack = _deep_pack(make_pack, version, f"deep{version[:3]}")
+    result = lint_pack(pack, LintOptions(cache_dir=tmp_path / "cache"))
+    errs = _errors(result, "EP401")
+    assert errs, [d.concise() for d in result.diagnostics]
+    first = errs[0]
+    assert (first.span.path, first.span.line) == ("shaders/lib/deep/c.glsl", 3)
+    assert "undefinedThing" in first.message
+    assert "fragment shader of `composite`" in first.message
+
+
+@pytest.mark.gl
+def test_cli_lint_exit_codes_and_concise_line(runner, make_pack, tmp_path, monkeypatch):
+    pack = _deep_pack(make_pack, "330 core", "cli")
+    monkeypatch.setenv("ENIGMA_PACK_CACHE", str(tmp_path / "cache"))
+    r = runner.invoke(main, ["lint", str(pack), "--format", "concise"])
+    assert r.exit_code == 1, r.output
+    assert "shaders/lib/deep/c.glsl:3:" in r.stderr and "EP401" in r.stderr
+    assert "Traceback" not in r.output
+    clean = make_pack({"shaders/composite.fsh": "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"}, name="clean")
+    r = runner.invoke(main, ["lint", str(clean), "--format", "concise"])
+    assert r.exit_code == 0, r.output
+
+
+@pytest.mark.gl
+def test_option_flip_breaks_and_combination_is_named(make_pack, tmp_path):
+    pack = make_pack(
+        {
+            "shaders/composite.fsh": (
+                "#version 330 core\n#define FANCY // fancy path\n#define EXTRA // another toggle\nout vec4 c;\n"
+                "#ifdef EXTRA\n#endif\n"
+                "void main() {\n#ifdef FANCY\n    c = vec4(1.0);\n#else\n    c = vec4(brokenName);\n#endif\n}\n"
+            )
+        }
+    )
+    plain = lint_pack(pack, LintOptions(cache_dir=tmp_path / "c"))
+    assert not plain.errors
+    combos = lint_pack(pack, LintOptions(options="exhaustive", cache_dir=tmp_path / "c"))
+    errs = _errors(combos, "EP401")
+    assert errs and (errs[0].span.path, errs[0].span.line) == ("shaders/composite.fsh", 11)
+    assert any("-D FANCY=false" in n for n in errs[0].notes), errs[0].notes
+    assert not any("EXTRA" in n and "FANCY" not in n for n in errs[0].notes)
+    pair = lint_pack(pack, LintOptions(options="pairwise", cache_dir=tmp_path / "c"))
+    assert _errors(pair, "EP401")
+
+
+@pytest.mark.gl
+def test_second_lint_compiles_nothing(make_pack, tmp_path):
+    pack = _deep_pack(make_pack, "330 core", "cached")
+    first = lint_pack(pack, LintOptions(cache_dir=tmp_path / "cache"))
+    assert first.compiled == first.programs > 0 and first.cached == 0
+    second = lint_pack(pack, LintOptions(cache_dir=tmp_path / "cache"))
+    assert second.compiled == 0 and second.cached == second.programs
+    assert [d.concise() for d in second.diagnostics] == [d.concise() for d in first.diagnostics]
+    (pack / "shaders" / "lib" / "deep" / "c.glsl").write_text("// fixed\nfloat level_c() {\n    return 1.0;\n}\n")
+    third = lint_pack(pack, LintOptions(cache_dir=tmp_path / "cache"))
+    assert third.compiled == 1 and not third.errors
+
+
+def test_no_driver_never_imports_moderngl(tmp_path, make_pack):
+    import subprocess
+    import sys
+
+    pack = _deep_pack(make_pack, "330 core", "nodrv")
+    code = (
+        "import sys\nfrom enigma_pack.lint.run import LintOptions, lint_pack\n"
+        f"r = lint_pack({str(pack)!r}, LintOptions(driver=False))\n"
+        "assert r.compiled == 0 and r.driver is None\n"
+        "assert 'moderngl' not in sys.modules\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+
+
+def _rule_codes(result):
+    return {(d.code, d.span.path if d.span else None, d.span.line if d.span else None) for d in result.diagnostics}
+
+
+def test_pack_rules(make_pack):
+    pack = make_pack(
+        {
+            "shaders/shaders.properties": "blend.gbuffers_watr = off\nprogram.compsite1.enabled = false\n",
+            "shaders/composite.fsh": (
+                "#version 330 core\n#include <lib/x.glsl>\n#include \"lib/y.glsl\" // helpers\n"
+                "#define QUALITY 2 // [1 2 3]\nuniform sampler2D colortex9;\n/* RENDERTARGETS: 0,5 */\n"
+                "layout(location = 0) out vec4 c;\nlayout(location = 1) out vec4 d;\n"
+                "void main() { c = texture(colortex9, vec2(0.5)); d = vec4(0.0); }\n"
+            ),
+            "shaders/lib/x.glsl": "// x\n",
+            "shaders/lib/y.glsl": "// y\n",
+            "shaders/gbuffers_water.vsh": VSH_330,
+        }
+    )
+    result = lint_pack(pack, LintOptions(driver=False))
+    codes = _rule_codes(result)
+    assert ("EP300", "shaders/shaders.properties", 1) in codes  # blend.gbuffers_watr
+    assert ("EP300", "shaders/shaders.properties", 2) in codes  # program.compsite1
+    assert ("EP303", "shaders/composite.fsh", 2) in codes
+    assert ("EP304", "shaders/composite.fsh", 3) in codes
+    assert ("EP305", "shaders/composite.fsh", 4) in codes  # QUALITY never used
+    assert ("EP261", "shaders/gbuffers_water.vsh", 1) in codes
+    assert any(c[0] == "EP301" for c in codes)  # colortex5 written, never read
+    assert any(c[0] == "EP302" for c in codes)  # colortex9 read, never written
+    near = [d for d in result.diagnostics if d.code == "EP300" and "watr" in d.message][0]
+    assert near.help == "Did you mean `gbuffers_water`?"
