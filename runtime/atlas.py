@@ -293,12 +293,13 @@ def _short_grass(n, rng):
 
 
 def _sun(n, rng):
+    # Like the game's sun texture: a small square disc in the middle of a large quad.
     x, y = _grid(n)
     d = np.maximum(abs(x - 0.5), abs(y - 0.5))
-    core = d < 0.28
-    glow = np.clip(1.0 - (d - 0.28) / 0.22, 0.0, 1.0)
+    core = d < 0.13
+    glow = np.clip(1.0 - (d - 0.13) / 0.17, 0.0, 1.0)
     rgb = np.where(core[..., None], np.array([1.0, 1.0, 0.92]), np.array([1.0, 0.85, 0.45]))
-    return _rgba(rgb, np.where(core, 1.0, glow * 0.6))
+    return _rgba(rgb, np.where(core, 1.0, glow * glow * 0.5))
 
 
 def _moon(n, rng):
@@ -311,11 +312,13 @@ def _moon(n, rng):
 
 
 def _rain(n, rng):
+    # Two thin streaks per tile at random columns and heights; the mesh repeats the tile per block.
     x, y = _grid(n)
-    phase = rng.random(16)  # one random offset per design column
-    column = np.floor(x * 16.0).astype(int) % 16
-    streak = (column % 4 == 1) & (((y + phase[column]) % 1.0) < 0.45)
-    return _rgba(np.broadcast_to(np.array([0.62, 0.70, 0.86]), (n, n, 3)).copy(), np.where(streak, 0.7, 0.0))
+    column = np.floor(x * 16.0).astype(int)
+    alpha = np.zeros((n, n))
+    for col, start in zip(rng.choice(16, size=2, replace=False), rng.random(2)):
+        alpha[(column == col) & (((y - start) % 1.0) < 0.3)] = 0.75
+    return _rgba(np.broadcast_to(np.array([0.62, 0.70, 0.86]), (n, n, 3)).copy(), alpha)
 
 
 def _cloud(n, rng):

@@ -42,10 +42,11 @@ def test_driver_error_three_includes_deep_maps_to_pack_line(make_pack, tmp_path,
     result = lint_pack(pack, LintOptions(cache_dir=tmp_path / "cache"))
     errs = _errors(result, "EP401")
     assert errs, [d.concise() for d in result.diagnostics]
-    first = errs[0]
-    assert (first.span.path, first.span.line) == ("shaders/lib/deep/c.glsl", 3)
-    assert "undefinedThing" in first.message
-    assert "fragment shader of `composite`" in first.message
+    assert {(d.span.path, d.span.line) for d in errs} == {("shaders/lib/deep/c.glsl", 3)}
+    undefined = [d for d in errs if "undefinedThing" in d.message]
+    assert undefined and "fragment shader of `composite`" in undefined[0].message
+    line = "    return undefinedThing * 2.0;"
+    assert undefined[0].span.column == line.index("undefinedThing") + 1
 
 
 @pytest.mark.gl

@@ -36,6 +36,7 @@ __all__ = [
     "StageResult",
     "map_entry",
     "prepare_source",
+    "source_column",
 ]
 
 INSTALL_FIX = (
@@ -85,8 +86,8 @@ class DriverInfo:
         """A stable string naming this driver build, for cache keys.
 
         Examples:
-            >>> DriverInfo("Mesa", "llvmpipe (LLVM 15.0.6, 256 bits)", "4.6 (Compatibility Profile) Mesa 22.3.6",
-            ...            "4.60").identity()
+            >>> DriverInfo("Mesa", "llvmpipe (LLVM 15.0.6, 256 bits)",
+            ...            "4.6 (Compatibility Profile) Mesa 22.3.6", "4.60").identity()
             'Mesa|llvmpipe (LLVM 15.0.6, 256 bits)|4.6 (Compatibility Profile) Mesa 22.3.6|4.60'
         """
         return "|".join((self.vendor, self.renderer, self.version, self.glsl))
@@ -98,10 +99,11 @@ class DriverInfo:
         Mesa is checked first: radeonsi says vendor ``AMD`` but speaks Mesa's log format.
 
         Examples:
-            >>> DriverInfo("AMD", "AMD Radeon RX 6600 (radeonsi, navi23)", "4.6 (Compatibility Profile) Mesa 23.1",
-            ...            "4.60").family
+            >>> DriverInfo("AMD", "AMD Radeon RX 6600 (radeonsi, navi23)",
+            ...            "4.6 (Compatibility Profile) Mesa 23.1", "4.60").family
             'mesa'
-            >>> DriverInfo("NVIDIA Corporation", "NVIDIA GeForce RTX 3070/PCIe/SSE2", "4.6.0 NVIDIA 535", "4.60").family
+            >>> DriverInfo("NVIDIA Corporation", "NVIDIA GeForce RTX 3070/PCIe/SSE2",
+            ...            "4.6.0 NVIDIA 535", "4.60").family
             'nvidia'
         """
         text = " ".join((self.vendor, self.renderer, self.version))
@@ -257,6 +259,73 @@ def map_entry(entry: LogEntry, source_map: Mapping, *, prepared: bool = True) ->
     if entry.source is None or not 0 <= entry.source < len(files):
         return None
     return files[entry.source], entry.line
+
+
+def _collapsed_origins(line: str, starts_in_comment: bool) -> list[int]:
+    """For each character of ``line`` as Mesa's preprocessor re-prints it, its index in ``line``.
+
+    Mesa's glcpp turns every run of blanks and comments into one space before the compiler counts
+    columns (measured on llvmpipe 22.3: ``    c = vec4(x)`` reports ``x`` at 11, not 14).
+    """
+    origins: list[int] = []
+    i, n = 0, len(line)
+    gap_start = 0 if starts_in_comment else None
+    in_comment = starts_in_comment
+    while i < n:
+        if in_comment:
+            end = line.find("*/", i)
+            if end < 0:
+                i = n
+                break
+            in_comment, i = False, end + 2
+        elif line[i] in " \t\f\v":
+            gap_start = i if gap_start is None else gap_start
+            i += 1
+        elif line.startswith("//", i):
+            gap_start = i if gap_start is None else gap_start
+            i = n
+        elif line.startswith("/*", i):
+            gap_start = i if gap_start is None else gap_start
+            in_comment, i = True, i + 2
+        else:
+            if gap_start is not None:
+                origins.append(gap_start)
+                gap_start = None
+            origins.append(i)
+            i += 1
+    return origins
+
+
+def source_column(entry: LogEntry, text: str, family: str) -> int | None:
+    """The column of ``entry`` in the compiled ``text``, undoing the driver's re-spacing of the line.
+
+    Mesa reports columns of its preprocessed line, where indentation and every run of blanks or
+    comments is one space; this maps such a column back onto the source line. Other dialects'
+    columns are returned as they are. Macro expansions before the token on the same line still shift
+    Mesa's column (the flattened file keeps macros for the driver to expand), so that case stays
+    approximate.
+
+    Args:
+        entry: A log entry of the stage compiled from ``text``.
+        text: The stage text exactly as compiled (after :func:`prepare_source`), which has the same
+            lines as the flattened file.
+        family: :attr:`DriverInfo.family` of the driver that wrote the log.
+
+    Examples:
+        >>> e = LogEntry("error", 0, 2, 11, None, "`x' undeclared", "")
+        >>> source_column(e, "void main() {\\n    c = vec4(x);\\n}", "mesa")
+        14
+    """
+    if entry.column is None or entry.line is None or family != "mesa":
+        return entry.column
+    lines = text.split("\n")
+    if not 1 <= entry.line <= len(lines):
+        return entry.column
+    starts = _block_comment_starts(lines[: entry.line])
+    origins = _collapsed_origins(lines[entry.line - 1], starts[entry.line - 1])
+    if not 1 <= entry.column <= len(origins):
+        return entry.column
+    return origins[entry.column - 1] + 1
 
 
 # --------------------------------------------------------------------------------------------------
@@ -590,7 +659,10 @@ class Driver:
         named.sort(key=lambda st: order.index(st[0]))
         raw = self._backend.run(named)
         dialect = self.info.family
-        results = tuple(StageResult(stage, bool(ok), log, tuple(parse_log(log, dialect))) for stage, ok, log in raw["stages"])
+        results = tuple(
+            StageResult(stage, bool(ok), log, tuple(parse_log(log, dialect)))
+            for stage, ok, log in raw["stages"]
+        )
         link_log = raw["link_log"]
         ok = bool(results) and all(r.ok for r in results) and bool(raw["linked"])
         return ProgramResult(ok, results, link_log, tuple(parse_log(link_log, dialect)))

@@ -59,12 +59,14 @@ _AMD_UNLOCATED = re.compile(r"^(?:ERROR|WARNING): (?P<sev>error|warning)\((?P<co
 # and the 3Dlabs-derived front ends of older Intel/AMD/Apple drivers. The source is matched lazily so
 # a Windows path with a drive colon still splits at the first `:<digits>:`.
 _GLSLANG = re.compile(
-    r"^(?P<sev>ERROR|WARNING|NOTE|INFO|UNIMPLEMENTED): (?P<src>\S.*?):(?P<line>\d+):(?:(?P<col>\d+):)? ?(?P<msg>.*)$"
+    r"^(?P<sev>ERROR|WARNING|NOTE|INFO|UNIMPLEMENTED): "
+    r"(?P<src>\S.*?):(?P<line>\d+):(?:(?P<col>\d+):)? ?(?P<msg>.*)$"
 )
 # A message without a location: link logs of every driver (`error: fragment shader lacks `main'`,
 # glslang's `ERROR: Linking fragment stage: …`). Mesa's linker separates repeated messages with `.`.
 _UNLOCATED = re.compile(
-    r"^\.?(?P<sev>fatal error|error|warning|info|note|ERROR|WARNING|INFO|NOTE)(?: (?P<code>[A-Z]\d{4}))?: ?(?P<msg>.*)$"
+    r"^\.?(?P<sev>fatal error|error|warning|info|note|ERROR|WARNING|INFO|NOTE)"
+    r"(?: (?P<code>[A-Z]\d{4}))?: ?(?P<msg>.*)$"
 )
 
 _TRAILER = re.compile(r"\d+ compilation errors?\.\s+No code generated\.?\s*$")

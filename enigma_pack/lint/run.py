@@ -81,15 +81,16 @@ def _variants(base_resolved, opts: LintOptions) -> list[tuple[str, Selection]]:
     return out
 
 
-def _driver_diagnostics(program_key: str, pb, result, diags: Diagnostics, renderer: str) -> None:
-    from .driver import map_entry
+def _driver_diagnostics(program_key: str, pb, result, prepared: dict, family: str, diags: Diagnostics, renderer: str) -> None:
+    from .driver import map_entry, source_column
 
     for st in result.stages:
         fs = pb.stages.get(st.stage)
         sm = fs.source_map() if fs is not None else None
         for e in st.entries:
             where = map_entry(e, sm) if sm is not None and e.line is not None else None
-            span = Span(where[0], where[1], e.column or 1) if where else (Span(pb.entry_files.get(st.stage) or "<pack>", 1, 1))
+            col = source_column(e, prepared.get(st.stage, ""), family) if where else None
+            span = Span(where[0], where[1], col or e.column or 1) if where else (Span(pb.entry_files.get(st.stage) or "<pack>", 1, 1))
             code = GL_CODES["compile_error"] if e.severity == "error" else GL_CODES["compile_warning"]
             if e.severity == "info":
                 continue
@@ -135,20 +136,12 @@ class _Compiler:
     def prepare(self, pb) -> dict[str, str]:
         from .driver import prepare_source
 
-        out = {}
-        for stage, fs in pb.stages.items():
-            text = prepare_source(fs.text)
-            if self.opts.iris_unused:
-                try:
-                    from .unused import remove_unused_functions
-                except ImportError:  # pragma: no cover
-                    remove_unused_functions = None
-                if remove_unused_functions is not None:
-                    text, _removed = remove_unused_functions(text)
-            out[stage] = text
-        return out
+        # Iris removes unused functions before compiling (its CompatibilityTransformer); without it
+        # real packs fail on functions that reference uniforms a program never declares.
+        return {stage: prepare_source(fs.text, remove_unused=self.opts.iris_unused) for stage, fs in pb.stages.items()}
 
     def compile(self, pb):
+        """(ProgramResult, prepared stage texts) — from the cache when an identical program was seen."""
         from .driver import ProgramResult, StageResult
         from .logs import parse_log
 
@@ -158,7 +151,7 @@ class _Compiler:
         fam = self.driver.info.family
         if hit is not None:
             self.cache.hits += 1
-            return ProgramResult(
+            return stages, ProgramResult(
                 ok=hit["ok"],
                 stages=tuple(
                     StageResult(s["stage"], s["ok"], s["log"], tuple(parse_log(s["log"], fam))) for s in hit["stages"]
@@ -177,7 +170,7 @@ class _Compiler:
                 "link_log": result.link_log,
             },
         )
-        return result
+        return stages, result
 
     def close(self) -> None:
         if self.driver is not None:
@@ -219,8 +212,8 @@ def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, in
                     if progress:
                         progress(f"{label}: {key}", i + 1, len(keys))
                     pb = resolved.programs[key]
-                    result = compiler.compile(pb)
-                    _driver_diagnostics(key, pb, result, vdiags, driver_name or "driver")
+                    prepared, result = compiler.compile(pb)
+                    _driver_diagnostics(key, pb, result, prepared, compiler.driver.info.family, vdiags, driver_name or "driver")
                 programs_total += len(keys)
             if vi == 0:
                 base_keys = {(d.code, d.span, d.message) for d in diags}

@@ -20,7 +20,7 @@ import re
 from dataclasses import dataclass
 from typing import Sequence
 
-__all__ = ["MaskedSource", "mask_source", "remove_unused_functions"]
+__all__ = ["MaskedSource", "mask_line", "mask_source", "remove_unused_functions"]
 
 _IDENT_RE = re.compile(r"[A-Za-z_]\w*")
 _STRUCTURE_RE = re.compile(r"[{}();]")
@@ -48,13 +48,13 @@ class MaskedSource:
     pasted: frozenset[str]
 
 
-def _mask_line(text: str, in_comment: bool) -> tuple[str, bool]:
+def mask_line(text: str, in_comment: bool) -> tuple[str, bool]:
     """Blank the comments of one line; returns the masked line and whether a ``/*`` stays open.
 
     Examples:
-        >>> _mask_line("a /* b */ c // d", False)
+        >>> mask_line("a /* b */ c // d", False)
         ('a         c     ', False)
-        >>> _mask_line("x */ y /* z", True)
+        >>> mask_line("x */ y /* z", True)
         ('     y     ', True)
     """
     if not in_comment and "/" not in text:
@@ -109,7 +109,7 @@ def mask_source(lines: Sequence[str]) -> MaskedSource:
     group: list[str] = []
     for text in lines:
         started_in_comment = in_comment
-        masked, in_comment = _mask_line(text, in_comment)
+        masked, in_comment = mask_line(text, in_comment)
         if continuing or (not started_in_comment and masked.lstrip().startswith("#")):
             out.append(" " * len(text))
             directive.append(True)

@@ -1,0 +1,42 @@
+# Codes of the GL driver side of `enigma-pack lint` (EP400–EP429): results of compiling and linking
+# each resolved program through a real driver (Mesa llvmpipe in CI), mapped back to pack file:line.
+EP400:
+  name: driver-unavailable
+  severity: error
+  summary: No GL driver could be started, so programs were not compiled
+  what: "`enigma-pack lint` compiles every program through a real OpenGL driver on a headless EGL context. The context could not be created: EGL, Mesa's DRI driver or moderngl is missing, or the driver process died."
+  why: Without a driver only the front end's own checks ran; errors that only the GLSL compiler finds (types, undeclared names, stage interfaces) went unchecked.
+  example: "No GL driver: cannot create an EGL context (libEGL.so.1: cannot open shared object file)"
+  fix: Install Mesa's EGL and software GL driver (`apt-get install libegl1 libgl1-mesa-dri`), or pass `--no-driver` to lint without compiling.
+EP401:
+  name: glsl-compile-error
+  severity: error
+  summary: The GL driver rejects a shader stage
+  what: Compiling a flattened program stage failed; the driver's message is shown at the pack file and line it came from.
+  why: A stage that does not compile fails the whole program in game (Iris reports "Failed to compile shaders" and keeps the previous pack).
+  example: "shaders/lib/common.glsl:4:21: EP401 fragment shader of `composite`: `undefinedVar' undeclared"
+  fix: Fix the GLSL at the reported line; the note names the driver that reported it.
+EP402:
+  name: glsl-compile-warning
+  severity: warning
+  summary: The GL driver warns about a shader stage that compiles
+  what: "A stage compiled, but its info log carries a warning (an unsupported `#extension … : warn`, a variable used uninitialized, …)."
+  why: Warnings on one driver are often errors on another, and an uninitialized value renders differently per driver.
+  example: "shaders/composite.fsh:6:11: EP402 fragment shader of `composite`: `i' used uninitialized"
+  fix: Change the code so the driver has nothing to warn about (initialize the variable, drop or guard the extension).
+EP403:
+  name: glsl-link-error
+  severity: error
+  summary: The program's stages compile but do not link
+  what: Linking the compiled stages of one program failed, e.g. a fragment input the vertex stage declares with another type, or a stage without `main`.
+  why: A program that does not link is unusable, exactly like one that does not compile.
+  example: "EP403 Linking `composite`: vertex shader output `texcoord' declared as type `vec3', but fragment shader input declared as type `vec2'"
+  fix: Make the stages agree on the name, type and qualifiers of every varying, and give each stage a `main`.
+EP404:
+  name: glsl-link-warning
+  severity: warning
+  summary: The GL driver warns while linking a program
+  what: The program linked, but the link log carries a warning, e.g. a fragment input that the vertex stage never writes.
+  why: An unwritten varying holds an undefined value, which differs between drivers.
+  example: "EP404 Linking `composite`: fragment shader varying texcoord not written by vertex shader"
+  fix: Write every varying the next stage reads, or remove the unused input.
