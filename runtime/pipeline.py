@@ -271,7 +271,7 @@ class CompiledProgram:
     compute: bool = False
     patches: bool = False
     local_size: tuple[int, int, int] = (1, 1, 1)
-    vaos: dict = field(default_factory=dict)
+    vaos: dict = field(default_factory=dict)  # key -> (owner mesh or None, vertex array)
 
 
 @dataclass
@@ -538,7 +538,7 @@ class Pipeline:
         """Free every GPU object the pipeline created (the context stays)."""
         self.targets.release()
         for cp in self.programs.values():
-            for vao in cp.vaos.values():
+            for _owner, vao in cp.vaos.values():
                 vao.release()
             cp.program.release()
         if self._scene_cache is not None:
@@ -594,7 +594,8 @@ class Pipeline:
         if meshes is None:
             from .mesh import build_scene_meshes
 
-            meshes = build_scene_meshes(scene, self.block_id)
+            spr = float((self.manifest.get("settings") or {}).get("sunPathRotation", 0.0) or 0.0)
+            meshes = build_scene_meshes(scene, self.block_id, sun_path_rotation=spr)
         if self._scene_cache is not None:
             for gm in self._scene_cache[2].values():
                 if gm is not None:
@@ -964,7 +965,7 @@ class Pipeline:
         write = bool((spec.get("depth") or {}).get("write", False))
         fbo.depth_mask = write
         self._apply_state(spec, len(colors), depth is not None)
-        overlay, world_to_clip = pass_uniforms(frame, spec)
+        overlay, world_to_clip = pass_uniforms(frame, spec, getattr(mesh.mesh, "origin", None))
         self._uniforms(cp, frame, overlay)
         self._bind(index, cp, spec)
         vao = self._vao(cp, mesh)
@@ -1020,15 +1021,15 @@ class Pipeline:
         return content
 
     def _fullscreen_vao(self, cp: CompiledProgram):
-        vao = cp.vaos.get("fullscreen")
-        if vao is not None:
-            return vao
+        entry = cp.vaos.get("fullscreen")
+        if entry is not None:
+            return entry[1]
         if self._fullscreen_vbo is None:
             self._fullscreen_vbo = self.ctx.buffer(_fullscreen_vertices().tobytes())
             self._fullscreen_layout = _mesh_layout(VERTEX_DTYPE)
         _dtype, fields, stride = self._fullscreen_layout
         vao = self.ctx.vertex_array(cp.program, self._vertex_content(cp, self._fullscreen_vbo, fields, stride))
-        cp.vaos["fullscreen"] = vao
+        cp.vaos["fullscreen"] = (None, vao)
         return vao
 
     def _read_center_depth(self, frame) -> None:

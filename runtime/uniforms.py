@@ -7,8 +7,10 @@ converted when the component count matches, and is reported otherwise.
 
 Conventions (IRIS-FORMAT.md §9): view space is right-handed with the camera at the origin looking
 down -Z; ``gbufferModelView`` is the camera rotation only (player space has world axes and the
-camera at its origin); terrain vertices are world positions and ``chunkOffset`` moves them into
-player space. Matrices are numpy arrays, row-major, and are transposed on upload.
+camera at its origin). A mesh's vertices are relative to its ``origin`` (a world position; the scene
+meshes use the camera, so the offset is zero) and ``chunkOffset = origin - cameraPosition`` moves them
+into player space, as Iris's chunk offsets do. Matrices are numpy arrays, row-major, and are
+transposed on upload.
 
 The celestial model follows vanilla Minecraft: the sky angle eases the day fraction
 ``d = fract(worldTime / 24000 - 0.25)`` into ``(2d + (0.5 - cos(d*pi) / 2)) / 3`` (0 at noon), the sun
@@ -50,8 +52,8 @@ _FRAME_COUNTER_WRAP = 720720
 _CELESTIAL_DISTANCE = 100.0
 _SHADOW_CAMERA_DISTANCE = 100.0
 
-# Geometry whose vertices are already relative to the camera (drawn around the eye, like vanilla's
-# sky dome and celestial quads); the rest is in world space and gets chunkOffset = -cameraPosition.
+# For a mesh without an ``origin``: geometry drawn around the eye (vanilla's sky dome and celestial
+# quads) is camera-relative, the rest is in world coordinates.
 CAMERA_RELATIVE = frozenset({"sky", "sky_textured"})
 
 _BLEND_ENUMS = {
@@ -526,8 +528,14 @@ def _blend_func(spec: dict) -> tuple[int, int, int, int]:
     return tuple(_BLEND_ENUMS.get(blend.get(k, "ZERO"), 0) for k in ("src", "dst", "src_alpha", "dst_alpha"))
 
 
-def pass_uniforms(frame: FrameUniforms, spec: dict) -> tuple[dict, np.ndarray | None]:
+def pass_uniforms(frame: FrameUniforms, spec: dict, origin=None) -> tuple[dict, np.ndarray | None]:
     """Per-pass (and per-draw) values overlaid on the frame values, plus the culling matrix.
+
+    Args:
+        frame: This frame's values.
+        spec: The manifest pass.
+        origin: World position the drawn mesh's coordinates are relative to (geometry passes);
+            None: the camera for :data:`CAMERA_RELATIVE` geometry, the world origin otherwise.
 
     Returns:
         ``(values, world_to_clip)``: the overlay, and for geometry passes the matrix that takes the
@@ -545,7 +553,9 @@ def pass_uniforms(frame: FrameUniforms, spec: dict) -> tuple[dict, np.ndarray | 
             mv, proj = frame.shadow_model_view, frame.shadow_projection
         else:
             mv, proj = frame.model_view, frame.projection
-        offset = np.zeros(3) if spec.get("geometry") in CAMERA_RELATIVE else -frame.camera_position
+        if origin is None:
+            origin = frame.camera_position if spec.get("geometry") in CAMERA_RELATIVE else np.zeros(3)
+        offset = np.asarray(origin, dtype=np.float64) - frame.camera_position
         out["chunkOffset"] = tuple(float(x) for x in offset)
         world_to_clip = proj @ mv @ translation(offset)
     else:

@@ -45,6 +45,7 @@ def test_grammar_is_strict_lalr(name, monkeypatch):
         calls.append(Path(str(grammar_filename)).stem)
         assert options.get("parser") == "lalr", f"{name} is not loaded as LALR"
         options["strict"] = True
+        options["cache"] = False  # a cached table would skip the strict checks
         return original_open(cls, grammar_filename, rel_to, **options)
 
     monkeypatch.setattr(lark.Lark, "open", classmethod(strict_open))

@@ -188,7 +188,7 @@ def rule_glsl(resolved, diags: Diagnostics) -> None:
     entries = set()
     for key, pb in sorted(resolved.programs.items()):
         for stage, fs in sorted(pb.stages.items()):
-            check_glsl(fs.lines, fs.expanded, stage, diags)
+            check_glsl(fs.lines, fs.expanded, stage, diags, version=fs.version)
         entries.update(f for f in pb.entry_files.values() if f and not f.startswith("engine:"))
     for path in sorted(entries):
         node = resolved.graph.nodes.get(path)

@@ -9,7 +9,7 @@ manifest's source map turns into pack file:line — the same on Mesa, NVIDIA and
 from __future__ import annotations
 
 import dataclasses
-import sys
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -21,6 +21,14 @@ from .cache import DriverCache
 from .rules import run_rules
 
 #: Diagnostic codes of driver results (registered in ``codes/gl.yaml``).
+#: Driver messages about resource limits of the lint machine (a software rasteriser has smaller
+#: limits than the GPUs packs target): reported as EP405 warnings, not as pack errors.
+LIMIT_MESSAGES = re.compile(
+    r"too much shared memory|too many (?:uniform|sampler|varying|input|output|texture|image)|"
+    r"exceeds? (?:the )?(?:maximum|limit)|not enough (?:registers|memory)",
+    re.I,
+)
+
 GL_CODES = {
     "compile_error": "EP401",
     "compile_warning": "EP402",
@@ -94,6 +102,8 @@ def _driver_diagnostics(program_key: str, pb, result, prepared: dict, family: st
             code = GL_CODES["compile_error"] if e.severity == "error" else GL_CODES["compile_warning"]
             if e.severity == "info":
                 continue
+            if LIMIT_MESSAGES.search(e.message):
+                code = "EP405"
             diags.emit(
                 code,
                 span,
@@ -104,6 +114,8 @@ def _driver_diagnostics(program_key: str, pb, result, prepared: dict, family: st
         code = GL_CODES["link_error"] if e.severity == "error" else GL_CODES["link_warning"]
         if e.severity == "info":
             continue
+        if LIMIT_MESSAGES.search(e.message):
+            code = "EP405"
         entry = next(iter(pb.entry_files.values()), None)
         diags.emit(code, Span(entry, 1, 1) if entry else None, f"Linking `{program_key}`: {e.message}",
                    notes=[f"{renderer}: `{e.raw.strip()}`"])

@@ -42,8 +42,8 @@ from typing import Mapping
 from lark import Lark, Token, Transformer, Tree, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
-from .._paths import grammar_path
 from ..diagnostics import Diagnostics, Span
+from .grammars import open_grammar
 
 __all__ = [
     "BINARY_OPS",
@@ -74,8 +74,7 @@ _OPERAND_START = {"NAME", "NUMBER", "LPAR", "MINUS", "BANG"}
 
 @functools.lru_cache(maxsize=1)
 def _parser() -> Lark:
-    return Lark.open(
-        str(grammar_path("expr")), parser="lalr", propagate_positions=True
+    return open_grammar("expr", parser="lalr", propagate_positions=True
     )
 
 

@@ -17,9 +17,9 @@ import re
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedInput
 
-from .._paths import grammar_path
 from ..diagnostics import Diagnostics, Span
 from .ast import PropEntry
+from .grammars import open_grammar
 
 _SIMPLE_ESCAPES = {"t": "\t", "n": "\n", "r": "\r", "f": "\f"}
 _LINE_BREAK = re.compile(r"\r\n|\r|\n")
@@ -29,8 +29,7 @@ _MAX_RECOVERIES = 32
 
 @functools.lru_cache(maxsize=1)
 def _parser() -> Lark:
-    return Lark.open(
-        grammar_path("properties"),
+    return open_grammar("properties",
         parser="lalr",
         lexer="contextual",
         propagate_positions=True,

@@ -39,9 +39,9 @@ from typing import Callable, Mapping, Sequence
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
-from .._paths import grammar_path
 from ..diagnostics import Diagnostics, Span
 from ..parse.ast import SourceLine
+from ..parse.grammars import open_grammar
 
 __all__ = [
     "DirectiveLine",
@@ -267,12 +267,12 @@ def _stringify(arg: list[tuple]) -> str:
 
 @functools.lru_cache(maxsize=1)
 def _ppline_parser() -> Lark:
-    return Lark.open(grammar_path("ppline"), parser="lalr", lexer="contextual", propagate_positions=True)
+    return open_grammar("ppline", parser="lalr", lexer="contextual", propagate_positions=True)
 
 
 @functools.lru_cache(maxsize=1)
 def _ppexpr_parser() -> Lark:
-    return Lark.open(grammar_path("ppexpr"), parser="lalr", lexer="contextual", propagate_positions=True)
+    return open_grammar("ppexpr", parser="lalr", lexer="contextual", propagate_positions=True)
 
 
 _DEFINE_HEAD_RE = re.compile(r"#\s*define\s+([A-Za-z_][A-Za-z0-9_]*)")

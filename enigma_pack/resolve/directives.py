@@ -28,10 +28,10 @@ from typing import Sequence
 from lark import Lark, Tree
 from lark.exceptions import UnexpectedInput
 
-from .._paths import grammar_path
 from ..diagnostics import Diagnostics, Span
 from ..manifest.formats import FORMATS, canonical_format, format_names
 from ..parse.ast import SourceLine
+from ..parse.grammars import open_grammar
 
 MAX_COLOR_BUFFERS = 16
 """Colour targets an Iris pack can use (``colortex0`` … ``colortex15``)."""
@@ -52,8 +52,7 @@ _JAVA_WS = "".join(chr(c) for c in range(0x21))
 
 @functools.lru_cache(maxsize=1)
 def _parser() -> Lark:
-    return Lark.open(
-        str(grammar_path("directives")),
+    return open_grammar("directives",
         parser="lalr",
         propagate_positions=True,
         start=list(_GRAMMAR_STARTS),
@@ -858,7 +857,12 @@ def _check_unknown(directive: ConstDirective, diags: Diagnostics) -> None:
     candidate = _SETTINGS_BY_LOWER.get(name.lower())
     if candidate is None:
         lower = name.lower()
-        similar = [n for k in (len(name) - 1, len(name), len(name) + 1) for n in _settings_by_length().get(k, ())]
+        # A typo keeps the length within one and (nearly always) the first letter: a cheap
+        # prefilter before difflib, which is slow over hundreds of consts.
+        similar = [
+            n for k in (len(name) - 1, len(name), len(name) + 1) for n in _settings_by_length().get(k, ())
+            if n[0].lower() == lower[0]
+        ]
         for near in difflib.get_close_matches(name, similar, n=3, cutoff=0.9):
             # Appending to a directive name (`shadowDistanceSq`) is a naming habit, not a typo.
             near_lower = near.lower()

@@ -20,9 +20,9 @@ from typing import Mapping
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
-from .._paths import grammar_path
 from ..diagnostics import Diagnostics, Span
 from ..parse.expr import MAX_DEPTH, span_in_value, tree_depth
+from ..parse.grammars import open_grammar
 
 __all__ = ["evaluate_enabled"]
 
@@ -31,8 +31,7 @@ _LITERALS = {"true": True, "1": True, "false": False, "0": False}
 
 @functools.lru_cache(maxsize=1)
 def _parser() -> Lark:
-    return Lark.open(
-        str(grammar_path("boolexpr")), parser="lalr", propagate_positions=True
+    return open_grammar("boolexpr", parser="lalr", propagate_positions=True
     )
 
 

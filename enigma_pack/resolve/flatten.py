@@ -14,7 +14,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
-from ..diagnostics import Diagnostics, Span
+from ..diagnostics import Diagnostics
 from ..parse.ast import SourceLine
 from .cpp import Preprocessor
 from .includes import MAX_FLAT_LINES, IncludeGraph

@@ -42,10 +42,10 @@ from typing import Iterable, Mapping, Sequence
 from lark import Lark
 from lark.exceptions import UnexpectedInput
 
-from .._paths import grammar_path
 from ..diagnostics import Diagnostics, Span
 from ..parse.ast import PropEntry
 from ..parse.expr import span_in_value
+from ..parse.grammars import open_grammar
 
 __all__ = [
     "LAYERS",
@@ -146,8 +146,7 @@ _INT_MIN, _INT_MAX = -(2**31), 2**31 - 1
 
 @functools.lru_cache(maxsize=1)
 def _parser() -> Lark:
-    return Lark.open(
-        str(grammar_path("blockentry")), parser="lalr", propagate_positions=True
+    return open_grammar("blockentry", parser="lalr", propagate_positions=True
     )
 
 

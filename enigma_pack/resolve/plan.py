@@ -17,7 +17,7 @@ import yaml
 
 from .._paths import pack_path
 from ..diagnostics import Diagnostics, Span
-from ..parse.layout import ARRAY_GROUPS, PackLayout, ProgramSet
+from ..parse.layout import PackLayout, ProgramSet
 from .glsl_scan import scan
 from .programs import FallbackRules
 from .properties import BlendMode, ShaderProperties, parse_blend

@@ -29,7 +29,6 @@ from ..parse.ast import PropEntry
 from ..parse.layout import PackLayout, ProgramSet, discover_layout
 from ..parse.properties import parse_properties
 from . import plan as planner
-from .cpp import Preprocessor  # noqa: F401  (re-exported for tests)
 from .flatten import FlatSource, flatten_stage
 from .includes import ENGINE_PREFIX, IncludeGraph
 from .macros import stage_macros, standard_macros

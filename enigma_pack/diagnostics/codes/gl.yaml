@@ -40,3 +40,11 @@ EP404:
   why: An unwritten varying holds an undefined value, which differs between drivers.
   example: "EP404 Linking `composite`: fragment shader varying texcoord not written by vertex shader"
   fix: Write every varying the next stage reads, or remove the unused input.
+EP405:
+  name: lint-driver-limit
+  severity: warning
+  summary: The program exceeds a resource limit of the lint machine's driver
+  what: The driver refused the program for a resource limit (shared memory, number of uniforms or samplers) rather than for an error in the code.
+  why: Software rasterisers such as llvmpipe have smaller limits than the GPUs packs target (32 KiB of compute shared memory on llvmpipe, 48 KiB or more on desktop GPUs), so this is not necessarily a bug of the pack.
+  example: "Linking `deferred4_a`: Too much shared memory used (36860/32768)"
+  fix: Check the limit on the GPUs you support; lower the usage if it is close to theirs too.

@@ -1,0 +1,113 @@
+# runtime.yaml: codes of the moderngl runtime and `enigma-pack render` (EP430-EP469).
+EP430:
+  name: gl-context-unavailable
+  severity: error
+  summary: No headless OpenGL 4.3 context could be created
+  what: The runtime asked EGL for a standalone OpenGL 4.3 core context and the system refused, or the driver offers an older OpenGL.
+  why: Rendering needs a real GL driver; on a machine without a GPU, Mesa's llvmpipe provides one through EGL.
+  example: enigma-pack render   # on a container without libEGL
+  fix: Install Mesa's EGL and GL drivers (`apt-get install libegl1 libgl1-mesa-dri`), or run on a machine with a GPU driver.
+EP431:
+  name: runtime-compile-failed
+  severity: error
+  summary: A program of the manifest does not compile on the rendering driver
+  what: The driver rejected a flattened stage when the runtime compiled the manifest's programs; the message is the driver's, at the pack file and line the source map gives.
+  why: A pass whose program does not compile cannot render, so no image is produced.
+  example: shaders/composite.fsh:7:5 error `colr` undeclared
+  fix: Fix the GLSL at the reported line; `enigma-pack lint` reports the same error for every profile.
+EP432:
+  name: runtime-link-failed
+  severity: error
+  summary: A program of the manifest does not link on the rendering driver
+  what: Every stage compiled but linking them failed, usually because a fragment input has no matching vertex output or the types differ.
+  why: An unlinked program cannot render its pass.
+  example: "fragment shader input `texcoord` has no matching output in the vertex shader"
+  fix: Declare the same `out`/`in` variables, with the same types, in consecutive stages.
+EP433:
+  name: target-format-substituted
+  severity: warning
+  summary: A render target is stored in a different format than the pack asked for
+  what: The driver cannot render to the target's format (for example `RGB9_E5`, or a three-channel float format on some drivers), so the runtime stores it with four channels or in `RGBA16F`.
+  why: Values read back from the extra channel, and the precision, differ from what Iris gives on a driver that supports the format.
+  example: const int colortex2Format = RGB9_E5;
+  fix: Use a colour-renderable format such as `RGBA16F` or `R11F_G11F_B10F`.
+EP434:
+  name: attachment-size-mismatch
+  severity: warning
+  summary: A pass writes buffers of different sizes
+  what: The targets a pass writes (and the depth buffer of a geometry pass) have different sizes, through `size.buffer.*`; the runtime drops the outputs that do not match.
+  why: A framebuffer's attachments must share one size; Iris rejects such a composite pass.
+  example: size.buffer.colortex4 = 0.5 0.5   # written together with colortex0 at full size
+  fix: Give every buffer a pass writes the same `size.buffer` setting, or write the small one in its own pass.
+EP435:
+  name: custom-texture-unloadable
+  severity: warning
+  summary: A custom texture cannot be loaded by the runtime
+  what: The file of a `texture.<stage>.<name>` entry is missing from the build output, is not a readable PNG, or a raw texture's file is shorter than its declared size and format need.
+  why: The sampler reads the render target or a black texture instead, so the image differs from the game.
+  example: texture.composite.colortex7 = textures/lut.dat TEXTURE_3D RGBA8 64 64 64 RGBA UNSIGNED_BYTE   # file of 1000 bytes
+  fix: Check the file and the size, pixel format and pixel type on the raw texture line.
+EP436:
+  name: resource-texture-unavailable
+  severity: warning
+  summary: A resource-location texture is not available in the runtime
+  what: A custom texture names a Minecraft resource (`minecraft:textures/...`) other than the dynamic lightmap; the headless runtime has no resource packs.
+  why: The sampler reads black instead of the game's texture.
+  example: texture.gbuffers.gaux1 = minecraft:textures/environment/sun.png
+  fix: Ship the texture in the pack and reference it by path.
+EP437:
+  name: uniform-type-mismatch
+  severity: warning
+  summary: A program declares a built-in uniform with an incompatible type
+  what: The program declares a uniform the runtime provides (for example `sunPosition`) with a type whose component count differs from Iris's, so the runtime leaves it unset (zero).
+  why: The program reads zero where Iris would also fail to provide the value.
+  example: uniform vec2 sunPosition;   // Iris gives a vec3
+  fix: Declare the uniform with Iris's type (IRIS-FORMAT.md §9).
+EP438:
+  name: custom-uniform-failed
+  severity: warning
+  summary: A custom uniform could not be computed in this frame
+  what: Evaluating a `uniform.*` or `variable.*` expression of shaders.properties failed (an input the runtime does not provide, or a dependency cycle), so the uniform is left unset.
+  why: Programs reading it see zero.
+  example: uniform.float.fade = smooth(unknownInput, 2.0)
+  fix: Use only built-in uniforms and earlier custom variables in the expression.
+EP439:
+  name: scene-unloadable
+  severity: error
+  summary: The scene cannot be loaded
+  what: The `--scene` name is not a built-in scene, or the YAML file is missing or malformed.
+  why: Nothing can be rendered without a scene.
+  example: enigma-pack render --scene sunsett
+  fix: Pass a built-in scene name (`default`, ...) or the path of a scene YAML file.
+EP440:
+  name: render-failed
+  severity: error
+  summary: The driver rejected a pass while rendering
+  what: A draw, dispatch or copy of a pass failed on the driver (an incomplete framebuffer, a dispatch the driver refuses).
+  why: The frame cannot be completed.
+  example: Pass `composite3` failed on the driver
+  fix: Check the pass's targets and formats; report the manifest if the pack is valid.
+EP441:
+  name: per-buffer-blend-unavailable
+  severity: warning
+  summary: Per-buffer blend modes cannot be applied on this driver
+  what: A pass blends its attachments differently (`blend.<program>.<buffer>`), but the runtime could not reach the driver's per-buffer blend entry points, so every attachment blends like the first.
+  why: Buffers meant to be written without blending are blended (or the reverse).
+  example: blend.gbuffers_water.colortex4 = off
+  fix: Render with a driver that exposes OpenGL 4.0 per-buffer blending through EGL or GLX.
+EP442:
+  name: unallocated-attachment
+  severity: warning
+  summary: A pass writes a target the manifest does not allocate
+  what: A pass lists an attachment whose target is missing from the manifest's `targets`, so its output is dropped.
+  why: The manifest is inconsistent; a manifest built by enigma-pack never does this.
+  example: '"attachments": [{"slot": 0, "target": "colortex9"}] with no `colortex9` target'
+  fix: Rebuild the manifest with `enigma-pack build`.
+EP443:
+  name: render-output-unwritable
+  severity: error
+  summary: The rendered image cannot be written
+  what: Writing the PNG to the `-o` path failed (a missing permission, a path that is a folder).
+  why: The render result would be lost.
+  example: enigma-pack render -o /readonly/render.png
+  fix: Choose a writable output path.
