@@ -164,7 +164,7 @@ def _render_manifest(root: Path, scene, size: tuple[int, int], pack: Path, fmt: 
         pipeline = Pipeline.from_manifest(load(root), root, ctx, size, diagnostics=diags)
         image = pipeline.render(scene)
     except PipelineError as exc:
-        for d in exc.diagnostics():
+        for d in _error_diagnostics(exc):
             diags.emit(d.code, d.span, d.message, help=d.help, notes=d.notes)
         _fail(diags, pack, fmt, "the pipeline did not run")
     finally:
@@ -172,3 +172,33 @@ def _render_manifest(root: Path, scene, size: tuple[int, int], pack: Path, fmt: 
             pipeline.release()
         ctx.release()
     return image, diags
+
+
+def _error_diagnostics(exc) -> list:
+    """Diagnostics of a runtime failure; driver logs go through lint's parser and column fix-up."""
+    from enigma_runtime.pipeline import ProgramError
+
+    if not isinstance(exc, ProgramError) or not exc.stage:
+        return exc.diagnostics()
+    try:
+        from .lint.driver import DriverInfo, map_entry, source_column
+        from .lint.logs import parse_log
+    except ImportError:  # pragma: no cover - lint ships with the package
+        return exc.diagnostics()
+    d = exc.driver
+    family = DriverInfo(d.get("vendor", ""), d.get("renderer", ""), d.get("version", ""), d.get("glsl", "")).family
+    record = exc.stages.get(exc.stage, {})
+    source_map = record.get("source_map")
+    text = exc.texts.get(exc.stage, "")
+    diags = Diagnostics()
+    for entry in parse_log(exc.log, family if family != "other" else None):
+        if entry.severity != "error":
+            continue
+        where = map_entry(entry, source_map) if source_map and entry.line is not None else None
+        if where is None or where[0].startswith("<"):
+            span = Span(record["entry"], 1, 1) if record.get("entry") else None
+        else:
+            span = Span(where[0], where[1], source_column(entry, text, family) or 1)
+        diags.emit("EP431", span, f"{exc.stage} shader of `{exc.program}`: {entry.message}",
+                   notes=[f"{d.get('renderer') or 'driver'}: `{entry.raw.strip()}`"])
+    return diags.sorted() or exc.diagnostics()

@@ -24,7 +24,16 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["GRID_COLUMNS", "GRID_ROWS", "TILE_NAMES", "TILES", "TORCH_STICK", "block_atlas", "tile_uv", "tile_uv_table"]
+__all__ = [
+    "GRID_COLUMNS",
+    "GRID_ROWS",
+    "TILES",
+    "TILE_NAMES",
+    "TORCH_STICK",
+    "block_atlas",
+    "tile_uv",
+    "tile_uv_table",
+]
 
 #: Tile names in index order; a tile's index is its position here.
 TILE_NAMES: tuple[str, ...] = (

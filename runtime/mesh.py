@@ -30,7 +30,7 @@ Vertex attributes (Iris names, see ``packs/engine/shaders/include/core.glsl``):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Collection, Mapping
 
 import numpy as np
@@ -310,7 +310,9 @@ def _tint_colours(kind: np.ndarray, temperature: np.ndarray) -> np.ndarray:
     return out
 
 
-def _cube_faces(world: World, tables: _Tables, block_light: np.ndarray, sky_light: np.ndarray) -> list[_Quads]:
+def _cube_faces(
+    world: World, tables: _Tables, block_light: np.ndarray, sky_light: np.ndarray
+) -> list[_Quads]:
     blocks = world.blocks
     sx, sy, sz = blocks.shape
     # Padding: open air around the sides and above, an opaque floor below the world. The world's
@@ -451,7 +453,8 @@ def _shape_quads(world: World, tables: _Tables, block_light, sky_light) -> list[
         own[:, 0] = np.maximum(own[:, 0], tables.emission[kind])
         temp = world.temperature[x, z] if world.temperature is not None else np.full(len(x), 0.5, np.float32)
         rgb = _tint_colours(tables.tint[kind], temp)
-        colour = np.concatenate([np.repeat(rgb[:, None, :], 4, axis=1), np.ones((len(x), 4, 1), np.float32)], axis=-1)
+        colour = np.ones((len(x), 4, 4), np.float32)
+        colour[..., :3] = rgb[:, None, :]
         for corners, uv_local, normal, tangent in templates:
             tiles = tables.tiles[kind, 0]
             uv, mid = _uv_in_tiles(tiles, uv_local)
@@ -559,10 +562,12 @@ def build_terrain_meshes(
     ids = np.array([-1 if b.shape == "none" else int(block_id(b.name, b.state_map)) for b in BLOCKS])
     tables = _Tables(ids)
     block_light, sky_light = light_levels(world)
-    parts = _cube_faces(world, tables, block_light, sky_light) + _shape_quads(world, tables, block_light, sky_light)
+    parts = _cube_faces(world, tables, block_light, sky_light)
+    parts += _shape_quads(world, tables, block_light, sky_light)
     camera = np.asarray(camera_position, dtype=np.float64)
     if not parts:
-        return {name: empty_mesh(tuple(camera)) for name in ("terrain_solid", "terrain_cutout", "terrain_translucent")}
+        names = ("terrain_solid", "terrain_cutout", "terrain_translucent")
+        return {name: empty_mesh(tuple(camera)) for name in names}
     quads = _Quads.concat(parts)
     kinds = np.concatenate([_kinds_of(p, world) for p in parts])
     return _group_terrain(quads, tables.layer[kinds], camera)
@@ -613,8 +618,8 @@ def _sky_mesh(radius: float, stacks: int = 16, slices: int = 32) -> Mesh:
         return np.stack([np.cos(la) * np.cos(lo), np.sin(la), np.cos(la) * np.sin(lo)], axis=-1)
 
     # Seen from inside, walking the quad BL -> BR -> TR -> TL is counter-clockwise when the
-    # longitude decreases to the right.
-    corners = np.stack([point(la0, lo1), point(la0, lo0), point(la1, lo0), point(la1, lo1)], axis=2)
+    # longitude increases to the right (+X towards +Z is clockwise seen from above).
+    corners = np.stack([point(la0, lo0), point(la0, lo1), point(la1, lo1), point(la1, lo0)], axis=2)
     corners = corners.reshape(-1, 4, 3)
     dirs = corners.mean(axis=1)
     normals = -dirs / np.linalg.norm(dirs, axis=1, keepdims=True)
@@ -681,7 +686,7 @@ def _cloud_mesh(scene: Scene, camera: np.ndarray) -> Mesh:
         a, b = np.nonzero(visible)
         if a.size == 0:
             continue
-        origin = np.stack([(ii[a, b]) * _CLOUD_CELL, np.full(a.size, base_y), kk[a, b] * _CLOUD_CELL], axis=-1)
+        origin = np.stack([ii[a, b] * _CLOUD_CELL, np.full(a.size, base_y), kk[a, b] * _CLOUD_CELL], axis=-1)
         corners.append(origin[:, None, :] + unit_corners[None] * size)
         normals.append(np.broadcast_to(normal, (a.size, 3)))
         tangents.append(np.broadcast_to(tangent, (a.size, 3)))
@@ -694,7 +699,8 @@ def _cloud_mesh(scene: Scene, camera: np.ndarray) -> Mesh:
     colour[..., :3] = shade[:, None, None]
     colour[..., 3] = 0.8
     uv, _ = _uv_in_tiles(np.full(len(corners), TILES["cloud"]), _CUBE[0][1])
-    return _plain_mesh(corners, np.concatenate(normals), np.concatenate(tangents), uv, colour, origin=tuple(camera))
+    normals, tangents = np.concatenate(normals), np.concatenate(tangents)
+    return _plain_mesh(corners, normals, tangents, uv, colour, origin=tuple(camera))
 
 
 _RAIN_RADIUS = 10
@@ -736,7 +742,9 @@ def _rain_mesh(scene: Scene, world: World, camera: np.ndarray) -> Mesh:
     normal = np.stack([to_cam[:, 0], np.zeros(len(centre)), to_cam[:, 1]], axis=-1)
     right = np.cross([0.0, 1.0, 0.0], normal) * 0.5
     up = np.array([0.0, 0.5, 0.0])
-    corners = np.stack([centre - right - up, centre + right - up, centre + right + up, centre - right + up], axis=1)
+    corners = np.stack(
+        [centre - right - up, centre + right - up, centre + right + up, centre - right + up], axis=1
+    )
     colour = np.ones((len(corners), 4, 4))
     colour[..., 3] = 0.6 * scene.rain
     uv, _ = _uv_in_tiles(np.full(len(corners), TILES["rain"]), _CUBE[0][1])

@@ -117,11 +117,14 @@ class ProgramError(PipelineError):
         stage: ``vertex``/``fragment``/... of the failing stage, or None for a link failure.
         log: The driver's log, verbatim.
         stages: The manifest's stage records (``source_map`` and ``entry`` per stage).
+        texts: The stage texts exactly as compiled (:func:`prepare_source`), for column fixes.
+        driver: ``vendor``, ``renderer``, ``version``, ``glsl`` of the context (log dialect).
     """
 
     code = "EP431"
 
-    def __init__(self, program: str, stage: str | None, log: str, stages: dict | None = None) -> None:
+    def __init__(self, program: str, stage: str | None, log: str, stages: dict | None = None,
+                 texts: dict | None = None, driver: dict | None = None) -> None:
         what = f"{stage} shader of `{program}` failed to compile" if stage else f"`{program}` failed to link"
         first = next((ln.strip() for ln in log.splitlines() if ln.strip()), "")
         super().__init__(f"{what}: {first}" if first else what)
@@ -129,6 +132,8 @@ class ProgramError(PipelineError):
         self.stage = stage
         self.log = log
         self.stages = stages or {}
+        self.texts = texts or {}
+        self.driver = driver or {}
 
     def diagnostics(self) -> list[Diagnostic]:
         """One diagnostic per driver error line, at the pack file and line it came from."""
@@ -203,18 +208,19 @@ _INCLUDE_WORD = re.compile(r"#(\s*)include")
 
 
 def prepare_source(text: str) -> str:
-    """The flattened text as the runtime compiles it, with the same number of lines.
+    """The flattened text as the runtime compiles it, with the same lines and columns.
 
     * ``#include`` inside comments is defused (moderngl expands an include directive anywhere in a
       source, comments included, and fails on names it does not know);
-    * ``#line`` directives are blanked, so every driver reports lines of the flattened file, which
-      the manifest's source map turns into pack lines regardless of the GLSL version's numbering.
+    * ``#line`` directives outside comments are blanked, so every driver reports lines of the
+      flattened file, which the manifest's source map turns into pack lines whatever the GLSL
+      version's numbering (the same preparation ``enigma-pack lint`` compiles).
 
     Examples:
         >>> prepare_source('// see #include "x"\\n#line 4 1\\nvoid main() {}\\n')
         '// see %include "x"\\n\\nvoid main() {}\\n'
-        >>> prepare_source('/* a\\n #include "y" */ int x;')
-        '/* a\\n %include "y" */ int x;'
+        >>> prepare_source('/* a\\n#line 3 */ int x;')
+        '/* a\\n#line 3 */ int x;'
     """
     out: list[str] = []
     i, n = 0, len(text)
@@ -223,18 +229,16 @@ def prepare_source(text: str) -> str:
             j = text.find("\n", i)
             j = n if j < 0 else j
             out.append(_INCLUDE_WORD.sub(r"%\1include", text[i:j]))
-            i = j
         elif text.startswith("/*", i):
             j = text.find("*/", i + 2)
             j = n if j < 0 else j + 2
             out.append(_INCLUDE_WORD.sub(r"%\1include", text[i:j]))
-            i = j
         else:
-            j_candidates = [k for k in (text.find("//", i), text.find("/*", i)) if k >= 0]
-            j = min(j_candidates) if j_candidates else n
-            out.append(text[i:j])
-            i = j
-    return _LINE_DIRECTIVE.sub("", "".join(out))
+            starts = [k for k in (text.find("//", i), text.find("/*", i)) if k >= 0]
+            j = min(starts) if starts else n
+            out.append(_LINE_DIRECTIVE.sub("", text[i:j]))
+        i = j
+    return "".join(out)
 
 
 def _split_moderngl_error(message: str) -> tuple[str | None, str]:
@@ -356,6 +360,25 @@ def material_lookup(materials: dict):
     return block_id
 
 
+def _eye_environment(scene) -> dict | None:
+    """``isEyeInWater`` and ``eyeBrightness`` from the block around the camera in the scene's world."""
+    settings = getattr(scene, "world", None)
+    position = getattr(getattr(scene, "camera", None), "position", None)
+    if settings is None or position is None:
+        return None
+    try:
+        from .world import WorldSettings, generate_world
+    except ImportError:
+        return None
+    if not isinstance(settings, WorldSettings):
+        return None
+    world = generate_world(settings)
+    name = world.block_at(position).name
+    block, sky = world.light_at(position)
+    medium = {"minecraft:water": 1, "minecraft:lava": 2, "minecraft:powder_snow": 3}.get(name, 0)
+    return {"isEyeInWater": medium, "eyeBrightness": (block * 16, sky * 16)}
+
+
 def _lightmap_data(daylight: float) -> np.ndarray:
     level = np.arange(16, dtype=np.float64) / 15.0
     bright = level / (4.0 - 3.0 * level)
@@ -453,6 +476,11 @@ class Pipeline:
         for key, record in sorted((self.manifest.get("programs") or {}).items()):
             self.programs[key] = self._compile(key, record)
 
+    def _driver_info(self) -> dict:
+        info = self.ctx.info
+        return {"vendor": info.get("GL_VENDOR", ""), "renderer": info.get("GL_RENDERER", ""),
+                "version": info.get("GL_VERSION", ""), "glsl": info.get("GL_SHADING_LANGUAGE_VERSION", "")}
+
     def _read_stage(self, record: dict) -> str:
         path = self.root / record["path"]
         return prepare_source(path.read_text(encoding="utf-8"))
@@ -468,16 +496,17 @@ class Pipeline:
                 return CompiledProgram(key, program, UniformWriter(program), compute=True,
                                        local_size=_local_size(texts["compute"]))
             if "vertex" not in texts or "fragment" not in texts:
-                raise ProgramError(key, None, "the manifest gives no vertex and fragment stage", stages)
+                raise ProgramError(key, None, "the manifest gives no vertex and fragment stage", stages, texts)
             outputs = {m.group(1): int(m.group(2)) for m in _OUT_COLOR.finditer(texts["fragment"])}
             kwargs = {_STAGE_ARGS[s]: t for s, t in texts.items() if s in _STAGE_ARGS}
             program = self.ctx.program(fragment_outputs=outputs or None, **kwargs)
         except moderngl.Error as exc:
             stage, log = _split_moderngl_error(str(exc))
-            raise ProgramError(key, stage, log, stages) from None
+            raise ProgramError(key, stage, log, stages, texts, self._driver_info()) from None
         except KeyError as exc:
             # moderngl's include expansion found an active `#include` the flattener left behind.
-            raise ProgramError(key, None, f"moderngl: {exc.args[0] if exc.args else exc}", stages) from None
+            raise ProgramError(key, None, f"moderngl: {exc.args[0] if exc.args else exc}", stages, texts,
+                               self._driver_info()) from None
         return CompiledProgram(key, program, UniformWriter(program), patches="tess_control" in texts or "tess_eval" in texts)
 
     # -- public API --------------------------------------------------------------------------
@@ -510,7 +539,7 @@ class Pipeline:
 
         gpu = self._scene_meshes(scene, meshes)
         self._ensure_atlas(atlas)
-        frame = frame_uniforms(scene, self.manifest, self.size, self.state, self._atlas_size)
+        frame = frame_uniforms(scene, self.manifest, self.size, self.state, self._atlas_size, _eye_environment(scene))
         self._frame = frame
         self._report_custom_errors()
         self.targets.fog_color = tuple(frame.values["fogColor"])

@@ -37,7 +37,7 @@ import difflib
 import math
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import yaml
@@ -67,7 +67,9 @@ class SceneError(Exception):
         column: 1-based column, when known.
     """
 
-    def __init__(self, message: str, path: str | None = None, line: int | None = None, column: int | None = None):
+    def __init__(
+        self, message: str, path: str | None = None, line: int | None = None, column: int | None = None
+    ):
         where = path or "<scene>"
         if line is not None:
             where += f":{line}" + (f":{column}" if column is not None else "")
@@ -156,7 +158,8 @@ class Camera:
     def view_projection(self, aspect: float, world: bool = False) -> np.ndarray:
         """Projection × view, for culling: player space -> clip (or world -> clip with ``world``)."""
         view = self.world_view_matrix() if world else self.view_matrix()
-        return (self.projection_matrix(aspect).astype(np.float64) @ view.astype(np.float64)).astype(np.float32)
+        proj = self.projection_matrix(aspect).astype(np.float64)
+        return (proj @ view.astype(np.float64)).astype(np.float32)
 
 
 @dataclass(frozen=True, slots=True)
@@ -266,8 +269,10 @@ def load_scene(spec: str | Path | None) -> Scene:
     if spec is None:
         spec = DEFAULT_SCENE
     text_spec = str(spec)
-    looks_like_path = isinstance(spec, Path) or any(s in text_spec for s in ("/", "\\")) or text_spec.endswith(
-        (".yaml", ".yml")
+    looks_like_path = (
+        isinstance(spec, Path)
+        or any(s in text_spec for s in ("/", "\\"))
+        or text_spec.endswith((".yaml", ".yml"))
     )
     if not looks_like_path:
         names = builtin_scenes()
@@ -327,7 +332,9 @@ def parse_scene(text: str, path: str | None = None, default_name: str = DEFAULT_
     return Scene(
         name=reader.string(top["name"], "name") if "name" in top else base.name,
         camera=camera,
-        time_ticks=reader.integer(top["time_ticks"], "time_ticks") if "time_ticks" in top else base.time_ticks,
+        time_ticks=(
+            reader.integer(top["time_ticks"], "time_ticks") if "time_ticks" in top else base.time_ticks
+        ),
         rain=reader.number(top["rain"], "rain", 0.0, 1.0) if "rain" in top else base.rain,
         size=reader.size(top["size"]) if "size" in top else base.size,
         world=world,
@@ -359,7 +366,8 @@ class _Reader:
             label = key if where == "scene" else f"{where}.{key}"
             if key not in allowed:
                 close = difflib.get_close_matches(str(key), allowed, n=1)
-                hint = f"; did you mean `{close[0]}`?" if close else ""
+                suggestion = close[0] if where == "scene" or not close else f"{where}.{close[0]}"
+                hint = f"; did you mean `{suggestion}`?" if close else ""
                 raise self.fail(key_node, f"Unknown key `{label}`{hint}")
             if key in out:
                 raise self.fail(key_node, f"Key `{label}` is given twice")
@@ -402,12 +410,15 @@ class _Reader:
         return tuple(self.number(n, where) for n in node.value)  # type: ignore[return-value]
 
     def size(self, node: yaml.Node) -> tuple[int, int]:
-        if isinstance(node, yaml.ScalarNode) and isinstance(_construct(node), str):
+        if isinstance(node, yaml.ScalarNode):
+            # The raw text, not the typed value: YAML reads `0x10` as the hex integer 16.
             parts = str(node.value).lower().split("x")
             if len(parts) == 2 and all(p.strip().isdigit() for p in parts):
                 w, h = (int(p) for p in parts)
             else:
-                raise self.fail(node, f"`size` must be `WIDTHxHEIGHT` or `[width, height]`, got `{node.value}`")
+                raise self.fail(
+                    node, f"`size` must be `WIDTHxHEIGHT` or `[width, height]`, got `{node.value}`"
+                )
         elif isinstance(node, yaml.SequenceNode) and len(node.value) == 2:
             w, h = (self.integer(n, "size") for n in node.value)
         else:
@@ -429,8 +440,9 @@ class _Reader:
             d = np.subtract(target, position)
             if not np.any(d):
                 raise self.fail(keys["look_at"], "`camera.look_at` must differ from `camera.position`")
-            values["yaw"] = math.degrees(math.atan2(-d[0], d[2]))
-            values["pitch"] = math.degrees(math.atan2(-d[1], math.hypot(d[0], d[2])))
+            # `+ 0.0` turns a negative zero into zero, so the scene prints as expected.
+            values["yaw"] = math.degrees(math.atan2(-d[0], d[2])) + 0.0
+            values["pitch"] = math.degrees(math.atan2(-d[1], math.hypot(d[0], d[2]))) + 0.0
         if "yaw" in keys:
             values["yaw"] = self.number(keys["yaw"], "camera.yaw")
         if "pitch" in keys:
@@ -443,7 +455,10 @@ class _Reader:
             values["far"] = self.number(keys["far"], "camera.far", 0.0, None, open_lo=True)
         camera = replace(base, **values)
         if camera.far <= camera.near:
-            raise self.fail(keys.get("far", node), f"`camera.far` ({camera.far}) must exceed `camera.near` ({camera.near})")
+            raise self.fail(
+                keys.get("far", node),
+                f"`camera.far` ({camera.far}) must exceed `camera.near` ({camera.near})",
+            )
         return camera
 
     def world(self, node: yaml.Node) -> WorldSettings:
@@ -467,7 +482,8 @@ class _Reader:
             where = keys.get("sea_level", keys.get("height", node))
             raise self.fail(
                 where,
-                f"`world.sea_level` ({settings.sea_level}) must be at least 8 below `world.height` ({settings.height})",
+                f"`world.sea_level` ({settings.sea_level}) must be at least 8 below"
+                f" `world.height` ({settings.height})",
             )
         return settings
 

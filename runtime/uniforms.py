@@ -158,7 +158,7 @@ def celestial(world_time: float, sun_path_rotation: float = 0.0) -> Celestial:
         >>> round(c.sun_angle, 3), [round(float(x), 3) for x in c.sun]
         (0.25, [0.0, 1.0, 0.0])
         >>> c = celestial(0)                         # sunrise: the sun is low in the east (+X)
-        >>> round(c.sun_angle, 3), c.sun[0] > 0.9
+        >>> round(c.sun_angle, 3), bool(c.sun[0] > 0.9)
         (0.035, True)
         >>> round(celestial(18000).shadow_angle, 3)  # midnight: the moon casts the shadows
         0.25
@@ -319,7 +319,7 @@ def _halflife_mix(previous: float | None, target: float, half_life: float, dt: f
 
 
 def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameState,
-                   atlas_size: tuple[int, int] = (0, 0)) -> FrameUniforms:
+                   atlas_size: tuple[int, int] = (0, 0), eye: dict | None = None) -> FrameUniforms:
     """Compute every per-frame built-in uniform for ``scene`` at ``size`` (custom ones included).
 
     Args:
@@ -329,11 +329,13 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
         size: Output size in pixels.
         state: Carried between frames; updated in place.
         atlas_size: Size of the block atlas (``atlasSize``).
+        eye: What surrounds the eye, from the scene's world: ``isEyeInWater`` (0 air, 1 water,
+            2 lava) and ``eyeBrightness`` (block, sky light × 16); air in daylight when omitted.
     """
     w, h = size
     aspect = w / max(h, 1)
     camera = scene.camera
-    model_view, proj, eye = _camera_parts(camera, aspect)
+    model_view, proj, cam_pos = _camera_parts(camera, aspect)
     planes = perspective_planes(proj)
     near = float(getattr(camera, "near", None) or (planes[0] if planes else 0.05))
     far = float(getattr(camera, "far", None) or (planes[1] if planes else 256.0))
@@ -342,14 +344,16 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
     ticks = int(getattr(scene, "time_ticks", 6000))
     world_time, world_day = ticks % 24000, ticks // 24000
     rain = float(max(0.0, min(1.0, getattr(scene, "rain", 0.0) or 0.0)))
-    eye_in_water = int(getattr(scene, "eye_in_water", 0) or 0)
+    eye = eye or {}
+    eye_in_water = int(eye.get("isEyeInWater", getattr(scene, "eye_in_water", 0)) or 0)
+    brightness = tuple(int(x) for x in eye.get("eyeBrightness", (0, 240)))
     cel = celestial(world_time, float(settings.get("sunPathRotation", 0.0) or 0.0))
     sky, fog_color = sky_colors(world_time, rain)
     frame = state.frame
     frame_time_counter = (frame * _FRAME_TIME) % 3600.0
     state.wetness = _halflife_mix(state.wetness, rain, float(settings.get(
         "wetnessHalflife" if (state.wetness or 0.0) < rain else "drynessHalflife", 600.0) or 0.0), _FRAME_TIME)
-    smv, sproj = shadow_matrices(eye, cel, shadow)
+    smv, sproj = shadow_matrices(cam_pos, cel, shadow)
     res = int(shadow.get("shadowMapResolution", 1024) or 1024)
     rot = model_view[:3, :3]
     look = rot.T @ np.array([0.0, 0.0, -1.0])
@@ -357,8 +361,8 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
     body = body / max(np.linalg.norm(body), 1e-9) if np.linalg.norm(body) > 1e-9 else np.array([0.0, 0.0, -1.0])
     prev_mv = state.previous_model_view if state.previous_model_view is not None else model_view
     prev_proj = state.previous_projection if state.previous_projection is not None else proj
-    prev_cam = state.previous_camera if state.previous_camera is not None else eye
-    eye_int = np.floor(eye)
+    prev_cam = state.previous_camera if state.previous_camera is not None else cam_pos
+    cam_int = np.floor(cam_pos)
     prev_int = np.floor(prev_cam)
 
     def view_dir(v):
@@ -381,14 +385,14 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
         "textureMatrix": np.eye(4),
         "near": near,
         "far": far,
-        "cameraPosition": tuple(float(x) for x in eye),
+        "cameraPosition": tuple(float(x) for x in cam_pos),
         "previousCameraPosition": tuple(float(x) for x in prev_cam),
-        "cameraPositionInt": tuple(int(x) for x in eye_int),
-        "cameraPositionFract": tuple(float(x) for x in eye - eye_int),
+        "cameraPositionInt": tuple(int(x) for x in cam_int),
+        "cameraPositionFract": tuple(float(x) for x in cam_pos - cam_int),
         "previousCameraPositionInt": tuple(int(x) for x in prev_int),
         "previousCameraPositionFract": tuple(float(x) for x in prev_cam - prev_int),
-        "eyeAltitude": float(eye[1]),
-        "eyePosition": tuple(float(x) for x in eye),
+        "eyeAltitude": float(cam_pos[1]),
+        "eyePosition": tuple(float(x) for x in cam_pos),
         "relativeEyePosition": (0.0, 0.0, 0.0),
         "playerLookVector": tuple(float(x) for x in look),
         "playerBodyVector": tuple(float(x) for x in body),
@@ -435,8 +439,8 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
         "lightningBoltPosition": (0.0, 0.0, 0.0, 0.0),
         "fogShape": 0,
         "isEyeInWater": eye_in_water,
-        "eyeBrightness": (0, 240),
-        "eyeBrightnessSmooth": (0, 240),
+        "eyeBrightness": brightness,
+        "eyeBrightnessSmooth": brightness,
         "centerDepthSmooth": float(state.center_depth if state.center_depth is not None else 1.0),
         "blindness": 0.0,
         "darknessFactor": 0.0,
@@ -486,8 +490,8 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
     }
     values.update(_fog(far, eye_in_water, fog_color, rain))
     values.update(_custom_uniforms(manifest, values, state))
-    state.previous_model_view, state.previous_projection, state.previous_camera = model_view, proj, eye
-    return FrameUniforms(values, model_view, proj, eye, smv, sproj, (w, h), (res, res))
+    state.previous_model_view, state.previous_projection, state.previous_camera = model_view, proj, cam_pos
+    return FrameUniforms(values, model_view, proj, cam_pos, smv, sproj, (w, h), (res, res))
 
 
 def _expr_value(value):

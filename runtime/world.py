@@ -1,4 +1,4 @@
-"""Generate the built-in voxel world (terrain, water, trees, glass, ice, lights, a cave) from settings, with numpy.
+"""Generate the built-in voxel world (terrain, water, trees, glass, ice, lights, a cave) from settings.
 
 The world is a dense ``(X, Y, Z)`` uint8 array of indices into :data:`BLOCKS`; block ``(x, y, z)``
 fills ``[x, x+1] × [y, y+1] × [z, z+1]`` in world coordinates (+X east, +Y up, +Z south).
@@ -115,9 +115,19 @@ BLOCKS: tuple[BlockType, ...] = (
     BlockType("minecraft:gravel", "solid", tiles=_all("gravel")),
     BlockType("minecraft:bedrock", "solid", tiles=_all("bedrock")),
     BlockType(
-        "minecraft:water", "translucent", tiles=_all("water"), states=(("level", "0"),), tint="water", opacity=1
+        "minecraft:water",
+        "translucent",
+        tiles=_all("water"),
+        states=(("level", "0"),),
+        tint="water",
+        opacity=1,
     ),
-    BlockType("minecraft:oak_log", "solid", tiles=_column("oak_log", "oak_log_top", "oak_log_top"), states=(("axis", "y"),)),
+    BlockType(
+        "minecraft:oak_log",
+        "solid",
+        tiles=_column("oak_log", "oak_log_top", "oak_log_top"),
+        states=(("axis", "y"),),
+    ),
     BlockType(
         "minecraft:oak_leaves",
         "cutout",
@@ -130,7 +140,9 @@ BLOCKS: tuple[BlockType, ...] = (
     BlockType("minecraft:ice", "translucent", tiles=_all("ice"), opacity=1),
     BlockType("minecraft:glowstone", "solid", emission=15, tiles=_all("glowstone")),
     BlockType("minecraft:torch", "cutout", emission=14, tiles=_all("torch"), shape="torch", opacity=0),
-    BlockType("minecraft:short_grass", "cutout", tiles=_all("short_grass"), shape="cross", tint="grass", opacity=0),
+    BlockType(
+        "minecraft:short_grass", "cutout", tiles=_all("short_grass"), shape="cross", tint="grass", opacity=0
+    ),
 )
 
 #: Block name -> index into :data:`BLOCKS`.
@@ -146,9 +158,10 @@ def block_index(name: str) -> int:
     return BLOCK_INDEX[name if ":" in name else f"minecraft:{name}"]
 
 
-AIR, STONE, DIRT, GRASS, SAND, GRAVEL, BEDROCK, WATER, LOG, LEAVES, GLASS, ICE, GLOWSTONE, TORCH, SHORT_GRASS = (
-    range(len(BLOCKS))
-)
+# Indices into BLOCKS, for the generator.
+AIR, STONE, DIRT, GRASS, SAND, GRAVEL, BEDROCK, WATER = range(8)
+LOG, LEAVES, GLASS, ICE, GLOWSTONE, TORCH, SHORT_GRASS = range(8, 15)
+assert len(BLOCKS) == 15
 assert BLOCKS[SHORT_GRASS].name == "minecraft:short_grass"
 
 # Per-block lookup tables for vectorised code: index with a block array.
@@ -292,7 +305,9 @@ def generate_world(settings: WorldSettings) -> World:
     hx0, hz0 = house[0] - 3, house[1] - 3
     hx1, hz1 = min(house[0] + 4, size), min(house[1] + 4, size)
     hx0, hz0 = max(hx0, 0), max(hz0, 0)
-    pad_height = int(max(round(float(heightmap[hx0:hx1, hz0:hz1].mean())), sea + 2)) if hx1 > hx0 and hz1 > hz0 else sea + 2
+    pad_height = sea + 2
+    if hx1 > hx0 and hz1 > hz0:
+        pad_height = int(max(round(float(heightmap[hx0:hx1, hz0:hz1].mean())), sea + 2))
     heightmap[hx0:hx1, hz0:hz1] = pad_height
 
     y = np.arange(height)[None, :, None]
@@ -517,11 +532,15 @@ def light_levels(world: World) -> tuple[np.ndarray, np.ndarray]:
     opacity = OPACITY[blocks]
     emission = EMISSION[blocks]
     # The flood fill only changes cells between the lowest layer that lets light through and the
-    # layer above the highest block: above, everything is open sky (and no emitter sits there);
-    # below, everything is opaque and stays dark.
+    # reach of the highest emitter or the layer above the highest block: above, everything is open
+    # sky and dark to block light; below, everything is opaque and stays dark.
     occupied = np.nonzero((blocks != AIR).any(axis=(0, 2)))[0]
+    emitting = np.nonzero((emission > 0).any(axis=(0, 2)))[0]
     passable_layers = np.nonzero((opacity < 15).any(axis=(0, 2)))[0]
-    top = min(sy, int(occupied[-1]) + 2) if occupied.size else 0
+    top = int(occupied[-1]) + 2 if occupied.size else 0
+    if emitting.size:
+        top = max(top, int(emitting[-1]) + 16)
+    top = min(top, sy)
     bottom = max(int(passable_layers[0]) - 1, 0) if passable_layers.size else 0
 
     # Direct sky light: 15 minus the opacity of the cells above (a layer loop: the slab is thin and

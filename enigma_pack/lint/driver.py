@@ -160,25 +160,29 @@ _LINE_DIRECTIVE = re.compile(r"^[ \t]*#[ \t]*line\b")
 _INCLUDE_WORD = re.compile(r"#([ \t]*)include\b")
 
 
+_COMMENT_TOKEN = re.compile(r"//|/\*")
+
+
 def _block_comment_starts(lines: list[str]) -> list[bool]:
     """For each line, whether it begins inside a ``/* … */`` comment (``//`` comments end at the line)."""
     inside = False
     out = []
     for line in lines:
         out.append(inside)
-        i, n = 0, len(line)
-        while i < n:
+        if not inside and "/" not in line:
+            continue
+        i = 0
+        while True:
             if inside:
                 j = line.find("*/", i)
                 if j < 0:
                     break
                 inside, i = False, j + 2
-            elif line.startswith("//", i):
-                break
-            elif line.startswith("/*", i):
-                inside, i = True, i + 2
             else:
-                i += 1
+                m = _COMMENT_TOKEN.search(line, i)
+                if m is None or m.group() == "//":
+                    break
+                inside, i = True, m.end()
     return out
 
 

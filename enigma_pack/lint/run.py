@@ -57,6 +57,7 @@ class LintResult:
     compiled: int = 0
     cached: int = 0
     driver: str | None = None
+    timings: dict[str, float] = field(default_factory=dict)  # seconds: front_end, rules, driver
 
     @property
     def errors(self) -> list[Diagnostic]:
@@ -191,24 +192,33 @@ class _Compiler:
 
 def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, int, int], None] | None = None) -> LintResult:
     """Lint ``pack`` (path or PackSource). Never raises for problems in the pack."""
+    import time
+
     opts = opts or LintOptions()
     diags = Diagnostics()
+    timings = {"front_end": 0.0, "rules": 0.0, "driver": 0.0}
+    t0 = time.perf_counter()
     source = open_source(pack, diags) if not hasattr(pack, "files") else pack
     if source is None:
         return LintResult(diags.sorted(), [])
     base = resolve_pack(source, opts.selection, diags)
     if base is None:
         return LintResult(diags.sorted(), [])
+    t1 = time.perf_counter()
+    timings["front_end"] += t1 - t0
     run_rules(base, diags)
+    timings["rules"] += time.perf_counter() - t1
     variants = _variants(base, opts)
     compiler = _Compiler(opts) if opts.driver else None
     driver_name = None
+    td0 = time.perf_counter()
     if compiler is not None and not compiler.start():
         diags.emit(GL_CODES["unavailable"], None, f"No GL driver: {compiler.unavailable}",
                    help="Install Mesa's EGL and llvmpipe (`apt-get install libegl1 libgl1-mesa-dri`) or pass `--no-driver`")
         compiler = None
     if compiler is not None:
         driver_name = f"{compiler.driver.info.vendor} {compiler.driver.info.renderer}"
+    timings["driver"] += time.perf_counter() - td0
     base_keys = set()
     programs_total = 0
     try:
@@ -217,7 +227,10 @@ def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, in
                 resolved, vdiags = base, diags
             else:
                 vdiags = Diagnostics()
+                tv = time.perf_counter()
                 resolved = resolve_pack(source, sel, vdiags)
+                timings["front_end"] += time.perf_counter() - tv
+            td = time.perf_counter()
             if resolved is not None and compiler is not None:
                 keys = sorted(resolved.programs)
                 for i, key in enumerate(keys):
@@ -227,6 +240,7 @@ def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, in
                     prepared, result = compiler.compile(pb)
                     _driver_diagnostics(key, pb, result, prepared, compiler.driver.info.family, vdiags, driver_name or "driver")
                 programs_total += len(keys)
+            timings["driver"] += time.perf_counter() - td
             if vi == 0:
                 base_keys = {(d.code, d.span, d.message) for d in diags}
                 continue
@@ -245,4 +259,5 @@ def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, in
         compiled=compiler.compiled if compiler else 0,
         cached=compiler.cache.hits if compiler else 0,
         driver=driver_name,
+        timings=timings,
     )

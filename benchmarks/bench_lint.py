@@ -1,0 +1,107 @@
+"""Lint benchmarks: cold vs warm lint of a large pack, and the overhead of lint over a bare loop that
+compiles the same flattened sources with moderngl (goal ≤ 1.5×). Prints a table; asserts nothing.
+
+    python benchmarks/bench_lint.py [--programs 200] [--pack PATH ...]
+
+Each measurement runs in a fresh interpreter (Mesa reads its environment once per process, and the
+lint driver disables Mesa's shader cache there, so the bare loop does too).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from rich.console import Console  # noqa: E402
+from rich.table import Table  # noqa: E402
+
+from synthetic_pack import generate  # noqa: E402
+
+BARE = r"""
+import json, os, sys, time
+os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
+os.environ.setdefault("MESA_GL_VERSION_OVERRIDE", "4.6COMPAT")
+os.environ.setdefault("MESA_GLSL_VERSION_OVERRIDE", "460")
+import moderngl
+from pathlib import Path
+out = Path(sys.argv[1])
+m = json.loads((out / "manifest.json").read_text())
+t0 = time.perf_counter()
+ctx = moderngl.create_standalone_context(backend="egl")
+n = 0
+for key, prog in m["programs"].items():
+    src = {s: (out / v["path"]).read_text() for s, v in prog["stages"].items()}
+    try:
+        if "compute" in src:
+            ctx.compute_shader(src["compute"]).release()
+        else:
+            ctx.program(vertex_shader=src["vertex"], fragment_shader=src["fragment"], geometry_shader=src.get("geometry")).release()
+    except Exception:
+        pass
+    n += 1
+print(json.dumps({"seconds": time.perf_counter() - t0, "programs": n}))
+"""
+
+LINT = r"""
+import json, sys, time
+t0 = time.perf_counter()
+from enigma_pack.lint.run import LintOptions, lint_pack
+r = lint_pack(sys.argv[1], LintOptions(cache_dir=sys.argv[2]))
+print(json.dumps({"seconds": time.perf_counter() - t0, "programs": r.programs, "compiled": r.compiled,
+                  "cached": r.cached, "errors": len(r.errors), "timings": r.timings}))
+"""
+
+
+def run(code: str, *args: str) -> dict:
+    r = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise SystemExit(r.stderr[-3000:])
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--programs", type=int, default=200)
+    ap.add_argument("--pack", action="append", default=[], help="extra real packs to measure")
+    a = ap.parse_args()
+    from enigma_pack.build import build_pack
+
+    tmp = Path(tempfile.mkdtemp(prefix="enigma-bench-lint-"))
+    packs = [("synthetic", generate(tmp / "synthetic", programs=a.programs))]
+    packs += [(Path(p).name, Path(p)) for p in a.pack]
+    t = Table(title="enigma-pack lint vs a bare moderngl compile loop (fresh process each, llvmpipe)")
+    for col in ("pack", "programs", "bare compile loop (s)", "lint cold (s)", "of which front end / rules / driver (s)",
+                "lint warm (s)", "compiled warm", "whole lint / bare", "driver stage / bare", "goal ≤ 1.5×"):
+        t.add_column(col, justify="right")
+    for name, pack in packs:
+        out = tmp / f"out-{name}"
+        res = build_pack(pack, out)
+        if res.manifest is None:
+            print(f"{name}: build failed, skipped")
+            continue
+        bare = run(BARE, str(out))
+        cache = tmp / f"cache-{name}"
+        cold = run(LINT, str(pack), str(cache))
+        warm = run(LINT, str(pack), str(cache))
+        ratio = cold["seconds"] / bare["seconds"]
+        tm = cold["timings"]
+        dratio = tm["driver"] / bare["seconds"]
+        t.add_row(name, str(bare["programs"]), f"{bare['seconds']:.2f}", f"{cold['seconds']:.2f}",
+                  f"{tm['front_end']:.2f} / {tm['rules']:.2f} / {tm['driver']:.2f}", f"{warm['seconds']:.2f}",
+                  str(warm["compiled"]), f"{ratio:.2f}×", f"{dratio:.2f}×",
+                  f"whole: {'yes' if ratio <= 1.5 else 'no'}, driver: {'yes' if dratio <= 1.5 else 'no'}")
+    Console(width=200).print(t)
+    print("cold = empty driver cache (front end + rules + every compile); warm = unchanged pack, nothing compiled")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,9 @@
+#version 330 core
+uniform sampler2D colortex1;
+uniform sampler2D colortex2;
+in vec2 texcoord;
+/* RENDERTARGETS: 0 */
+layout(location = 0) out vec4 out0;
+void main() {
+    out0 = vec4(texture(colortex1, texcoord).g, texture(colortex2, texcoord).g, 0.0, 1.0);
+}
