@@ -1,4 +1,4 @@
-"""Runtime scene side without GL: scene YAML, camera maths, the voxel world, light, meshing, culling, atlas."""
+"""Runtime scene side, no GL: scene YAML, camera maths, voxel world, light, meshing, culling, atlas."""
 
 from __future__ import annotations
 
@@ -12,7 +12,14 @@ import numpy as np
 import pytest
 
 from enigma_runtime import atlas, mesh, scene, world
-from enigma_runtime.mesh import VERTEX_DTYPE, Mesh, Region, build_scene_meshes, build_terrain_meshes, visible_regions
+from enigma_runtime.mesh import (
+    VERTEX_DTYPE,
+    Mesh,
+    Region,
+    build_scene_meshes,
+    build_terrain_meshes,
+    visible_regions,
+)
 from enigma_runtime.scene import Camera, Scene, SceneError, WorldSettings, load_scene, parse_scene
 from enigma_runtime.world import BLOCKS, World, block_index, generate_world, light_levels
 
@@ -20,7 +27,12 @@ from enigma_runtime.world import BLOCKS, World, block_index, generate_world, lig
 #: update this on purpose, together with the goldens.
 DEFAULT_WORLD_SHA256 = "8ea1e43c46b5fc3df35f03d40316796c9305eaaa79eaf8138ff4e72abbe6ee2f"
 
-MATERIALS = {"minecraft:stone": 1, "minecraft:water": 8, "minecraft:oak_leaves": 18, "minecraft:glowstone": 89}
+MATERIALS = {
+    "minecraft:stone": 1,
+    "minecraft:water": 8,
+    "minecraft:oak_leaves": 18,
+    "minecraft:glowstone": 89,
+}
 
 
 def lookup(name, states):
@@ -89,9 +101,10 @@ def test_underwater_camera_is_in_water():
 
 def test_scene_file_by_path_takes_the_stem_as_name(tmp_path):
     path = tmp_path / "mine.yaml"
-    path.write_text("camera: {position: [1, 2, 3], yaw: 45}\ntime_ticks: 100\nsize: 64x36\n", encoding="utf-8")
+    path.write_text("camera: {position: [1, 2, 3], yaw: 45}\ntime_ticks: 100\nsize: 64x36\n", "utf-8")
     s = load_scene(path)
-    assert (s.name, s.camera.position, s.camera.yaw, s.time_ticks, s.size) == ("mine", (1.0, 2.0, 3.0), 45.0, 100, (64, 36))
+    got = (s.name, s.camera.position, s.camera.yaw, s.time_ticks, s.size)
+    assert got == ("mine", (1.0, 2.0, 3.0), 45.0, 100, (64, 36))
     assert load_scene(str(path)) == s
 
 
@@ -117,16 +130,16 @@ def test_empty_file_is_the_default_scene():
         ("camera: {pitch: 95}\n", "`camera.pitch` must be at most 90.0", 1),
         ("camera: {near: 0}\n", "`camera.near` must be above 0.0", 1),
         ("camera: {near: 10, far: 5}\n", "`camera.far` (5.0) must exceed `camera.near` (10.0)", 1),
-        ("camera: {look_at: [0, 0, 1], yaw: 3}\n", "`camera.yaw` cannot be combined with `camera.look_at`", 1),
+        ("camera: {look_at: [0, 0, 1], yaw: 3}\n", "`camera.yaw` cannot be combined with", 1),
         ("world: {size_chunks: 0}\n", "`world.size_chunks` must be from 1 to 32", 1),
         ("world: {sea_level: 125}\n", "must be at least 8 below `world.height`", 1),
         ("name: x\nname: y\n", "Key `name` is given twice", 2),
     ],
     ids=[
-        "yaml-syntax", "not-a-number", "unknown-top-key", "unknown-camera-key", "rain-range", "bool-is-not-number",
-        "ticks-integer", "size-text", "size-range", "camera-not-mapping", "root-not-mapping", "position-length",
-        "pitch-range", "near-zero", "far-below-near", "look-at-with-yaw", "size-chunks-range", "sea-level-high",
-        "duplicate-key",
+        "yaml-syntax", "not-a-number", "unknown-top-key", "unknown-camera-key", "rain-range",
+        "bool-is-not-number", "ticks-integer", "size-text", "size-range", "camera-not-mapping",
+        "root-not-mapping", "position-length", "pitch-range", "near-zero", "far-below-near",
+        "look-at-with-yaw", "size-chunks-range", "sea-level-high", "duplicate-key",
     ],
 )
 def test_bad_scene_yaml_is_a_scene_error(text, fragment, line):
@@ -164,7 +177,14 @@ def test_undecodable_file_is_a_scene_error(tmp_path):
 
 @pytest.mark.parametrize(
     ("yaw", "pitch", "forward"),
-    [(0, 0, (0, 0, 1)), (90, 0, (-1, 0, 0)), (180, 0, (0, 0, -1)), (-90, 0, (1, 0, 0)), (0, 90, (0, -1, 0)), (0, -90, (0, 1, 0))],
+    [
+        (0, 0, (0, 0, 1)),
+        (90, 0, (-1, 0, 0)),
+        (180, 0, (0, 0, -1)),
+        (-90, 0, (1, 0, 0)),
+        (0, 90, (0, -1, 0)),
+        (0, -90, (0, 1, 0)),
+    ],
     ids=["south", "west", "north", "east", "down", "up"],
 )
 def test_view_matrix_maps_the_look_direction_to_minus_z(yaw, pitch, forward):
@@ -252,7 +272,8 @@ def test_world_is_identical_in_a_fresh_process(default_world):
         print(hashlib.sha256(generate_world(WorldSettings()).blocks.tobytes()).hexdigest())
         """
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    out = out.stdout.strip()
     assert out == hashlib.sha256(default_world.blocks.tobytes()).hexdigest()
 
 
@@ -279,7 +300,8 @@ def test_block_list_covers_the_layers_and_lights():
     layers = {b.layer for b in BLOCKS}
     assert {"solid", "cutout", "translucent"} <= layers
     assert {b.name for b in BLOCKS if b.layer == "cutout"} >= {"minecraft:oak_leaves"}
-    assert {b.name for b in BLOCKS if b.layer == "translucent"} >= {"minecraft:glass", "minecraft:ice", "minecraft:water"}
+    translucent = {b.name for b in BLOCKS if b.layer == "translucent"}
+    assert translucent >= {"minecraft:glass", "minecraft:ice", "minecraft:water"}
     assert {b.name for b in BLOCKS if b.emission > 0} == {"minecraft:glowstone", "minecraft:torch"}
     assert BLOCKS[0].name == "minecraft:air"
 
@@ -304,7 +326,8 @@ def test_water_fills_the_lake_up_to_sea_level_only(default_world):
     wet = np.isin(blocks, [world.WATER, world.ICE])
     ys = np.nonzero(wet.any(axis=(0, 2)))[0]
     assert ys.max() == sea - 1
-    assert default_world.block_at(default_world.features["lake"]).name == "minecraft:air"  # just above the surface
+    # The lake's feature point is the cell just above the surface.
+    assert default_world.block_at(default_world.features["lake"]).name == "minecraft:air"
     lake_x, _, lake_z = default_world.features["lake"]
     assert blocks[lake_x, sea - 1, lake_z] in (world.WATER, world.ICE)
 
@@ -374,9 +397,9 @@ FACE_CASES = [
     ("cells", "expected"),
     FACE_CASES,
     ids=[
-        "single-cube", "two-cubes", "2x2x2-cube", "floor-culls-bottom", "stone-glass", "glass-glass", "glass-ice",
-        "water-beside-water", "water-on-water", "stone-on-water", "leaves-leaves", "stone-leaves", "torch",
-        "short-grass", "glowstone-dirt",
+        "single-cube", "two-cubes", "2x2x2-cube", "floor-culls-bottom", "stone-glass", "glass-glass",
+        "glass-ice", "water-beside-water", "water-on-water", "stone-on-water", "leaves-leaves",
+        "stone-leaves", "torch", "short-grass", "glowstone-dirt",
     ],
 )
 def test_face_culling_counts(cells, expected):
@@ -448,7 +471,8 @@ def test_meshes_are_in_player_space(default_meshes):
     m = default_meshes["terrain_solid"]
     assert m.origin == cam.position
     world_pos = m.vertices["vaPosition"] + np.array(cam.position, dtype=np.float32)
-    np.testing.assert_allclose(world_pos, np.round(world_pos * 8.0) / 8.0, atol=2e-3)  # block grid in world space
+    # Back on the world's block grid (eighths: the water surface sits at 7/8).
+    np.testing.assert_allclose(world_pos, np.round(world_pos * 8.0) / 8.0, atol=2e-3)
 
 
 def test_material_ids_are_stamped_per_block():
@@ -504,7 +528,9 @@ def test_tangents_follow_u_and_normals_are_unit(default_meshes):
     assert np.all(v["vaUV0"][:, 3, 1] < v["vaUV0"][:, 0, 1])
 
 
-@pytest.mark.parametrize("name", ["terrain_solid", "terrain_cutout", "terrain_translucent", "sky_textured"], ids=str)
+@pytest.mark.parametrize(
+    "name", ["terrain_solid", "terrain_cutout", "terrain_translucent", "sky_textured"], ids=str
+)
 def test_uvs_stay_inside_the_tile_named_by_mid_tex_coord(default_meshes, name):
     table = atlas.tile_uv_table().astype(np.float64)
     centres = np.stack([(table[:, 0] + table[:, 2]) / 2, (table[:, 1] + table[:, 3]) / 2], axis=1)
@@ -539,7 +565,8 @@ def test_smooth_light_blends_towards_dark_cells():
     cells = {(x, 0, z): "stone" for x in range(5) for z in range(5)}
     cells.update({(x, 2, z): "stone" for x in range(3) for z in range(5)})  # a roof over the west half
     m = build_terrain_meshes(hand_made(cells, shape=(5, 4, 5)), lookup)["terrain_solid"]
-    floor_tops = m.vertices[(m.vertices["vaNormal"][:, 1] > 0.5) & (np.abs(m.vertices["vaPosition"][:, 1] - 1.0) < 1e-6)]
+    v = m.vertices
+    floor_tops = v[(v["vaNormal"][:, 1] > 0.5) & (np.abs(v["vaPosition"][:, 1] - 1.0) < 1e-6)]
     sky = floor_tops["vaUV2"][:, 1]
     assert sky.min() < sky.max()
     assert len(set(sky.tolist())) > 2  # averaged corners give in-between levels
@@ -623,11 +650,14 @@ def test_region_culling_drops_regions_behind_the_camera(yaw, kept_x):
     assert dropped == 2
     assert {r.key[0] for r in kept} == {kept_x}
     # The world-space matrix gives the same answer once the mesh origin is added back.
-    shifted = Mesh(terrain.vertices, terrain.indices, [
-        Region(r.bounds_min + np.float32(s.camera.position), r.bounds_max + np.float32(s.camera.position), r.first, r.count, r.key)
-        for r in terrain.regions
-    ])
-    assert [r.key for r in visible_regions(shifted, s.camera.view_projection(16 / 9, world=True))] == [r.key for r in kept]
+    eye = np.float32(s.camera.position)
+    shifted = Mesh(
+        terrain.vertices,
+        terrain.indices,
+        [Region(r.bounds_min + eye, r.bounds_max + eye, r.first, r.count, r.key) for r in terrain.regions],
+    )
+    world_vp = s.camera.view_projection(16 / 9, world=True)
+    assert [r.key for r in visible_regions(shifted, world_vp)] == [r.key for r in kept]
 
 
 def test_looking_straight_up_culls_all_terrain():
@@ -652,10 +682,11 @@ def test_atlas_borders_repeat_the_edge_texels(tile):
         col, row = index % atlas.GRID_COLUMNS, index // atlas.GRID_COLUMNS
         c = a[row * cell : (row + 1) * cell, col * cell : (col + 1) * cell].astype(int)
         inner = c[pad : pad + tile, pad : pad + tile]
-        assert np.array_equal(c[:pad, pad : pad + tile], np.broadcast_to(inner[0], (pad, tile, 4)))
-        assert np.array_equal(c[pad + tile :, pad : pad + tile], np.broadcast_to(inner[-1], (pad, tile, 4)))
-        assert np.array_equal(c[pad : pad + tile, :pad], np.broadcast_to(inner[:, :1], (tile, pad, 4)))
-        assert np.array_equal(c[pad : pad + tile, pad + tile :], np.broadcast_to(inner[:, -1:], (tile, pad, 4)))
+        mid = slice(pad, pad + tile)
+        assert np.array_equal(c[:pad, mid], np.broadcast_to(inner[0], (pad, tile, 4)))
+        assert np.array_equal(c[pad + tile :, mid], np.broadcast_to(inner[-1], (pad, tile, 4)))
+        assert np.array_equal(c[mid, :pad], np.broadcast_to(inner[:, :1], (tile, pad, 4)))
+        assert np.array_equal(c[mid, pad + tile :], np.broadcast_to(inner[:, -1:], (tile, pad, 4)))
         assert np.all(c[:pad, :pad] == inner[0, 0]) and np.all(c[-pad:, -pad:] == inner[-1, -1])
 
 
@@ -667,13 +698,15 @@ def test_atlas_mipmaps_never_mix_neighbouring_tiles(tile_name):
     col, row = index % atlas.GRID_COLUMNS, index // atlas.GRID_COLUMNS
     # Same cell, garbage everywhere else: every mip texel inside the tile's rectangle is unchanged.
     noisy = np.random.default_rng(0).random(a.shape) * 255.0
-    noisy[row * cell : (row + 1) * cell, col * cell : (col + 1) * cell] = a[row * cell : (row + 1) * cell, col * cell : (col + 1) * cell]
+    own = (slice(row * cell, (row + 1) * cell), slice(col * cell, (col + 1) * cell))
+    noisy[own] = a[own]
     u0, v0, u1, v1 = atlas.tile_uv(index)
     for level in range(1, 5):
         a = (a[0::2, 0::2] + a[1::2, 0::2] + a[0::2, 1::2] + a[1::2, 1::2]) / 4.0
         noisy = (noisy[0::2, 0::2] + noisy[1::2, 0::2] + noisy[0::2, 1::2] + noisy[1::2, 1::2]) / 4.0
         h, w = a.shape[:2]
-        ys, xs = slice(int(v0 * h), max(int(math.ceil(v1 * h)), int(v0 * h) + 1)), slice(int(u0 * w), max(int(math.ceil(u1 * w)), int(u0 * w) + 1))
+        ys = slice(int(v0 * h), max(math.ceil(v1 * h), int(v0 * h) + 1))
+        xs = slice(int(u0 * w), max(math.ceil(u1 * w), int(u0 * w) + 1))
         assert np.array_equal(a[ys, xs], noisy[ys, xs]), f"level {level}"
 
 
@@ -691,8 +724,11 @@ def test_tile_uv_points_at_the_inner_tile():
     assert (a[ly : ly + 16, lx : lx + 16, 3] == 0).any()  # cutout holes
 
 
-@pytest.mark.parametrize(("call", "exc"), [(lambda: atlas.block_atlas(15), ValueError), (lambda: atlas.tile_uv(99), IndexError)],
-                         ids=["bad-tile-size", "bad-index"])
+@pytest.mark.parametrize(
+    ("call", "exc"),
+    [(lambda: atlas.block_atlas(15), ValueError), (lambda: atlas.tile_uv(99), IndexError)],
+    ids=["bad-tile-size", "bad-index"],
+)
 def test_atlas_rejects_bad_arguments(call, exc):
     with pytest.raises(exc):
         call()
@@ -713,9 +749,11 @@ def test_scene_side_never_imports_the_compiler():
         """
         import sys
         import enigma_runtime.scene, enigma_runtime.world, enigma_runtime.mesh, enigma_runtime.atlas
-        bad = [m for m in sys.modules if m in ("lark", "networkx", "moderngl") or m.startswith(("enigma_pack.parse", "enigma_pack.resolve"))]
+        banned = ("lark", "networkx", "moderngl", "enigma_pack.parse", "enigma_pack.resolve")
+        bad = [m for m in sys.modules if m.split(".")[0] in banned[:3] or m.startswith(banned[3:])]
         print(",".join(bad))
         """
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    out = out.stdout.strip()
     assert out == ""
