@@ -449,7 +449,7 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
         settings=plan.settings,
         properties=props,
         materials=materials.to_json(),
-        custom_uniforms=[_cu_json(c) for c in custom],
+        custom_uniforms=[c.to_json() for c in custom],
         textures=textures,
         texture_files=texture_files,
         graph=graph,
@@ -459,13 +459,3 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
         fallback_rules=rules,
     )
 
-
-def _cu_json(c) -> dict:
-    return {
-        "kind": c.kind,
-        "type": c.type,
-        "name": c.name,
-        "expr": c.ast,
-        "depends": list(c.depends),
-        "span": c.span.to_json() if c.span else None,
-    }

@@ -1,0 +1,381 @@
+"""The moderngl runtime: manifests from `tests/runtime_packs/` rendered on llvmpipe, pixel by pixel."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from enigma_pack.build import build_pack
+from enigma_pack.manifest.build import load
+
+TESTS = Path(__file__).resolve().parent
+PACKS = TESTS / "runtime_packs"
+SIZE = (64, 36)
+
+
+# -- pure helpers (no GL) ------------------------------------------------------------------------
+
+PREPARE_CASES = [
+    ("include-in-line-comment", '// see #include "a.glsl"\nvoid main() {}\n', '// see %include "a.glsl"\nvoid main() {}\n'),
+    ("include-in-block-comment", '/* x\n  #include "b" */\nint y;', '/* x\n  %include "b" */\nint y;'),
+    ("line-directive-blanked", "#version 330\n#line 1 0\n#line 5 2\nint x;\n", "#version 330\n\n\nint x;\n"),
+    ("line-inside-comment-kept", "/*\n#line 3 1 */ int x;", "/*\n#line 3 1 */ int x;"),
+    ("active-code-untouched", "int include = 1; // ok\n", "int include = 1; // ok\n"),
+]
+
+
+@pytest.mark.parametrize("text, expected", [c[1:] for c in PREPARE_CASES], ids=[c[0] for c in PREPARE_CASES])
+def test_prepare_source_defuses_includes_and_keeps_lines(text, expected):
+    from enigma_runtime.pipeline import prepare_source
+
+    out = prepare_source(text)
+    assert out == expected
+    assert out.count("\n") == text.count("\n")
+
+
+SIZE_CASES = [("plain", "64x36", (64, 36)), ("upper-x", "320X180", (320, 180)), ("spaces", " 8 x 4 ", (8, 4))]
+
+
+@pytest.mark.parametrize("text, expected", [c[1:] for c in SIZE_CASES], ids=[c[0] for c in SIZE_CASES])
+def test_parse_size(text, expected):
+    from enigma_pack.cli_render import parse_size
+
+    assert parse_size(text) == expected
+
+
+@pytest.mark.parametrize("text", ["64", "0x10", "64x36x2", "9000x10", "axb"], ids=["one", "zero", "three", "huge", "letters"])
+def test_parse_size_rejects(text):
+    from enigma_pack.cli_render import parse_size
+
+    with pytest.raises(ValueError):
+        parse_size(text)
+
+
+# (ticks, sunAngle, shadowAngle, sun above the horizon): vanilla's eased celestial angle.
+CELESTIAL = [
+    ("sunrise", 0, 0.0345, 0.0345, True),
+    ("noon", 6000, 0.25, 0.25, True),
+    ("sunset", 12000, 0.4655, 0.4655, True),
+    ("midnight", 18000, 0.75, 0.25, False),
+]
+
+
+@pytest.mark.parametrize("ticks, sun_angle, shadow_angle, day", [c[1:] for c in CELESTIAL], ids=[c[0] for c in CELESTIAL])
+def test_celestial_model(ticks, sun_angle, shadow_angle, day):
+    from enigma_runtime.uniforms import celestial
+
+    c = celestial(ticks)
+    assert c.sun_angle == pytest.approx(sun_angle, abs=1e-3)
+    assert c.shadow_angle == pytest.approx(shadow_angle, abs=1e-3)
+    assert (c.sun[1] > -1e-9) == day
+    assert np.allclose(c.shadow_light, c.sun if day else c.moon)
+
+
+FORMATS = [
+    ("rgba8", "RGBA8", 4, "f1", False),
+    ("rgba16f", "RGBA16F", 4, "f2", False),
+    ("rgba16-normalized", "RGBA16", 4, "nu2", False),
+    ("r32ui-integer", "R32UI", 1, "u4", True),
+    ("r11g11b10", "R11F_G11F_B10F", 3, "f2", False),
+]
+
+
+@pytest.mark.parametrize("name, components, dtype, integer", [c[1:] for c in FORMATS], ids=[c[0] for c in FORMATS])
+def test_format_layouts(name, components, dtype, integer):
+    from enigma_runtime.formats import layout_for
+
+    layout = layout_for(name)
+    assert (layout.components, layout.dtype, layout.integer) == (components, dtype, integer)
+
+
+def test_shadow_projection_covers_shadow_distance():
+    from enigma_runtime.uniforms import celestial, shadow_matrices
+
+    view, proj = shadow_matrices((10.0, 70.0, 10.0), celestial(6000), {"shadowDistance": 96.0, "shadowIntervalSize": 2.0})
+    # Noon: the light is straight up, so a point 90 blocks east of the player is inside the map
+    # (|x| < 1 in clip space) and one 100 blocks east is outside.
+    inside = proj @ view @ np.array([90.0, 0.0, 0.0, 1.0])
+    outside = proj @ view @ np.array([100.0, 0.0, 0.0, 1.0])
+    assert max(abs(inside[0]), abs(inside[1])) < 1.0 < max(abs(outside[0]), abs(outside[1]))
+
+
+# -- GL fixtures ---------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def gl():
+    from enigma_runtime.context import ContextError, create_context
+
+    try:
+        ctx = create_context()
+    except ContextError as exc:
+        pytest.skip(str(exc))
+    yield ctx
+    ctx.release()
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    """``built(name) -> (manifest, root)`` for a pack of ``tests/runtime_packs/``, built once."""
+    cache: dict[str, tuple[dict, Path]] = {}
+    base = tmp_path_factory.mktemp("runtime_builds")
+
+    def get(name: str):
+        if name not in cache:
+            result = build_pack(PACKS / name, base / name)
+            assert result.ok, [d.concise() for d in result.errors]
+            cache[name] = (load(base / name), base / name)
+        return cache[name]
+
+    return get
+
+
+@pytest.fixture(scope="module")
+def scene():
+    from enigma_runtime.scene import load_scene
+
+    return load_scene(None)
+
+
+def _pipeline(gl, built, name, size=SIZE):
+    from enigma_runtime.pipeline import Pipeline
+
+    manifest, root = built(name)
+    return Pipeline.from_manifest(manifest, root, gl, size)
+
+
+# No meshes: the fullscreen fixtures overwrite the whole screen, so the world need not be drawn.
+NO_MESHES: dict = {}
+WHITE_ATLAS = np.full((4, 4, 4), 255, np.uint8)
+
+
+def _render(pipe, scene, frames=1):
+    out = None
+    for _ in range(frames):
+        out = pipe.render(scene, meshes=NO_MESHES, atlas=WHITE_ATLAS)
+    return out
+
+
+def _pass(manifest, pass_id):
+    return next(p for p in manifest["passes"] if p["id"] == pass_id)
+
+
+# -- rendering -----------------------------------------------------------------------------------
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("size", [(64, 36), (17, 9)], ids=["64x36", "odd-17x9"])
+def test_constant_composite_gives_exact_pixels(gl, built, scene, size):
+    pipe = _pipeline(gl, built, "constants", size)
+    image = _render(pipe, scene)
+    assert image.shape == (size[1], size[0], 4) and image.dtype == np.uint8
+    assert (image == np.array([51, 102, 204, 255], np.uint8)).all()
+    pipe.release()
+
+
+@pytest.mark.gl
+def test_pingpong_chain_reads_and_writes_the_right_sides(gl, built, scene):
+    manifest, _ = built("pingpong")
+    # The flip schedule the runtime must follow: composite writes colortex2 to alt, composite1 reads
+    # alt and writes main, composite2 reads main; the history buffer is copied back at frame end.
+    assert _pass(manifest, "composite1")["reads"]["colortex2"] == "alt"
+    assert _pass(manifest, "composite2")["reads"]["colortex2"] == "main"
+    assert _pass(manifest, "end_of_frame")["copies"] == [{"from": "alt", "target": "colortex3", "to": "main"}]
+    pipe = _pipeline(gl, built, "pingpong")
+    # red = 0.2 * 2 + 0.4 (a wrong side reads the clear colour 0 and gives 0.4 or 0.8 -> 102/204
+    # only by the exact path); green = the history: 0.2 more every frame.
+    expected = [(204, 51), (204, 102), (204, 153)]
+    got = []
+    for _ in expected:
+        image = _render(pipe, scene)
+        assert (image[..., :2] == image[0, 0, :2]).all()
+        got.append(tuple(int(v) for v in image[0, 0, :2]))
+    assert got == expected
+    pipe.release()
+
+
+@pytest.mark.gl
+def test_per_target_blend(gl, built, scene):
+    manifest, _ = built("blend")
+    blends = [a["blend"] for a in _pass(manifest, "composite")["attachments"]]
+    assert blends[0] != "off" and blends[1] == "off"
+    pipe = _pipeline(gl, built, "blend")
+    image = _render(pipe, scene)
+    # colortex1 (cleared to white) blended: 0.4 * src + 0.6 * dst; colortex2 written as is.
+    assert np.abs(image[0, 0, :3].astype(int) - [214, 153, 0]).max() <= 1
+    blended = pipe.read_target("colortex1", "alt")[2, 2]
+    plain = pipe.read_target("colortex2", "alt")[2, 2]
+    assert np.allclose(blended, [1.0, 0.84, 0.6, 0.4], atol=1.5 / 255)
+    assert np.allclose(plain, [1.0, 0.6, 0.0, 0.4], atol=1.5 / 255)
+    pipe.release()
+
+
+ALLOCATED = [
+    ("constants", {"colortex0.main", "colortex0.alt", "depthtex0"}),
+    ("pingpong", {"colortex0.main", "colortex0.alt", "colortex2.main", "colortex2.alt", "colortex3.main",
+                  "colortex3.alt", "depthtex0"}),
+    # colortex1 and colortex2 are only ever written and read on their alt side.
+    ("blend", {"colortex0.main", "colortex0.alt", "colortex1.alt", "colortex2.alt", "depthtex0"}),
+    ("compute", {"colortex0.main", "colortex0.alt", "colortex2.main", "depthtex0"}),
+]
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name, expected", ALLOCATED, ids=[c[0] for c in ALLOCATED])
+def test_only_manifest_targets_are_allocated(gl, built, scene, name, expected):
+    manifest, _ = built(name)
+    pipe = _pipeline(gl, built, name)
+    _render(pipe, scene, frames=2)
+    allocated = set(pipe.allocated_textures())
+    assert allocated == expected
+    assert {key.split(".")[0] for key in allocated} <= set(manifest["targets"])
+    assert not any(k.endswith(".alt") and not manifest["targets"][k.split(".")[0]]["alt"] for k in allocated)
+    pipe.release()
+
+
+@pytest.mark.gl
+def test_compute_pass_writes_its_image(gl, built, scene):
+    manifest, _ = built("compute")
+    assert _pass(manifest, "composite_a")["kind"] == "compute"
+    pipe = _pipeline(gl, built, "compute")
+    image = _render(pipe, scene)
+    # Every texel, the odd 64x36 edge included: the dispatch is rounded up to whole work groups.
+    assert (image[..., 0] == 153).all()
+    pipe.release()
+
+
+TIMES = [("morning", 1000, 0.0), ("noon", 6000, 0.0), ("night-rain", 15000, 0.5)]
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("ticks, rain", [c[1:] for c in TIMES], ids=[c[0] for c in TIMES])
+def test_uniforms_reach_programs(gl, built, scene, ticks, rain):
+    from enigma_runtime.uniforms import celestial
+
+    manifest, _ = built("uniforms")
+    assert [u["name"] for u in manifest["custom_uniforms"]] == ["halfWidth"]
+    pipe = _pipeline(gl, built, "uniforms")
+    s = dataclasses.replace(scene, time_ticks=ticks, rain=rain)
+    first = _render(pipe, s)
+    second = _render(pipe, s)
+    # final: viewWidth, viewHeight, frameCounter, and the custom uniform halfWidth = viewWidth / 2.
+    assert tuple(first[0, 0]) == (64, 36, 0, 32)
+    assert tuple(second[0, 0]) == (64, 36, 1, 32)
+    side = _pass(manifest, "composite")["attachments"][0]["side"]
+    got = pipe.read_target("colortex0", side)[1, 1]
+    want = [celestial(ticks).sun_angle, ticks / 24000.0, rain, 1.0]
+    assert np.allclose(got, want, atol=1.0 / 255)
+    pipe.release()
+
+
+class _Region:
+    def __init__(self, lo, hi, first, count):
+        self.bounds_min, self.bounds_max = np.array(lo, np.float32), np.array(hi, np.float32)
+        self.first, self.count = first, count
+
+
+class _Mesh:
+    """A stand-in mesh: one quad in player space (origin = the camera)."""
+
+    def __init__(self, corners, color, origin):
+        from enigma_runtime.pipeline import VERTEX_DTYPE
+
+        v = np.zeros(4, VERTEX_DTYPE)
+        v["vaPosition"] = corners
+        v["vaColor"] = color
+        v["vaNormal"] = (0.0, 1.0, 0.0)
+        v["vaUV2"] = (0, 240)
+        self.vertices = v
+        self.indices = np.array([0, 1, 2, 0, 2, 3], np.uint32)
+        c = np.asarray(corners, np.float32)
+        self.regions = [_Region(c.min(0), c.max(0), 0, 6)]
+        self.origin = origin
+
+
+@pytest.mark.gl
+def test_geometry_pass_draws_the_mesh_and_clears_to_fog(gl, built, scene):
+    from enigma_runtime.uniforms import sky_colors
+
+    cam = dataclasses.replace(scene.camera, yaw=0.0, pitch=0.0)
+    s = dataclasses.replace(scene, camera=cam, time_ticks=6000)
+    # A floor one block below the eye, ahead of the camera (yaw 0 looks towards +Z), wound
+    # counter-clockwise seen from above.
+    floor = _Mesh([(-50, -1, 0.2), (50, -1, 0.2), (50, -1, 60), (-50, -1, 60)], (0.2, 0.6, 0.4, 1.0), cam.position)
+    pipe = _pipeline(gl, built, "constants")
+    pipe.render(s, meshes={"terrain_solid": floor}, atlas=WHITE_ATLAS)
+    # The composite writes colortex0's alt side; main keeps what the gbuffers passes drew.
+    color = pipe.read_target("colortex0", "main")
+    depth = pipe.read_target("depthtex0")
+    fog = np.array(sky_colors(6000)[1])
+    assert np.allclose(color[0, SIZE[0] // 2, :3], fog, atol=1.5 / 255)  # top row: the clear colour
+    assert depth[0, SIZE[0] // 2, 0] == 1.0
+    bottom = color[-1, SIZE[0] // 2, :3]
+    assert depth[-1, SIZE[0] // 2, 0] < 1.0
+    # gbuffers_terrain shades the vertex colour by face and light, but keeps its hue.
+    assert bottom[1] > bottom[0] and bottom[1] > bottom[2] and not np.allclose(bottom, fog, atol=0.05)
+    pipe.release()
+
+
+@pytest.mark.gl
+def test_compile_error_carries_the_driver_log(gl, built):
+    from enigma_runtime.pipeline import ProgramError
+
+    with pytest.raises(ProgramError) as info:
+        _pipeline(gl, built, "broken_glsl")
+    err = info.value
+    assert err.program == "composite" and err.stage == "fragment"
+    assert "undeclaredValue" in err.log
+    spans = {(d.span.path, d.span.line) for d in err.diagnostics()}
+    assert ("shaders/composite.fsh", 6) in spans
+
+
+# -- the CLI -------------------------------------------------------------------------------------
+
+
+@pytest.mark.gl
+def test_render_cli_default_pack_writes_png(runner, tmp_path, gl):
+    from PIL import Image
+
+    from enigma_pack.cli_render import render
+
+    out = tmp_path / "frame.png"
+    r = runner.invoke(render, ["--size", "64x36", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "64x36" in r.stdout
+    img = np.asarray(Image.open(out))
+    assert img.shape[:2] == (36, 64)
+    # Sky above, terrain below: many colours, not one flat fill.
+    assert img[..., :3].std() > 10
+    assert len(np.unique(img.reshape(-1, img.shape[2]), axis=0)) > 50
+    assert not np.array_equal(img[0, 32], img[-1, 32])
+
+
+@pytest.mark.gl
+def test_render_cli_maps_compile_errors_to_pack_lines(runner, tmp_path, gl):
+    from enigma_pack.cli_render import render
+
+    r = runner.invoke(render, [str(PACKS / "broken_glsl"), "--size", "16x9", "-o", str(tmp_path / "x.png"),
+                               "--format", "concise"])
+    assert r.exit_code == 1
+    assert "broken_glsl/shaders/composite.fsh:6:17: EP431" in r.stderr
+    assert "Traceback" not in r.output
+    assert not (tmp_path / "x.png").exists()
+
+
+CLI_ERRORS = [
+    ("unknown-scene", ["--scene", "no-such-scene"], 1, "EP439"),
+    ("bad-size", ["--size", "12"], 2, "WIDTHxHEIGHT"),
+]
+
+
+@pytest.mark.parametrize("args, code, text", [c[1:] for c in CLI_ERRORS], ids=[c[0] for c in CLI_ERRORS])
+def test_render_cli_user_errors(runner, tmp_path, args, code, text):
+    from enigma_pack.cli_render import render
+
+    r = runner.invoke(render, [str(PACKS / "constants"), "-o", str(tmp_path / "x.png"), "--format", "concise", *args])
+    assert r.exit_code == code
+    assert text in r.output
+    assert "Traceback" not in r.output
