@@ -228,7 +228,9 @@ ALLOCATED = [
 def test_only_manifest_targets_are_allocated(gl, built, scene, name, expected):
     manifest, _ = built(name)
     pipe = _pipeline(gl, built, name)
-    _render(pipe, scene, frames=2)
+    s = dataclasses.replace(scene, camera=dataclasses.replace(scene.camera, yaw=0.0, pitch=0.0))
+    for _ in range(2):
+        pipe.render(s, meshes={"terrain_solid": _floor(s.camera)}, atlas=WHITE_ATLAS)
     allocated = set(pipe.allocated_textures())
     assert allocated == expected
     assert {key.split(".")[0] for key in allocated} <= set(manifest["targets"])
@@ -244,6 +246,31 @@ def test_compute_pass_writes_its_image(gl, built, scene):
     image = _render(pipe, scene)
     # Every texel, the odd 64x36 edge included: the dispatch is rounded up to whole work groups.
     assert (image[..., 0] == 153).all()
+    pipe.release()
+
+
+@pytest.mark.gl
+def test_custom_texture_replaces_the_sampler(gl, built, scene):
+    manifest, _ = built("custom_texture")
+    assert _pass(manifest, "composite")["textures"] == ["colortex5"]
+    pipe = _pipeline(gl, built, "custom_texture")
+    image = _render(pipe, scene)
+    # The 2x1 image (red, blue), nearest-filtered per its .mcmeta, stretched over the screen.
+    assert (image[:, : SIZE[0] // 2, :3] == [255, 0, 0]).all()
+    assert (image[:, SIZE[0] // 2 :, :3] == [0, 0, 255]).all()
+    assert "colortex5.main" not in pipe.allocated_textures()
+    pipe.release()
+
+
+@pytest.mark.gl
+def test_mipmaps_are_generated_before_the_pass(gl, built, scene):
+    manifest, _ = built("mipmaps")
+    assert _pass(manifest, "composite1")["mipmaps"] == ["colortex2"]
+    pipe = _pipeline(gl, built, "mipmaps")
+    image = _render(pipe, scene)
+    # Red: the coarsest mip level of a 0/1 checkerboard is its mean; green: level 0 is still 0 or 1.
+    assert np.abs(image[..., 0].astype(int) - 128).max() <= 1
+    assert set(np.unique(image[..., 1])) <= {0, 255}
     pipe.release()
 
 
@@ -295,15 +322,20 @@ class _Mesh:
         self.origin = origin
 
 
+def _floor(camera):
+    # One block below the eye, ahead of a camera at yaw 0 (which looks towards +Z), wound
+    # counter-clockwise seen from above (cross((v1 - v0), (v2 - v0)) points up).
+    corners = [(-50, -1, 0.2), (-50, -1, 60), (50, -1, 60), (50, -1, 0.2)]
+    return _Mesh(corners, (0.2, 0.6, 0.4, 1.0), camera.position)
+
+
 @pytest.mark.gl
 def test_geometry_pass_draws_the_mesh_and_clears_to_fog(gl, built, scene):
     from enigma_runtime.uniforms import sky_colors
 
     cam = dataclasses.replace(scene.camera, yaw=0.0, pitch=0.0)
     s = dataclasses.replace(scene, camera=cam, time_ticks=6000)
-    # A floor one block below the eye, ahead of the camera (yaw 0 looks towards +Z), wound
-    # counter-clockwise seen from above.
-    floor = _Mesh([(-50, -1, 0.2), (50, -1, 0.2), (50, -1, 60), (-50, -1, 60)], (0.2, 0.6, 0.4, 1.0), cam.position)
+    floor = _floor(cam)
     pipe = _pipeline(gl, built, "constants")
     pipe.render(s, meshes={"terrain_solid": floor}, atlas=WHITE_ATLAS)
     # The composite writes colortex0's alt side; main keeps what the gbuffers passes drew.
@@ -316,6 +348,29 @@ def test_geometry_pass_draws_the_mesh_and_clears_to_fog(gl, built, scene):
     assert depth[-1, SIZE[0] // 2, 0] < 1.0
     # gbuffers_terrain shades the vertex colour by face and light, but keeps its hue.
     assert bottom[1] > bottom[0] and bottom[1] > bottom[2] and not np.allclose(bottom, fog, atol=0.05)
+    pipe.release()
+
+
+@pytest.mark.gl
+def test_shadow_pass_and_depth_snapshot(gl, built, scene):
+    manifest, _ = built("shadows")
+    assert manifest["shadow"]["enabled"]
+    assert [p["id"] for p in manifest["passes"] if p["kind"] == "copy"] == ["depthtex1_snapshot"]
+    cam = dataclasses.replace(scene.camera, yaw=0.0, pitch=0.0)
+    s = dataclasses.replace(scene, camera=cam, time_ticks=6000)
+    water = _Mesh([(-50, -0.5, 0.2), (-50, -0.5, 60), (50, -0.5, 60), (50, -0.5, 0.2)], (0.2, 0.3, 0.9, 0.5), cam.position)
+    pipe = _pipeline(gl, built, "shadows")
+    pipe.render(s, meshes={"terrain_solid": _floor(cam), "terrain_translucent": water}, atlas=WHITE_ATLAS)
+    d0, d1 = pipe.read_target("depthtex0")[..., 0], pipe.read_target("depthtex1")[..., 0]
+    # depthtex1 is copied before the water: it sees the floor where depthtex0 sees the nearer water.
+    assert d0[-1, 32] < d1[-1, 32] < 1.0
+    assert d0[0, 32] == d1[0, 32] == 1.0
+    shadow = pipe.read_target("shadowtex0")[..., 0]
+    # At noon the light looks straight down: the 100 x 60 block floor covers part of the
+    # ±160-block map, the rest stays at the clear depth.
+    assert shadow.min() < 1.0 and shadow.max() == 1.0
+    assert (shadow < 1.0).mean() == pytest.approx(100 * 59.8 / 320**2, abs=0.005)
+    assert "shadowtex1" not in pipe.allocated_textures()
     pipe.release()
 
 

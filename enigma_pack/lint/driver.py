@@ -13,6 +13,7 @@ moderngl is imported inside functions only, so importing this module never loads
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import ctypes
 import json
@@ -21,7 +22,9 @@ import re
 import subprocess
 import sys
 import tempfile
+import threading
 import uuid
+from concurrent.futures import Future
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterator, Mapping
@@ -523,6 +526,9 @@ class _Worker:
             )
         except OSError as exc:
             raise DriverUnavailable(f"cannot start the driver process: {exc}") from None
+        self._lock = threading.Lock()
+        self._reader: threading.Thread | None = None
+        self._dead: DriverUnavailable | None = None
         hello = self._receive()
         if "error" in hello:
             self.close()
@@ -540,13 +546,45 @@ class _Worker:
         return json.loads(line)
 
     def run(self, stages: list[tuple[str, str]]) -> dict:
-        try:
-            assert self.proc.stdin is not None
-            self.proc.stdin.write(json.dumps({"stages": stages}) + "\n")
-            self.proc.stdin.flush()
-        except (BrokenPipeError, OSError):
-            pass  # the child is gone; _receive reports how it ended
-        return self._receive()
+        return self.submit(stages).result()
+
+    def submit(self, stages: list[tuple[str, str]], prepare: dict | None = None) -> Future:
+        """Send a request without waiting; replies come back in order on a reader thread."""
+        future: Future = Future()
+        with self._lock:
+            if self._reader is None:
+                self._pending: collections.deque = collections.deque()
+                self._reader = threading.Thread(target=self._read_replies, name="enigma-driver-replies", daemon=True)
+                self._reader.start()
+            if self._dead is not None:
+                future.set_exception(self._dead)
+                return future
+            self._pending.append(future)
+            request: dict = {"stages": stages}
+            if prepare is not None:
+                request["prepare"] = prepare
+            try:
+                assert self.proc.stdin is not None
+                self.proc.stdin.write(json.dumps(request) + "\n")
+                self.proc.stdin.flush()
+            except (BrokenPipeError, OSError):
+                pass  # the child is gone; the reader reports how it ended
+        return future
+
+    def _read_replies(self) -> None:
+        while True:
+            try:
+                reply = self._receive()
+            except DriverUnavailable as exc:
+                with self._lock:
+                    self._dead = exc
+                    while self._pending:
+                        self._pending.popleft().set_exception(exc)
+                return
+            with self._lock:
+                future = self._pending.popleft() if self._pending else None
+            if future is not None:
+                future.set_result(reply)
 
     def cache_active(self) -> bool:
         return False  # the child disabled the cache before its first context
@@ -584,7 +622,14 @@ def _worker_main() -> None:
     send({"info": backend.info.to_json()})
     for line in sys.stdin:
         if line.strip():
-            send(backend.run([tuple(s) for s in json.loads(line)["stages"]]))
+            request = json.loads(line)
+            stages = [tuple(s) for s in request["stages"]]
+            prep = request.get("prepare")
+            if prep is not None:
+                # Preparing here (not in the parent) lets the parent go on preprocessing the next
+                # program while this process prepares and compiles: two cores, one pipeline.
+                stages = [(st, prepare_source(text, remove_unused=bool(prep.get("remove_unused")))) for st, text in stages]
+            send(backend.run(stages))
     backend.close()
 
 
@@ -653,6 +698,10 @@ class Driver:
         """
         if self._backend is None:
             raise DriverUnavailable("the driver was closed")
+        return self._result(self._backend.run(self._named(stages)))
+
+    @staticmethod
+    def _named(stages: Mapping[str, str]) -> list[tuple[str, str]]:
         order = list(_STAGE_ENUMS)
         named = []
         for stage, text in stages.items():
@@ -661,7 +710,9 @@ class Driver:
                 raise ValueError(f"unknown shader stage {stage!r}; expected one of {order}")
             named.append((canonical, text))
         named.sort(key=lambda st: order.index(st[0]))
-        raw = self._backend.run(named)
+        return named
+
+    def _result(self, raw: dict) -> ProgramResult:
         dialect = self.info.family
         results = tuple(
             StageResult(stage, bool(ok), log, tuple(parse_log(log, dialect)))
@@ -670,6 +721,31 @@ class Driver:
         link_log = raw["link_log"]
         ok = bool(results) and all(r.ok for r in results) and bool(raw["linked"])
         return ProgramResult(ok, results, link_log, tuple(parse_log(link_log, dialect)))
+
+    def submit(self, stages: Mapping[str, str], *, prepare: bool = False, remove_unused: bool = False) -> Future:
+        """Like :meth:`compile_program` but returns at once with a future of the
+        :class:`ProgramResult`. With a child-process driver the caller keeps working while the child
+        prepares (``prepare=True``: :func:`prepare_source` there) and compiles; in process it runs now.
+        """
+        if self._backend is None:
+            raise DriverUnavailable("the driver was closed")
+        named = self._named(stages)
+        outer: Future = Future()
+        if isinstance(self._backend, _Worker):
+            inner = self._backend.submit(named, {"remove_unused": remove_unused} if prepare else None)
+
+            def done(f: Future) -> None:
+                try:
+                    outer.set_result(self._result(f.result()))
+                except BaseException as exc:  # noqa: BLE001 - handed to the waiting caller
+                    outer.set_exception(exc)
+
+            inner.add_done_callback(done)
+            return outer
+        if prepare:
+            named = [(st, prepare_source(text, remove_unused=remove_unused)) for st, text in named]
+        outer.set_result(self._result(self._backend.run(named)))
+        return outer
 
     def close(self) -> None:
         """Release the context (or end the child process). Safe to call twice."""

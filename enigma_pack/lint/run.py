@@ -127,7 +127,9 @@ def _driver_diagnostics(program_key: str, pb, result, prepared: dict, family: st
 
 
 class _Compiler:
-    """Compiles resolved programs once per distinct prepared source (memory + disk cache)."""
+    """Compiles resolved programs once per distinct source (memory + disk cache), pipelined: a program
+    is handed to the driver's child process as soon as it is flattened, so llvmpipe compiles on one
+    core while the front end preprocesses the next program on the other."""
 
     def __init__(self, opts: LintOptions) -> None:
         self.opts = opts
@@ -135,55 +137,72 @@ class _Compiler:
         self.driver = None
         self.compiled = 0
         self.unavailable: str | None = None
+        self._jobs: dict[str, tuple[str, object]] = {}  # cache key -> ("hit", data) | ("future", Future)
 
     def start(self) -> bool:
         from .driver import Driver, DriverUnavailable
 
         try:
-            self.driver = Driver(compat=True)
+            self.driver = Driver(compat=True, isolated=True)
         except DriverUnavailable as exc:
             self.unavailable = f"{exc}. {getattr(exc, 'fix', '')}".strip()
             return False
         return True
 
-    def prepare(self, pb) -> dict[str, str]:
-        from .driver import prepare_source
+    def _key(self, pb) -> str:
+        raw = {stage: fs.text for stage, fs in pb.stages.items()}
+        return DriverCache.key(self.driver.info.identity(), raw, f"prepared;unused={self.opts.iris_unused}")
 
-        # Iris removes unused functions before compiling (its CompatibilityTransformer); without it
-        # real packs fail on functions that reference uniforms a program never declares.
-        return {stage: prepare_source(fs.text, remove_unused=self.opts.iris_unused) for stage, fs in pb.stages.items()}
-
-    def compile(self, pb):
-        """(ProgramResult, prepared stage texts) — from the cache when an identical program was seen."""
-        from .driver import ProgramResult, StageResult
-        from .logs import parse_log
-
-        stages = self.prepare(pb)
-        key = DriverCache.key(self.driver.info.identity(), stages, f"unused={self.opts.iris_unused}")
+    def submit(self, pb) -> None:
+        """Start compiling ``pb`` (or find it in the cache) without waiting."""
+        if not pb.stages:
+            return
+        key = self._key(pb)
+        if key in self._jobs:
+            return
         hit = self.cache.get(key)
-        fam = self.driver.info.family
         if hit is not None:
             self.cache.hits += 1
-            return stages, ProgramResult(
-                ok=hit["ok"],
-                stages=tuple(
-                    StageResult(s["stage"], s["ok"], s["log"], tuple(parse_log(s["log"], fam))) for s in hit["stages"]
-                ),
-                link_log=hit["link_log"],
-                link_entries=tuple(parse_log(hit["link_log"], fam)),
-            )
+            self._jobs[key] = ("hit", hit)
+            return
         self.cache.misses += 1
         self.compiled += 1
-        result = self.driver.compile_program(stages)
-        self.cache.put(
-            key,
-            {
+        raw = {stage: fs.text for stage, fs in pb.stages.items()}
+        self._jobs[key] = ("future", self.driver.submit(raw, prepare=True, remove_unused=self.opts.iris_unused))
+
+    def result(self, pb):
+        """(ProgramResult, texts to read columns from) for ``pb``, waiting for the driver if needed."""
+        from .driver import ProgramResult, StageResult, prepare_source
+        from .logs import parse_log
+
+        self.submit(pb)
+        key = self._key(pb)
+        kind, value = self._jobs[key]
+        fam = self.driver.info.family
+        if kind == "future":
+            result = value.result()
+            data = {
                 "ok": result.ok,
-                "stages": [{"stage": s.stage, "ok": s.ok, "log": s.log} for s in result.stages],
+                "stages": [{"stage": st.stage, "ok": st.ok, "log": st.log} for st in result.stages],
                 "link_log": result.link_log,
-            },
-        )
-        return stages, result
+            }
+            self.cache.put(key, data)
+            self._jobs[key] = ("hit", data)
+        else:
+            data = value
+            result = ProgramResult(
+                ok=data["ok"],
+                stages=tuple(
+                    StageResult(s["stage"], s["ok"], s["log"], tuple(parse_log(s["log"], fam))) for s in data["stages"]
+                ),
+                link_log=data["link_log"],
+                link_entries=tuple(parse_log(data["link_log"], fam)),
+            )
+        # Columns are read from the line as compiled; unused-function removal only blanks whole
+        # functions, so the reported lines are the same with or without it.
+        texts = {stage: prepare_source(fs.text) for stage, fs in pb.stages.items()} if not result.ok or any(
+            st.entries for st in result.stages) else {}
+        return texts, result
 
     def close(self) -> None:
         if self.driver is not None:
@@ -196,29 +215,38 @@ def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, in
 
     opts = opts or LintOptions()
     diags = Diagnostics()
+    # driver: waiting for compile results after the front end (the compiles overlap the front end)
     timings = {"front_end": 0.0, "rules": 0.0, "driver": 0.0}
     t0 = time.perf_counter()
     source = open_source(pack, diags) if not hasattr(pack, "files") else pack
     if source is None:
         return LintResult(diags.sorted(), [])
-    base = resolve_pack(source, opts.selection, diags)
-    if base is None:
-        return LintResult(diags.sorted(), [])
-    t1 = time.perf_counter()
-    timings["front_end"] += t1 - t0
-    run_rules(base, diags)
-    timings["rules"] += time.perf_counter() - t1
-    variants = _variants(base, opts)
     compiler = _Compiler(opts) if opts.driver else None
     driver_name = None
-    td0 = time.perf_counter()
     if compiler is not None and not compiler.start():
         diags.emit(GL_CODES["unavailable"], None, f"No GL driver: {compiler.unavailable}",
                    help="Install Mesa's EGL and llvmpipe (`apt-get install libegl1 libgl1-mesa-dri`) or pass `--no-driver`")
         compiler = None
     if compiler is not None:
         driver_name = f"{compiler.driver.info.vendor} {compiler.driver.info.renderer}"
-    timings["driver"] += time.perf_counter() - td0
+    timings["driver_start"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    hook = compiler.submit if compiler is not None else None
+    try:
+        base = resolve_pack(source, opts.selection, diags, on_program=hook)
+    except BaseException:
+        if compiler is not None:
+            compiler.close()
+        raise
+    if base is None:
+        if compiler is not None:
+            compiler.close()
+        return LintResult(diags.sorted(), [])
+    t1 = time.perf_counter()
+    timings["front_end"] += t1 - t0
+    run_rules(base, diags)
+    timings["rules"] += time.perf_counter() - t1
+    variants = _variants(base, opts)
     base_keys = set()
     programs_total = 0
     try:
@@ -228,7 +256,7 @@ def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, in
             else:
                 vdiags = Diagnostics()
                 tv = time.perf_counter()
-                resolved = resolve_pack(source, sel, vdiags)
+                resolved = resolve_pack(source, sel, vdiags, on_program=hook)
                 timings["front_end"] += time.perf_counter() - tv
             td = time.perf_counter()
             if resolved is not None and compiler is not None:
@@ -237,7 +265,7 @@ def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, in
                     if progress:
                         progress(f"{label}: {key}", i + 1, len(keys))
                     pb = resolved.programs[key]
-                    prepared, result = compiler.compile(pb)
+                    prepared, result = compiler.result(pb)
                     _driver_diagnostics(key, pb, result, prepared, compiler.driver.info.family, vdiags, driver_name or "driver")
                 programs_total += len(keys)
             timings["driver"] += time.perf_counter() - td

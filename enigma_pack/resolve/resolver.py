@@ -233,9 +233,10 @@ def _pick_dimension(layout: PackLayout, requested: str | None, diags: Diagnostic
     return layout.base.id, layout.base
 
 
-def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, cache=None) -> ResolvedPack | None:
+def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, cache=None, on_program=None) -> ResolvedPack | None:
     """Resolve ``source`` for ``selection``. ``cache`` (a :class:`~.cache.BuildCache`) makes repeated
-    resolves of a changing pack incremental."""
+    resolves of a changing pack incremental; ``on_program(ProgramBuild)`` is called as soon as each
+    program is flattened (lint starts compiling it while the rest of the pack is resolved)."""
     engine_src = _engine_source() if cache is None else cache.__dict__.setdefault("_engine", _engine_source())
     reader = _Reader(source, engine_src, diags, cache)
     engine_diags = Diagnostics()
@@ -379,6 +380,8 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
         stages = flatten(res.stages)
         pb = ProgramBuild(key, res, stages, dict(res.stages))
         programs[key] = pb
+        if on_program is not None:
+            on_program(pb)
         return pb
 
     def build_compute(slot: str) -> list[ProgramBuild]:
@@ -395,6 +398,8 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
                 res = Resolution(name, name, ps.id, {"compute": path}, (f"{ps.id}:{name}",))
                 if key not in programs:
                     programs[key] = ProgramBuild(key, res, flatten({"compute": path}), {"compute": path})
+                    if on_program is not None:
+                        on_program(programs[key])
                 out.append(programs[key])
             break  # the overlay's computes replace the base's for that slot
         return out
