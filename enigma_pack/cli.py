@@ -279,5 +279,10 @@ def explain(code: str | None) -> None:
     out.print(Markdown(md))
 
 
+from .cli_render import render as _render  # noqa: E402  (a command module; loads no GL until run)
+
+main.add_command(_render)
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()

@@ -174,8 +174,20 @@ def _render_manifest(root: Path, scene, size: tuple[int, int], pack: Path, fmt: 
     return image, diags
 
 
+_COMPAT_HELP = ("The runtime compiles core-profile GLSL; port the program to `#version 330 core` or newer "
+                "(compatibility-profile programs are not supported yet)")
+
+
 def _error_diagnostics(exc) -> list:
-    """Diagnostics of a runtime failure; driver logs go through lint's parser and column fix-up."""
+    """Diagnostics of a runtime failure (every failing program); driver logs go through lint's
+    parser and its column fix-up."""
+    out = []
+    for one in [exc, *getattr(exc, "more", [])]:
+        out.extend(_one_error(one))
+    return out
+
+
+def _one_error(exc) -> list:
     from enigma_runtime.pipeline import ProgramError
 
     if not isinstance(exc, ProgramError) or not exc.stage:
@@ -200,5 +212,6 @@ def _error_diagnostics(exc) -> list:
         else:
             span = Span(where[0], where[1], source_column(entry, text, family) or 1)
         diags.emit("EP431", span, f"{exc.stage} shader of `{exc.program}`: {entry.message}",
-                   notes=[f"{d.get('renderer') or 'driver'}: `{entry.raw.strip()}`"])
+                   notes=[f"{d.get('renderer') or 'driver'}: `{entry.raw.strip()}`"],
+                   help=_COMPAT_HELP if "compatibility profile" in entry.message else None)
     return diags.sorted() or exc.diagnostics()

@@ -119,6 +119,7 @@ class ProgramError(PipelineError):
         stages: The manifest's stage records (``source_map`` and ``entry`` per stage).
         texts: The stage texts exactly as compiled (:func:`prepare_source`), for column fixes.
         driver: ``vendor``, ``renderer``, ``version``, ``glsl`` of the context (log dialect).
+        more: The other programs of the same manifest that failed (raised once, for all).
     """
 
     code = "EP431"
@@ -134,6 +135,7 @@ class ProgramError(PipelineError):
         self.stages = stages or {}
         self.texts = texts or {}
         self.driver = driver or {}
+        self.more: list[ProgramError] = []
 
     def diagnostics(self) -> list[Diagnostic]:
         """One diagnostic per driver error line, at the pack file and line it came from."""
@@ -447,10 +449,15 @@ class Pipeline:
             diagnostics: Collector for warnings; a new one when omitted.
 
         Raises:
-            ProgramError: A program fails to compile or link; it carries the driver log.
+            ProgramError: A program fails to compile or link; it carries the driver log, and
+                ``more`` holds the other failing programs.
         """
         pipe = cls(manifest, Path(root), ctx, size, diagnostics if diagnostics is not None else Diagnostics())
-        pipe._compile_all()
+        try:
+            pipe._compile_all()
+        except PipelineError:
+            pipe.release()
+            raise
         return pipe
 
     def _report_formats(self) -> None:
@@ -473,8 +480,17 @@ class Pipeline:
                 written.add(a.get("target", ""))
 
     def _compile_all(self) -> None:
+        # Compile everything before failing, so one run reports every broken program.
+        failures: list[ProgramError] = []
         for key, record in sorted((self.manifest.get("programs") or {}).items()):
-            self.programs[key] = self._compile(key, record)
+            try:
+                self.programs[key] = self._compile(key, record)
+            except ProgramError as exc:
+                failures.append(exc)
+        if failures:
+            first = failures[0]
+            first.more = failures[1:]
+            raise first
 
     def _driver_info(self) -> dict:
         info = self.ctx.info
@@ -482,8 +498,11 @@ class Pipeline:
                 "version": info.get("GL_VERSION", ""), "glsl": info.get("GL_SHADING_LANGUAGE_VERSION", "")}
 
     def _read_stage(self, record: dict) -> str:
-        path = self.root / record["path"]
-        return prepare_source(path.read_text(encoding="utf-8"))
+        path = self.root / str(record.get("path", ""))
+        try:
+            return prepare_source(path.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError) as exc:
+            raise PipelineError(f"Program text `{record.get('path')}` of the manifest cannot be read: {exc}") from None
 
     def _compile(self, key: str, record: dict) -> CompiledProgram:
         import moderngl
@@ -581,6 +600,11 @@ class Pipeline:
         for ct in self._custom.values():
             if ct is not None:
                 ct.texture.release()
+        self.programs.clear()
+        self._aux.clear()
+        self._custom.clear()
+        self._scene_cache = None
+        self._atlas = self._output = self._output_fbo = self._fullscreen_vbo = None
 
     # -- helpers -----------------------------------------------------------------------------
 
@@ -626,6 +650,9 @@ class Pipeline:
             spr = float((self.manifest.get("settings") or {}).get("sunPathRotation", 0.0) or 0.0)
             meshes = build_scene_meshes(scene, self.block_id, sun_path_rotation=spr)
         if self._scene_cache is not None:
+            for cp in self.programs.values():
+                for key in [k for k, (owner, _vao) in cp.vaos.items() if owner is not None]:
+                    cp.vaos.pop(key)[1].release()
             for gm in self._scene_cache[2].values():
                 if gm is not None:
                     gm.vbo.release()
@@ -905,9 +932,11 @@ class Pipeline:
         flags = moderngl.NOTHING
         depth = spec.get("depth") or {}
         test = str(depth.get("test", "OFF")).upper()
-        if depth_attached and test != "OFF":
+        write = bool(depth.get("write", False))
+        if depth_attached and (test != "OFF" or write):
+            # GL writes depth only while the test is enabled: "no test" with writes is ALWAYS.
             flags |= moderngl.DEPTH_TEST
-            ctx.depth_func = _DEPTH_FUNCS.get(test, "<=")
+            ctx.depth_func = _DEPTH_FUNCS.get(test, "1") if test != "OFF" else "1"
         cull = str(spec.get("cull", "NONE")).upper()
         if cull in ("BACK", "FRONT"):
             flags |= moderngl.CULL_FACE
@@ -989,10 +1018,9 @@ class Pipeline:
             return
         self._mipmaps(spec)
         fbo, size = self._framebuffer(spec, colors, depth)
-        fbo.use()
         fbo.viewport = (0, 0, size[0], size[1])
-        write = bool((spec.get("depth") or {}).get("write", False))
-        fbo.depth_mask = write
+        fbo.depth_mask = bool((spec.get("depth") or {}).get("write", False))
+        fbo.use()
         self._apply_state(spec, len(colors), depth is not None)
         overlay, world_to_clip = pass_uniforms(frame, spec, getattr(mesh.mesh, "origin", None))
         self._uniforms(cp, frame, overlay)
@@ -1101,7 +1129,6 @@ class Pipeline:
                 return
             fbo, size = self._framebuffer(spec, colors, None)
             slots = len(colors)
-        fbo.use()
         scale = spec.get("scale")
         if isinstance(scale, list) and scale:
             s = float(scale[0])
@@ -1110,6 +1137,7 @@ class Pipeline:
             fbo.viewport = (int(ox * size[0]), int(oy * size[1]), max(1, int(s * size[0])), max(1, int(s * size[1])))
         else:
             fbo.viewport = (0, 0, size[0], size[1])
+        fbo.use()
         self._apply_state(spec, slots, False)
         overlay, _ = pass_uniforms(frame, spec)
         self._uniforms(cp, frame, overlay)

@@ -102,6 +102,36 @@ def test_shadow_projection_covers_shadow_distance():
     assert max(abs(inside[0]), abs(inside[1])) < 1.0 < max(abs(outside[0]), abs(outside[1]))
 
 
+def test_render_stages_match_the_compiler():
+    from enigma_pack.resolve.macros import RENDER_STAGES as COMPILER
+    from enigma_runtime.uniforms import RENDER_STAGES
+
+    assert tuple(RENDER_STAGES) == tuple(COMPILER)
+
+
+BLOCK_IDS = [
+    ("plain", "minecraft:stone", {}, 1),
+    ("no-namespace", "stone", {}, 1),
+    ("state-match", "minecraft:oak_log", {"axis": "y"}, 20),
+    ("state-mismatch-falls-through", "minecraft:oak_log", {"axis": "x"}, 21),
+    ("unmapped", "minecraft:dirt", {}, -1),
+]
+
+
+@pytest.mark.parametrize("name, states, expected", [c[1:] for c in BLOCK_IDS], ids=[c[0] for c in BLOCK_IDS])
+def test_material_lookup(name, states, expected):
+    from enigma_runtime.pipeline import material_lookup
+
+    table = {"blocks": [
+        {"block": "minecraft:stone", "id": 1, "states": {}, "tag": False},
+        {"block": "minecraft:oak_log", "id": 20, "states": {"axis": "y"}, "tag": False},
+        {"block": "minecraft:oak_log", "id": 21, "states": {}, "tag": False},
+        {"block": "minecraft:stone", "id": 99, "states": {}, "tag": False},  # a later claim loses
+        {"block": "minecraft:dirt", "id": 5, "states": {}, "tag": True},  # tags are not block names
+    ]}
+    assert material_lookup(table)(name, states) == expected
+
+
 # -- GL fixtures ---------------------------------------------------------------------------------
 
 

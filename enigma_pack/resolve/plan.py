@@ -62,7 +62,9 @@ GEOMETRY_STATE = {
     "sky_textured": ("LEQUAL", False, "NONE"),
     "terrain_solid": ("LEQUAL", True, "BACK"),
     "terrain_cutout": ("LEQUAL", True, "NONE"),
-    "terrain_translucent": ("LEQUAL", True, "NONE"),
+    # Back faces culled as in vanilla: the mesh carries an explicit underside for water, and two
+    # coplanar surfaces with culling off z-fight when seen from below.
+    "terrain_translucent": ("LEQUAL", True, "BACK"),
     "clouds": ("LEQUAL", True, "BACK"),
     "weather": ("LEQUAL", False, "NONE"),
 }
@@ -647,7 +649,8 @@ def plan_textures(props: ShaderProperties, plan: Plan, reader, layout: PackLayou
 
 
 def _sidecar(rel: str, reader, layout: PackLayout, diags: Diagnostics) -> dict:
-    out = {"filter": "linear", "wrap": "repeat", "mipmaps": False, "format": "RGBA8"}
+    # Without a sidecar a PNG is sampled nearest with repeat (Iris: blur and clamp false).
+    out = {"filter": "nearest", "wrap": "repeat", "mipmaps": False, "format": "RGBA8"}
     enigmeta = rel + ".enigmeta"
     mcmeta = rel + ".mcmeta"
     if reader.exists(enigmeta):
