@@ -203,3 +203,26 @@ def test_per_buffer_blend_for_unwritten_buffer_warns(make_pack, tmp_path):
     r, _ = _build(pack, tmp_path / "a")
     (d,) = [d for d in r.diagnostics if d.code == "EP247"]
     assert (d.span.path, d.span.line) == ("shaders/shaders.properties", 1)
+
+
+def test_mipmap_points_and_filters(make_pack, tmp_path):
+    pack = make_pack(
+        {
+            "shaders/shaders.properties": "mipmap.colortex3 = alpha_srgb\nmipmap.colortex4 = blurry\n",
+            "shaders/composite.fsh": (
+                "#version 330 core\nconst bool colortex3MipmapEnabled = true;\nconst bool gaux1MipmapEnabled = true;\n"
+                "uniform sampler2D colortex3;\nuniform sampler2D colortex4;\nout vec4 c;\n"
+                "void main() { c = textureLod(colortex3, vec2(0.5), 2.0) + textureLod(colortex4, vec2(0.5), 1.0); }\n"
+            ),
+        }
+    )
+    r = build_pack(pack, tmp_path / "a")
+    bad = [d for d in r.diagnostics if d.code == "EP243"]
+    assert bad and (bad[0].span.line, bad[0].help) == (2, "Use one of `box`, `alpha`, `srgb`, `alpha_srgb`")
+    pack2 = make_pack({**{"shaders/shaders.properties": "mipmap.colortex3 = alpha_srgb\n"},
+                       "shaders/composite.fsh": (pack / "shaders/composite.fsh").read_text()}, name="p2")
+    _, m = _build(pack2, tmp_path / "b")
+    comp = next(p for p in m["passes"] if p["id"] == "composite")
+    assert comp["mipmaps"] == ["colortex3", "colortex4"]
+    assert m["targets"]["colortex3"]["mipmap_filter"] == "alpha_srgb"
+    assert m["targets"]["colortex4"]["mipmap_filter"] == "box"

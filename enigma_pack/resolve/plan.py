@@ -520,6 +520,10 @@ def _plan_targets(entries, state, defaults, props: ShaderProperties, sampled: se
             cc = over.get("clear_color", d.get("clear_color", [0, 0, 0, 0]))
             t["clear_color"] = cc if isinstance(cc, str) else [float(x) for x in cc]
             t["mipmaps"] = name in mip
+            if name in mip:
+                # box (plain average), alpha (alpha-weighted), srgb (average in linear light of
+                # sRGB-encoded data), alpha_srgb (both): the seed's four compute filters.
+                t["mipmap_filter"] = props.mipmap_filters.get(idx, "box") if kind == "colortex" else "box"
             t["alt"] = name in alt_needed
         elif kind in ("depthtex", "shadowtex"):
             t["format"] = over.get("format", d.get("format", "DEPTH_COMPONENT24"))

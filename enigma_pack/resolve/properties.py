@@ -113,6 +113,7 @@ class ShaderProperties:
     indirect: dict[str, tuple[int, int]] = field(default_factory=dict)
     images: dict[str, str] = field(default_factory=dict)
     buffer_objects: dict[int, str] = field(default_factory=dict)
+    mipmap_filters: dict[int, str] = field(default_factory=dict)
 
     def to_json(self) -> dict:
         return {
@@ -406,6 +407,29 @@ def _buffer_object(props, e, rest, diags):
         diags.emit("EP243", e.key_span, f"`{e.key}`: buffer object index must be 0 … 8")
         return
     props.buffer_objects[int(rest)] = e.value.strip()
+
+
+MIPMAP_FILTERS = ("box", "alpha", "srgb", "alpha_srgb")
+
+
+@REG.on("mipmap.", prefix=True)
+def _mipmap_filter(props, e, rest, diags):
+    """Enigma extension (the seed's four mipmap filters): ``mipmap.colortexN = box|alpha|srgb|alpha_srgb``."""
+    idx = buffer_index(rest)
+    if idx is None:
+        diags.emit("EP244", e.key_span, f"Unknown buffer `{rest}` in `{e.key}`", help="Use `colortex0` … `colortex15`")
+        return
+    v = e.value.strip()
+    if v not in MIPMAP_FILTERS:
+        near = difflib.get_close_matches(v, MIPMAP_FILTERS, n=1)
+        diags.emit(
+            "EP243",
+            _vspan(e),
+            f"Unknown mipmap filter `{v}`",
+            help=f"Did you mean `{near[0]}`?" if near else "Use one of " + ", ".join(f"`{f}`" for f in MIPMAP_FILTERS),
+        )
+        return
+    props.mipmap_filters[idx] = v
 
 
 @REG.on("dimension.", prefix=True)
