@@ -279,6 +279,22 @@ def explain(code: str | None) -> None:
     out.print(Markdown(md))
 
 
+@main.command()
+@click.argument("name")
+@click.option("-o", "--out", "out", type=click.Path(path_type=Path), default=None, help="Folder to create (default: ./NAME).")
+def new(name: str, out: Path | None) -> None:
+    """Create a new Enigma ShaderBundle NAME that lints clean and renders."""
+    from . import console
+    from .scaffold import scaffold
+
+    dest = out or Path(name)
+    try:
+        files = scaffold(dest, name)
+    except (ValueError, FileExistsError) as exc:
+        raise click.UsageError(str(exc)) from None
+    console.stdout().print(f"[result.ok]created[/] {len(files)} files in [result.path]{dest}[/] — try `enigma-pack render {dest}`")
+
+
 from .cli_render import render as _render  # noqa: E402  (a command module; loads no GL until run)
 
 main.add_command(_render)

@@ -207,8 +207,9 @@ class RenderTargets:
         if lay.depth:
             tex = ctx.depth_texture(spec.size)
             tex.filter = (moderngl.LINEAR, moderngl.LINEAR) if spec.compare else (moderngl.NEAREST, moderngl.NEAREST)
-            if spec.compare:
-                tex.compare_func = "<="
+            # moderngl creates depth textures with comparison on ("<="); a plain sampler2D read of
+            # such a texture is undefined (llvmpipe returns 0), so switch it off unless asked for.
+            tex.compare_func = "<=" if spec.compare else ""
         elif spec.kind == "noisetex":
             data = self.noise_data if self.noise_data is not None else noise_texture_data(spec.size[0])
             # Upload top row first, as Minecraft uploads images: v = 0 is the image's first row.
