@@ -295,6 +295,78 @@ def new(name: str, out: Path | None) -> None:
     console.stdout().print(f"[result.ok]created[/] {len(files)} files in [result.path]{dest}[/] — try `enigma-pack render {dest}`")
 
 
+@main.command()
+@PACK_ARG
+@click.option("-o", "--out", "out", type=click.Path(path_type=Path), default=None, help="Keep OUT built (atomically) on every change.")
+@click.option("--render", "render_to", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Re-render this PNG preview after every successful rebuild.")
+@click.option("--size", "size", metavar="WxH", default="320x180", show_default=True, help="Preview size.")
+@click.option("--interval", type=click.FloatRange(min=0.05), default=0.5, show_default=True, help="Seconds between polls.")
+@click.option("--once", is_flag=True, help="Build once and exit (what a first iteration does).")
+@with_selection
+@FORMAT_OPT
+def watch(pack: Path, out, render_to, size, interval, once, profile, defines, sub_bundle, dimension, fmt) -> None:
+    """Rebuild PACK on every edit — only the programs the edit invalidates — and re-render the preview."""
+    import time
+
+    from . import console
+    from .cli_render import parse_size
+    from .watch import Watcher
+
+    try:
+        size_wh = parse_size(size)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="--size") from None
+    w = Watcher(pack, out, _selection(profile, defines, sub_bundle, dimension))
+    outc = console.stdout()
+    fmt = _fmt(fmt)
+
+    def show(ev) -> None:
+        report(ev.diagnostics, pack, fmt)
+        what = "rebuilt" if ev.ok else "[diag.error]failed[/]"
+        changed = (", ".join(ev.changed[:4]) + (" …" if len(ev.changed) > 4 else "")) if ev.changed else "initial build"
+        outc.print(f"{what} in {ev.seconds:.2f}s — {changed}: {len(ev.invalidated)} programs invalidated, "
+                   f"{ev.reflattened} stages re-flattened", highlight=False)
+        if ev.ok and render_to is not None:
+            _preview(w, render_to, size_wh, pack, fmt)
+
+    show(w.start())
+    if once:
+        return
+    outc.print(f"watching {pack} (Ctrl-C to stop)", highlight=False)
+    try:
+        while True:
+            time.sleep(interval)
+            ev = w.poll()
+            if ev is not None:
+                show(ev)
+    except KeyboardInterrupt:
+        outc.print("stopped", highlight=False)
+
+
+def _preview(w, render_to: Path, size, pack: Path, fmt: str) -> None:
+    import tempfile
+
+    from . import console
+    from .cli_render import _load_scene, _render_manifest
+    from .diagnostics import Diagnostics
+    from .manifest.build import build_manifest, dump
+    from .pack import open_pack
+
+    diags = Diagnostics()
+    scene = _load_scene(None, diags)
+    with tempfile.TemporaryDirectory(prefix="enigma-watch-") as tmp:
+        dump(build_manifest(w._resolved, open_pack(pack).read_bytes), Path(tmp) / "m")
+        try:
+            image, rdiags = _render_manifest(Path(tmp) / "m", scene, size, pack, fmt)
+        except SystemExit:
+            return
+    from enigma_runtime.capture import write_png
+
+    write_png(image, render_to)
+    console.stdout().print(f"preview → {render_to}", highlight=False)
+
+
 from .cli_render import render as _render  # noqa: E402  (a command module; loads no GL until run)
 
 main.add_command(_render)
