@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 import sys
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 import click
@@ -110,7 +111,22 @@ def _fail(diags: Diagnostics, pack: Path, fmt: str, what: str) -> None:
     "--format", "fmt", type=click.Choice(["full", "concise", "json", "github"]), default=None,
     help="Diagnostic format (default: full on a terminal, concise otherwise).",
 )
-def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, ticks, fmt) -> None:
+@click.option("--frames", "frames", type=click.IntRange(1, 1000), default=1, show_default=True, metavar="N",
+              help="Frames to render; the image is the last one (with --timings: the frames measured).")
+@click.option("--timings", is_flag=True,
+              help="Print GPU time per pass (timer queries; a warm-up frame, then the median of --frames).")
+@click.option("--dump-targets", "dump_dir", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
+              help="Write every target after every pass of the last frame as PNGs, and DIR/contact_sheet.png.")
+@click.option("--check-finite", is_flag=True,
+              help="Stop at the first pass and float target holding NaN or Inf, and report it.")
+@click.option("--debug", "debug_views", type=click.Choice(["regions"]), multiple=True,
+              help="Debug overlay: `regions` draws terrain culling boxes (green visible, red culled).")
+@click.option("--cull-camera", is_flag=True,
+              help="Cull terrain with the scene's `cull_camera` instead of its camera.")
+@click.option("--fullscreen", "fullscreen", type=click.Choice(["auto", "fragment", "compute"]), default="auto",
+              show_default=True, help="Run eligible fullscreen passes as compute dispatches (auto: on NVIDIA only).")
+def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, ticks, fmt, frames, timings, dump_dir,
+           check_finite, debug_views, cull_camera, fullscreen) -> None:
     """Render one frame of PACK (default: EnigmaDefault, else the engine pack) to a PNG."""
     from . import console
     from .build import build_pack
@@ -123,7 +139,14 @@ def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, tic
     if scene is None:
         _fail(diags, pack, fmt, "no scene")
     scene = _with_time(scene, ticks)
+    if cull_camera and getattr(scene, "cull_camera", None) is None:
+        diags.emit("EP447", Span(str(scene_spec), 1, 1) if scene_spec else None,
+                   f"Scene `{getattr(scene, 'name', None) or 'default'}` has no `cull_camera` for "
+                   "`--cull-camera`",
+                   help="Add a `cull_camera:` mapping with the fields of `camera:` to the scene file")
+        _fail(diags, pack, fmt, "no culling camera")
     width, height = size or tuple(getattr(scene, "size", None) or DEFAULT_SIZE)
+    debug = _DebugOptions(frames, timings, dump_dir, check_finite, "regions" in debug_views, cull_camera)
 
     with tempfile.TemporaryDirectory(prefix="enigma-render-") as tmp:
         result = build_pack(pack, Path(tmp) / "build", _selection(profile, defines, None, None))
@@ -132,7 +155,8 @@ def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, tic
             n = len(result.errors)
             console.stderr().print(f"[diag.error]render failed[/]: the pack has {n} error{'s' if n != 1 else ''}")
             sys.exit(1)
-        image, runtime_diags = _render_manifest(Path(tmp) / "build", scene, (width, height), pack, fmt)
+        image, runtime_diags = _render_manifest(Path(tmp) / "build", scene, (width, height), pack, fmt, debug,
+                                                fullscreen=fullscreen)
 
     report(runtime_diags.sorted(), pack, fmt)
     from enigma_runtime.capture import write_png
@@ -144,9 +168,52 @@ def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, tic
         _fail(diags, pack, fmt, "no image written")
     name = getattr(scene, "name", None) or "scene"
     console.stdout().print(f"[result.ok]rendered[/] {width}x{height} `{name}` → [result.path]{out}[/]", highlight=False)
+    n = len(runtime_diags.errors)
+    if n:
+        # A finding of --check-finite (or a failed dump): the image is written, the run still fails.
+        console.stderr().print(f"[diag.error]render failed[/]: {n} runtime error{'s' if n != 1 else ''}")
+        sys.exit(1)
 
 
-def _render_manifest(root: Path, scene, size: tuple[int, int], pack: Path, fmt: str):
+@dataclass(frozen=True, slots=True)
+class _DebugOptions:
+    frames: int = 1
+    timings: bool = False
+    dump_dir: Path | None = None
+    check_finite: bool = False
+    regions: bool = False
+    cull_camera: bool = False
+
+
+def _render_frames(pipeline, scene, debug: _DebugOptions):
+    """Render with the debugging options: observers, timings table, region overlay."""
+    from enigma_runtime.debug import FiniteChecker, TargetDumper, region_overlay, render_frames, timings_table
+
+    from . import console
+
+    if debug.cull_camera:
+        pipeline.cull_camera = scene.cull_camera
+    observers = [FiniteChecker()] if debug.check_finite else []
+    last = [TargetDumper(debug.dump_dir)] if debug.dump_dir is not None else []
+    image = render_frames(pipeline, scene, debug.frames, timings=debug.timings, observers=observers,
+                          last_frame_observers=last)
+    out = console.stdout()
+    if debug.timings:
+        out.print(timings_table(pipeline, pipeline.last_timings or {}, debug.frames))
+    if debug.regions:
+        image = region_overlay(pipeline, image)
+        stats = pipeline.cull_stats()
+        out.print(f"regions: {stats.visible} visible, {stats.culled} culled of {stats.total}"
+                  + (" (culled by `cull_camera`)" if debug.cull_camera else ""), highlight=False)
+    for dumper in last:
+        if dumper.sheet is not None:
+            out.print(f"[result.ok]dumped[/] {len(dumper.images)} images → [result.path]{dumper.sheet}[/]",
+                      highlight=False)
+    return image
+
+
+def _render_manifest(root: Path, scene, size: tuple[int, int], pack: Path, fmt: str, debug: _DebugOptions | None = None,
+                     fullscreen: str = "auto"):
     """Run the built manifest at ``root``; exit 1 with diagnostics on any runtime failure."""
     from enigma_runtime.context import ContextError, create_context
     from enigma_runtime.pipeline import Pipeline, PipelineError
@@ -161,8 +228,8 @@ def _render_manifest(root: Path, scene, size: tuple[int, int], pack: Path, fmt: 
         _fail(diags, pack, fmt, "no OpenGL")
     pipeline = None
     try:
-        pipeline = Pipeline.from_manifest(load(root), root, ctx, size, diagnostics=diags)
-        image = pipeline.render(scene)
+        pipeline = Pipeline.from_manifest(load(root), root, ctx, size, diagnostics=diags, fullscreen=fullscreen)
+        image = _render_frames(pipeline, scene, debug or _DebugOptions())
     except PipelineError as exc:
         for d in _error_diagnostics(exc):
             diags.emit(d.code, d.span, d.message, help=d.help, notes=d.notes)

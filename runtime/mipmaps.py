@@ -49,6 +49,16 @@ class ImageFormat:
     kind: str
 
     @property
+    def gl_enum(self) -> int:
+        """The GL internal format to bind the image with.
+
+        moderngl's ``bind_to_image`` otherwise derives it from the component count and dtype,
+        which for a packed texture (``R11F_G11F_B10F``) names ``RGB16F``: an invalid image
+        format, so every store is silently dropped.
+        """
+        return _GL_ENUMS[self.qualifier]
+
+    @property
     def image_type(self) -> str:
         """``image2D``, ``iimage2D`` or ``uimage2D``."""
         return {"float": "image2D", "int": "iimage2D", "uint": "uimage2D"}[self.kind]
@@ -72,6 +82,17 @@ _IMAGE_SUFFIX = {
 _PREFIX = {1: "r", 2: "rg", 4: "rgba"}
 # The packed formats GLSL can name; GL enum -> qualifier.
 _PACKED_IMAGE = {0x8059: "rgb10_a2", 0x8C3A: "r11f_g11f_b10f"}
+_GL_ENUMS = {
+    "rgba32f": 0x8814, "rgba16f": 0x881A, "rg32f": 0x8230, "rg16f": 0x822F, "r32f": 0x822E, "r16f": 0x822D,
+    "r11f_g11f_b10f": 0x8C3A, "rgb10_a2": 0x8059,
+    "rgba16": 0x805B, "rgba8": 0x8058, "rg16": 0x822C, "rg8": 0x822B, "r16": 0x822A, "r8": 0x8229,
+    "rgba16_snorm": 0x8F9B, "rgba8_snorm": 0x8F97, "rg16_snorm": 0x8F99, "rg8_snorm": 0x8F95,
+    "r16_snorm": 0x8F98, "r8_snorm": 0x8F94,
+    "rgba32i": 0x8D82, "rgba16i": 0x8D88, "rgba8i": 0x8D8E, "rg32i": 0x823B, "rg16i": 0x8239, "rg8i": 0x8237,
+    "r32i": 0x8235, "r16i": 0x8233, "r8i": 0x8231,
+    "rgba32ui": 0x8D70, "rgba16ui": 0x8D76, "rgba8ui": 0x8D7C, "rg32ui": 0x823C, "rg16ui": 0x823A,
+    "rg8ui": 0x8238, "r32ui": 0x8236, "r16ui": 0x8234, "r8ui": 0x8232,
+}
 
 
 def image_format(layout) -> ImageFormat | None:
@@ -250,7 +271,7 @@ class MipmapGenerator:
             return False
         sizes = mip_sizes(texture.size)
         key = id(texture)
-        if self._allocated.get(key, (None, None))[0] is not texture or self._allocated[key][1] != texture.size:
+        if self._allocated.get(key) != (texture, texture.size):
             texture.build_mipmaps()
             self._allocated[key] = (texture, texture.size)
         self._set_filter(texture, nearest)
@@ -262,7 +283,7 @@ class MipmapGenerator:
         program["enigma_mipTarget"].value = 0
         for level in range(len(sizes) - 1):
             (sw, sh), (dw, dh) = sizes[level], sizes[level + 1]
-            texture.bind_to_image(0, read=False, write=True, level=level + 1)
+            texture.bind_to_image(0, read=False, write=True, level=level + 1, format=fmt.gl_enum)
             program["enigma_mipLevel"].value = level
             program["enigma_mipSourceMax"].value = (sw - 1, sh - 1)
             program.run(-(-dw // LOCAL_SIZE), -(-dh // LOCAL_SIZE), 1)

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +28,10 @@ import numpy as np
 from enigma_pack.diagnostics import Diagnostic, Diagnostics, Span
 
 from .capture import read_rgba8, read_texture
-from .context import IndexedGL, blend_factor
+from .context import IndexedGL
+from .lowering import FULLSCREEN_MODES, FullscreenLowering, LoweringEntry
+from .mipmaps import MipmapGenerator, image_format
+from .state_cache import StateCache, layout_for_geometry
 from .targets import RenderTargets, target_specs
 from .uniforms import FrameState, UniformWriter, frame_uniforms, pass_uniforms
 
@@ -58,9 +61,6 @@ VERTEX_DTYPE = np.dtype(
     ]
 )
 
-# Iris binds some attributes under a second name (entity formats read the block ID as iris_Entity).
-_ATTRIBUTE_ALIASES = {"iris_Entity": "mc_Entity"}
-
 _STAGE_ARGS = {
     "vertex": "vertex_shader",
     "fragment": "fragment_shader",
@@ -76,9 +76,6 @@ _MGL_STAGE = {
     "tess_evaluation_shader": "tess_eval",
     "compute_shader": "compute",
 }
-
-_DEPTH_FUNCS = {"NEVER": "0", "LESS": "<", "EQUAL": "==", "LEQUAL": "<=", "GREATER": ">", "NOTEQUAL": "!=",
-                "GEQUAL": ">=", "ALWAYS": "1"}
 
 _COLORTEX_ALIASES = {"gcolor": 0, "gdepth": 1, "gnormal": 2, "composite": 3, "gaux1": 4, "gaux2": 5,
                      "gaux3": 6, "gaux4": 7}
@@ -277,7 +274,6 @@ class CompiledProgram:
     compute: bool = False
     patches: bool = False
     local_size: tuple[int, int, int] = (1, 1, 1)
-    vaos: dict = field(default_factory=dict)  # key -> (owner mesh or None, vertex array)
 
 
 @dataclass
@@ -403,7 +399,13 @@ class Pipeline:
         manifest: The manifest data.
         root: The manifest's folder (``programs/`` and ``assets/`` are read from there).
         size: Output size in pixels.
-        diagnostics: Warnings collected while preparing and rendering (EP433-EP443).
+        diagnostics: Warnings collected while preparing and rendering (EP433-EP447).
+        state_cache: Per-draw GL state and vertex arrays (:class:`enigma_runtime.state_cache.StateCache`);
+            ``state_cache.stats()`` counts hits and misses.
+        observers: Called after every pass (``after_pass(pipeline, index, spec)``) and at the end
+            of each frame (``after_frame(pipeline)``); see :mod:`enigma_runtime.debug`.
+        last_timings: Pass id -> GPU milliseconds of the last ``render(..., timings=True)``.
+        cull_camera: A camera that culls terrain regions instead of the scene camera (debugging).
     """
 
     def __init__(self, manifest: dict, root: Path, ctx, size: tuple[int, int], diagnostics: Diagnostics) -> None:
@@ -432,13 +434,21 @@ class Pipeline:
         self._final_done = False
         self._center_read = False
         self._frame = None
+        self.mipmaps = MipmapGenerator(ctx)
+        self.lowering: FullscreenLowering | None = None
+        self.state_cache = StateCache(ctx)
+        self.observers: list = []
+        self.last_timings: dict[str, float] | None = None
+        self.cull_camera = None
+        self._timer = None
         self._report_formats()
         self._plan_written()
 
     # -- construction -----------------------------------------------------------------------
 
     @classmethod
-    def from_manifest(cls, manifest: dict, root, ctx, size: tuple[int, int], diagnostics: Diagnostics | None = None) -> "Pipeline":
+    def from_manifest(cls, manifest: dict, root, ctx, size: tuple[int, int], diagnostics: Diagnostics | None = None,
+                      fullscreen: str = "auto") -> "Pipeline":
         """Compile every program of ``manifest`` and prepare its passes.
 
         Args:
@@ -447,14 +457,21 @@ class Pipeline:
             ctx: A moderngl context of OpenGL 4.3 or newer (:func:`enigma_runtime.context.create_context`).
             size: Output (screen) size in pixels.
             diagnostics: Collector for warnings; a new one when omitted.
+            fullscreen: ``compute`` runs every fullscreen pass it can as a compute dispatch
+                (:mod:`enigma_runtime.lowering`), ``fragment`` none, ``auto`` compute on NVIDIA
+                only; :meth:`lowering_report` says which ran how.
 
         Raises:
+            ValueError: ``fullscreen`` is not ``auto``, ``fragment`` or ``compute``.
             ProgramError: A program fails to compile or link; it carries the driver log, and
                 ``more`` holds the other failing programs.
         """
+        if fullscreen not in FULLSCREEN_MODES:
+            raise ValueError(f"fullscreen must be one of {', '.join(FULLSCREEN_MODES)}, not {fullscreen!r}")
         pipe = cls(manifest, Path(root), ctx, size, diagnostics if diagnostics is not None else Diagnostics())
         try:
             pipe._compile_all()
+            pipe.lowering = FullscreenLowering.plan(pipe, fullscreen)
         except PipelineError:
             pipe.release()
             raise
@@ -534,11 +551,16 @@ class Pipeline:
         """Render-target textures created so far (``colortex0.main``, ``colortex0.alt``, ``depthtex0``)."""
         return self.targets.allocated()
 
+    def lowering_report(self) -> list[LoweringEntry]:
+        """How each fullscreen pass runs (``compute`` or ``fragment``) and why a pass was not lowered."""
+        return list(self.lowering.entries) if self.lowering is not None else []
+
     def read_target(self, name: str, side: str = "main") -> np.ndarray:
         """The current contents of a target side as float32 ``(H, W, C)``, top row first."""
         return read_texture(self.targets.texture(name, side))
 
-    def render(self, scene, meshes: dict | None = None, atlas: np.ndarray | None = None) -> np.ndarray:
+    def render(self, scene, meshes: dict | None = None, atlas: np.ndarray | None = None,
+               timings: bool = False) -> np.ndarray:
         """Render one frame of ``scene`` and return the final image.
 
         Args:
@@ -547,6 +569,9 @@ class Pipeline:
             meshes: Geometry name -> mesh; built with ``enigma_runtime.mesh.build_scene_meshes``
                 (with this manifest's block IDs) when omitted, and cached per scene.
             atlas: ``(H, W, 4)`` uint8 block atlas; ``enigma_runtime.atlas.block_atlas()`` when omitted.
+            timings: Wrap every pass in a GL timer query; :attr:`last_timings` then maps pass id
+                to GPU milliseconds for this frame (``enigma_runtime.debug.render_frames`` takes
+                the median over frames).
 
         Returns:
             ``(H, W, 4)`` uint8 RGBA, top row first.
@@ -567,27 +592,58 @@ class Pipeline:
         self._center_read = False
         if "lightmap" in self._aux:
             self._update_lightmap(frame)
+        timer = self._pass_timer() if timings else None
         for index, spec in enumerate(self.passes):
             runner = self._RUNNERS.get(spec.get("kind", ""))
             if runner is None:
                 continue
             try:
-                runner(self, index, spec, frame, gpu)
+                if timer is not None:
+                    with timer.measure(index):
+                        runner(self, index, spec, frame, gpu)
+                else:
+                    runner(self, index, spec, frame, gpu)
             except moderngl.Error as exc:
                 raise RenderError(f"Pass `{spec.get('id')}` failed on the driver: {exc}") from None
+            for observer in self.observers:
+                observer.after_pass(self, index, spec)
         if not self._final_done:
             self._present_colortex0()
+        for observer in self.observers:
+            observer.after_frame(self)
         self.targets.reset_filters()
+        self.mipmaps.reset_filters()
         self.ctx.finish()
+        if timer is not None:
+            self.last_timings = timer.collect(self.passes)
+            if not timer.available:
+                self._warn_once(("timer",), "EP446", None,
+                                "This driver offers no GL timer queries; pass timings are empty")
         self.state.frame += 1
         return read_rgba8(self._output_texture())
 
+    def cull_stats(self):
+        """Terrain regions of the last frame kept and dropped by the culling camera.
+
+        Returns:
+            ``enigma_runtime.debug.CullStats`` (``visible``, ``culled``); the culling camera is
+            :attr:`cull_camera` when set, else the scene camera.
+        """
+        from .debug import cull_stats
+
+        return cull_stats(self)
+
     def release(self) -> None:
         """Free every GPU object the pipeline created (the context stays)."""
+        if self.lowering is not None:
+            self.lowering.release()
+        self.mipmaps.release()
+        self.state_cache.release()
+        if self._timer is not None:
+            self._timer.release()
+            self._timer = None
         self.targets.release()
         for cp in self.programs.values():
-            for _owner, vao in cp.vaos.values():
-                vao.release()
             cp.program.release()
         if self._scene_cache is not None:
             for gm in self._scene_cache[2].values():
@@ -607,6 +663,14 @@ class Pipeline:
         self._atlas = self._output = self._output_fbo = self._fullscreen_vbo = None
 
     # -- helpers -----------------------------------------------------------------------------
+
+    def _pass_timer(self):
+        from .debug import PassTimer
+
+        if self._timer is None:
+            self._timer = PassTimer(self.ctx)
+        self._timer.start_frame()
+        return self._timer
 
     def _warn_once(self, key, code: str, span: Span | None, message: str, help: str | None = None) -> None:
         if key in self._warned:
@@ -650,9 +714,7 @@ class Pipeline:
             spr = float((self.manifest.get("settings") or {}).get("sunPathRotation", 0.0) or 0.0)
             meshes = build_scene_meshes(scene, self.block_id, sun_path_rotation=spr)
         if self._scene_cache is not None:
-            for cp in self.programs.values():
-                for key in [k for k, (owner, _vao) in cp.vaos.items() if owner is not None]:
-                    cp.vaos.pop(key)[1].release()
+            self.state_cache.release_owned()
             for gm in self._scene_cache[2].values():
                 if gm is not None:
                     gm.vbo.release()
@@ -907,7 +969,10 @@ class Pipeline:
             if target is None or not self.targets.has(target):
                 continue
             tex = self.targets.texture(target, self._side(target, spec))
-            tex.bind_to_image(image_unit, read=True, write=True)
+            # An explicit format: moderngl's default names RGB16F for an R11F_G11F_B10F texture,
+            # an invalid image format that drops every store.
+            fmt = image_format(self.targets.specs[target].layout)
+            tex.bind_to_image(image_unit, read=True, write=True, format=fmt.gl_enum if fmt else 0)
             cp.writer.set_unit(name, image_unit)
             image_unit += 1
 
@@ -921,44 +986,26 @@ class Pipeline:
                             help="Declare it as Iris does (IRIS-FORMAT.md §9)")
 
     def _mipmaps(self, spec: dict) -> None:
+        targets = self.manifest.get("targets") or {}
         for name in spec.get("mipmaps") or []:
             if self.targets.has(name):
-                self.targets.generate_mipmaps(name, self._side(name, spec))
+                target = self.targets.specs[name]
+                texture = self.targets.texture(name, self._side(name, spec))
+                mip_filter = str((targets.get(name) or {}).get("mipmap_filter", "box"))
+                self.mipmaps.generate(texture, target.layout, mip_filter, target.nearest)
 
-    def _apply_state(self, spec: dict, attachments: int, depth_attached: bool) -> None:
-        import moderngl
-
-        ctx = self.ctx
-        flags = moderngl.NOTHING
-        depth = spec.get("depth") or {}
-        test = str(depth.get("test", "OFF")).upper()
-        write = bool(depth.get("write", False))
-        if depth_attached and (test != "OFF" or write):
-            # GL writes depth only while the test is enabled: "no test" with writes is ALWAYS.
-            flags |= moderngl.DEPTH_TEST
-            ctx.depth_func = _DEPTH_FUNCS.get(test, "1") if test != "OFF" else "1"
-        cull = str(spec.get("cull", "NONE")).upper()
-        if cull in ("BACK", "FRONT"):
-            flags |= moderngl.CULL_FACE
-            ctx.cull_face = cull.lower()
-        blends = [a.get("blend", "off") for a in (spec.get("attachments") or [])[:attachments]]
-        first = blends[0] if blends else spec.get("blend", "off")
-        if isinstance(first, dict):
-            flags |= moderngl.BLEND
-            ctx.blend_func = tuple(blend_factor(first[k]) for k in ("src", "dst", "src_alpha", "dst_alpha"))
-            op = {"ADD": moderngl.FUNC_ADD, "SUBTRACT": moderngl.FUNC_SUBTRACT,
-                  "REVERSE_SUBTRACT": moderngl.FUNC_REVERSE_SUBTRACT, "MIN": moderngl.MIN,
-                  "MAX": moderngl.MAX}.get(str(spec.get("blend_op", "ADD")).upper(), moderngl.FUNC_ADD)
-            ctx.blend_equation = op
-        ctx.enable_only(flags)
-        if any(b != first for b in blends):
-            if self.indexed.available:
-                for i, b in enumerate(blends):
-                    self.indexed.set_blend(i, b)
-            else:
-                self._warn_once(("indexed", spec.get("id")), "EP441", None,
-                                f"Pass `{spec.get('id')}` blends its attachments differently, but this driver "
-                                "offers no per-buffer blend state; every attachment blends like the first")
+    def _apply_state(self, spec: dict, cp: CompiledProgram, layout: str, colors: list[tuple[str, str]],
+                     depth: str | None, final: bool = False):
+        """Look up the pass's cached state (:mod:`enigma_runtime.state_cache`), set it, and return it."""
+        formats = ["RGBA8"] if final else [
+            self.targets.specs[n].layout.name if self.targets.has(n) else "RGBA8" for n, _side in colors]
+        depth_format = self.targets.specs[depth].layout.name if depth is not None else None
+        state = self.state_cache.state(cp.key, cp.program, layout, spec, formats, depth_format)
+        if not state.apply(self.ctx, self.indexed):
+            self._warn_once(("indexed", spec.get("id")), "EP441", None,
+                            f"Pass `{spec.get('id')}` blends its attachments differently, but this driver "
+                            "offers no per-buffer blend state; every attachment blends like the first")
+        return state
 
     # -- pass runners --------------------------------------------------------------------------
 
@@ -1021,13 +1068,16 @@ class Pipeline:
         fbo.viewport = (0, 0, size[0], size[1])
         fbo.depth_mask = bool((spec.get("depth") or {}).get("write", False))
         fbo.use()
-        self._apply_state(spec, len(colors), depth is not None)
+        layout = self.state_cache.layouts.matching(layout_for_geometry(spec.get("geometry")), mesh.fields,
+                                                   mesh.stride)
+        state = self._apply_state(spec, cp, layout.name, colors, depth)
         overlay, world_to_clip = pass_uniforms(frame, spec, getattr(mesh.mesh, "origin", None))
         self._uniforms(cp, frame, overlay)
         self._bind(index, cp, spec)
-        vao = self._vao(cp, mesh)
+        vao = state.vertex_array(mesh.vbo, mesh.ibo, owner=mesh)
         mode = moderngl.PATCHES if cp.patches else moderngl.TRIANGLES
-        for first, count in _merge_regions(self._visible(mesh.mesh, world_to_clip)):
+        cull = self._cull_matrix(spec, mesh.mesh, world_to_clip)
+        for first, count in _merge_regions(self._visible(mesh.mesh, cull)):
             vao.render(mode, vertices=count, first=first)
         for name, side in colors:
             if self.targets.has(name):
@@ -1045,49 +1095,21 @@ class Pipeline:
             return regions
         return visible_regions(mesh, world_to_clip.astype(np.float32))
 
-    def _vao(self, cp: CompiledProgram, mesh: GpuMesh):
-        key = id(mesh)
-        vao = cp.vaos.get(key)
-        if vao is not None and vao[0] is mesh:
-            return vao[1]
-        content = self._vertex_content(cp, mesh.vbo, mesh.fields, mesh.stride)
-        vao = self.ctx.vertex_array(cp.program, content, index_buffer=mesh.ibo, index_element_size=4)
-        cp.vaos[key] = (mesh, vao)
-        return vao
+    def _cull_matrix(self, spec: dict, mesh, world_to_clip):
+        """The matrix a geometry pass culls with: :attr:`cull_camera`'s for terrain when set."""
+        terrain = str(spec.get("geometry", "")).startswith("terrain")
+        if self.cull_camera is None or spec.get("group") == "shadow" or not terrain:
+            return world_to_clip
+        from .debug import camera_world_to_clip
+        from .uniforms import translation
 
-    def _vertex_content(self, cp: CompiledProgram, vbo, fields: list, stride: int) -> list:
-        program = cp.program
-        attributes = {name for name in program if type(program[name]).__name__ == "Attribute"}
-        content = []
-        # One content entry per attribute name: an alias reads the same bytes as its source field.
-        wanted = [(f, f[0]) for f in fields if f[0] in attributes]
-        wanted += [(f, alias) for alias, source in _ATTRIBUTE_ALIASES.items() if alias in attributes
-                   for f in fields if f[0] == source and source not in attributes]
-        wanted += [(f, alias) for alias, source in _ATTRIBUTE_ALIASES.items() if alias in attributes
-                   for f in fields if f[0] == source and source in attributes]
-        for field_, attr in wanted:
-            _name, offset, nbytes, fmt = field_
-            parts = []
-            if offset:
-                parts.append(f"{offset}x")
-            parts.append(fmt)
-            tail = stride - offset - nbytes
-            if tail:
-                parts.append(f"{tail}x")
-            content.append((vbo, " ".join(parts), attr))
-        return content
+        origin = np.asarray(getattr(mesh, "origin", (0.0, 0.0, 0.0)), np.float64)
+        return camera_world_to_clip(self.cull_camera, self.size[0] / self.size[1]) @ translation(origin)
 
-    def _fullscreen_vao(self, cp: CompiledProgram):
-        entry = cp.vaos.get("fullscreen")
-        if entry is not None:
-            return entry[1]
+    def _fullscreen_vao(self, state):
         if self._fullscreen_vbo is None:
             self._fullscreen_vbo = self.ctx.buffer(_fullscreen_vertices().tobytes())
-            self._fullscreen_layout = _mesh_layout(VERTEX_DTYPE)
-        _dtype, fields, stride = self._fullscreen_layout
-        vao = self.ctx.vertex_array(cp.program, self._vertex_content(cp, self._fullscreen_vbo, fields, stride))
-        cp.vaos["fullscreen"] = (None, vao)
-        return vao
+        return state.vertex_array(self._fullscreen_vbo)
 
     def _read_center_depth(self, frame) -> None:
         """``centerDepthSmooth``: the depth at the screen centre once the opaque world is drawn."""
@@ -1117,18 +1139,18 @@ class Pipeline:
         if not self._center_read and spec.get("group") in ("deferred", "composite", "final"):
             self._read_center_depth(frame)
         self._mipmaps(spec)
+        if self.lowering is not None and self.lowering.run(self, index, spec, frame):
+            return
         final = spec.get("group") == "final"
         if final:
             self._output_texture()
             fbo, size = self._output_fbo, self.size
             colors: list[tuple[str, str]] = []
-            slots = 1
         else:
             colors = self._attachments(spec)
             if not colors:
                 return
             fbo, size = self._framebuffer(spec, colors, None)
-            slots = len(colors)
         scale = spec.get("scale")
         if isinstance(scale, list) and scale:
             s = float(scale[0])
@@ -1138,13 +1160,13 @@ class Pipeline:
         else:
             fbo.viewport = (0, 0, size[0], size[1])
         fbo.use()
-        self._apply_state(spec, slots, False)
+        state = self._apply_state(spec, cp, "fullscreen", colors, None, final=final)
         overlay, _ = pass_uniforms(frame, spec)
         self._uniforms(cp, frame, overlay)
         self._bind(index, cp, spec)
         import moderngl
 
-        self._fullscreen_vao(cp).render(moderngl.TRIANGLES, vertices=3)
+        self._fullscreen_vao(state).render(moderngl.TRIANGLES, vertices=3)
         for name, side in colors:
             if self.targets.has(name):
                 self._latest[name] = self.targets.side_of(name, side)

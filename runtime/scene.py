@@ -14,6 +14,7 @@ A scene file is a mapping; every key is optional and defaults to the built-in de
     rain: 0.0                     # 0..1
     size: [320, 180]              # or "320x180"
     world: {seed: 1, size_chunks: 8, sea_level: 62, height: 128, cloud_height: 192, tree_density: 1.0}
+    cull_camera: {position: [0, 90, 0], yaw: 90}   # optional: culls terrain with `render --cull-camera`
 
 Conventions (the game's, so F3 coordinates carry over):
 
@@ -194,6 +195,8 @@ class Scene:
         rain: Rain strength 0..1.
         size: Default output size ``(width, height)`` in pixels.
         world: World generator settings.
+        cull_camera: A second camera that culls terrain regions instead of ``camera`` when asked
+            (``enigma-pack render --cull-camera``), or None; its fields are ``camera``'s.
     """
 
     name: str = DEFAULT_SCENE
@@ -202,6 +205,7 @@ class Scene:
     rain: float = 0.0
     size: tuple[int, int] = (320, 180)
     world: WorldSettings = field(default_factory=WorldSettings)
+    cull_camera: Camera | None = None
 
 
 def celestial_angle(time_ticks: int) -> float:
@@ -338,10 +342,11 @@ def parse_scene(text: str, path: str | None = None, default_name: str = DEFAULT_
         rain=reader.number(top["rain"], "rain", 0.0, 1.0) if "rain" in top else base.rain,
         size=reader.size(top["size"]) if "size" in top else base.size,
         world=world,
+        cull_camera=reader.camera(top["cull_camera"], "cull_camera") if "cull_camera" in top else None,
     )
 
 
-_SCENE_KEYS = ("name", "camera", "time_ticks", "rain", "size", "world")
+_SCENE_KEYS = ("name", "camera", "time_ticks", "rain", "size", "world", "cull_camera")
 _CAMERA_KEYS = ("position", "yaw", "pitch", "look_at", "fov", "near", "far")
 _WORLD_KEYS = tuple(f.name for f in fields(WorldSettings))
 _MAX_SIZE = 8192
@@ -427,37 +432,38 @@ class _Reader:
             raise self.fail(node, f"`size` must be from 1x1 to {_MAX_SIZE}x{_MAX_SIZE}, got {w}x{h}")
         return w, h
 
-    def camera(self, node: yaml.Node) -> Camera:
-        keys = self.mapping(node, "camera", _CAMERA_KEYS)
+    def camera(self, node: yaml.Node, where: str = "camera") -> Camera:
+        keys = self.mapping(node, where, _CAMERA_KEYS)
         base = Camera()
-        position = self.vector(keys["position"], "camera.position") if "position" in keys else base.position
+        position = self.vector(keys["position"], f"{where}.position") if "position" in keys else base.position
         values: dict[str, Any] = {"position": position}
         if "look_at" in keys:
             for clash in ("yaw", "pitch"):
                 if clash in keys:
-                    raise self.fail(keys[clash], f"`camera.{clash}` cannot be combined with `camera.look_at`")
-            target = self.vector(keys["look_at"], "camera.look_at")
+                    raise self.fail(keys[clash],
+                                    f"`{where}.{clash}` cannot be combined with `{where}.look_at`")
+            target = self.vector(keys["look_at"], f"{where}.look_at")
             d = np.subtract(target, position)
             if not np.any(d):
-                raise self.fail(keys["look_at"], "`camera.look_at` must differ from `camera.position`")
+                raise self.fail(keys["look_at"], f"`{where}.look_at` must differ from `{where}.position`")
             # `+ 0.0` turns a negative zero into zero, so the scene prints as expected.
             values["yaw"] = math.degrees(math.atan2(-d[0], d[2])) + 0.0
             values["pitch"] = math.degrees(math.atan2(-d[1], math.hypot(d[0], d[2]))) + 0.0
         if "yaw" in keys:
-            values["yaw"] = self.number(keys["yaw"], "camera.yaw")
+            values["yaw"] = self.number(keys["yaw"], f"{where}.yaw")
         if "pitch" in keys:
-            values["pitch"] = self.number(keys["pitch"], "camera.pitch", -90.0, 90.0)
+            values["pitch"] = self.number(keys["pitch"], f"{where}.pitch", -90.0, 90.0)
         if "fov" in keys:
-            values["fov"] = self.number(keys["fov"], "camera.fov", 1.0, 179.0)
+            values["fov"] = self.number(keys["fov"], f"{where}.fov", 1.0, 179.0)
         if "near" in keys:
-            values["near"] = self.number(keys["near"], "camera.near", 0.0, None, open_lo=True)
+            values["near"] = self.number(keys["near"], f"{where}.near", 0.0, None, open_lo=True)
         if "far" in keys:
-            values["far"] = self.number(keys["far"], "camera.far", 0.0, None, open_lo=True)
+            values["far"] = self.number(keys["far"], f"{where}.far", 0.0, None, open_lo=True)
         camera = replace(base, **values)
         if camera.far <= camera.near:
             raise self.fail(
                 keys.get("far", node),
-                f"`camera.far` ({camera.far}) must exceed `camera.near` ({camera.near})",
+                f"`{where}.far` ({camera.far}) must exceed `{where}.near` ({camera.near})",
             )
         return camera
 

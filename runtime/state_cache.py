@@ -1,4 +1,4 @@
-"""Turn (program, vertex layout, attachment formats, render state) into cached per-draw GL state (the seed's PSO cache).
+"""Turn (program, vertex layout, target formats, render state) into cached per-draw GL state (a PSO cache).
 
 The seed's renderer caches one pipeline state object per shader + vertex layout + render-target
 formats + render state, created lazily the first time a draw needs it. OpenGL has no such object,
@@ -54,8 +54,8 @@ def layout_for_geometry(geometry: str | None) -> str:
     """The layout name a manifest geometry is drawn with (``None`` = the fullscreen triangle).
 
     Examples:
-        >>> layout_for_geometry("terrain_cutout"), layout_for_geometry("sky_textured"), layout_for_geometry(None)
-        ('terrain', 'sky', 'fullscreen')
+        >>> [layout_for_geometry(g) for g in ("terrain_cutout", "sky_textured", None)]
+        ['terrain', 'sky', 'fullscreen']
     """
     if geometry is None:
         return "fullscreen"
@@ -82,7 +82,8 @@ class VertexLayout:
     stride: int
 
     @classmethod
-    def from_fields(cls, name: str, fields: Iterable[tuple[str, int, int, str]], stride: int) -> "VertexLayout":
+    def from_fields(cls, name: str, fields: Iterable[tuple[str, int, int, str]],
+                    stride: int) -> "VertexLayout":
         """A layout from ``(attribute, offset, size, format)`` fields (the pipeline's upload layout)."""
         fields = tuple((str(n), int(o), int(b), str(f)) for n, o, b, f in fields)
         layout = cls(name, "", tuple(f[0] for f in fields), fields, int(stride))
@@ -224,7 +225,8 @@ class StateKey:
     alpha: tuple | None
 
 
-def state_key(program: str, layout: str, spec: dict, formats: Iterable[str], depth_format: str | None = None) -> StateKey:
+def state_key(program: str, layout: str, spec: dict, formats: Iterable[str],
+              depth_format: str | None = None) -> StateKey:
     """The cache key of a manifest pass drawing ``program`` with ``layout`` into ``formats``.
 
     Args:
@@ -252,7 +254,9 @@ def state_key(program: str, layout: str, spec: dict, formats: Iterable[str], dep
     if depth_format is None:
         test, write = "OFF", False
     alpha = spec.get("alpha_test")
-    alpha_key = (str(alpha.get("func", "")), float(alpha.get("ref", 0.0))) if isinstance(alpha, dict) else None
+    alpha_key = None
+    if isinstance(alpha, dict):
+        alpha_key = (str(alpha.get("func", "")), float(alpha.get("ref", 0.0)))
     return StateKey(
         program=program,
         layout=layout,
@@ -328,7 +332,8 @@ class PipelineState:
         Shared by every state of the same program and layout. ``owner`` (a scene mesh) marks arrays
         that :meth:`StateCache.release_owned` frees when the meshes change; None = kept for good.
         """
-        return self.cache.vertex_array(self.key.program, self.program, self.layout, buffer, index_buffer, owner)
+        return self.cache.vertex_array(self.key.program, self.program, self.layout, buffer, index_buffer,
+                                       owner)
 
 
 def _decode(key: StateKey, program, layout: VertexLayout, cache: "StateCache") -> PipelineState:
@@ -355,7 +360,8 @@ def _decode(key: StateKey, program, layout: VertexLayout, cache: "StateCache") -
     per_attachment = None
     if any(b != first for b in key.blends):
         per_attachment = tuple(
-            "off" if b == "off" else dict(zip(("src", "dst", "src_alpha", "dst_alpha"), b)) for b in key.blends
+            "off" if b == "off" else dict(zip(("src", "dst", "src_alpha", "dst_alpha"), b))
+            for b in key.blends
         )
     return PipelineState(key, program, layout, flags, depth_func, cull_face, blend_func, blend_equation,
                          per_attachment, cache)
@@ -382,7 +388,7 @@ class StateCache:
         self._attributes: dict[int, tuple[Any, frozenset[str]]] = {}
 
     def lookup(self, key: StateKey, program) -> PipelineState:
-        """The entry of ``key`` (created on a miss); ``program`` is the moderngl program of ``key.program``."""
+        """The entry of ``key``, created on a miss (``program``: the moderngl program of ``key.program``)."""
         state = self._states.get(key)
         if state is not None:
             self.hits += 1
@@ -417,7 +423,8 @@ class StateCache:
             entry = self._attributes[id(program)] = (program, names)
         return entry[1]
 
-    def vertex_array(self, program_key: str, program, layout: VertexLayout, buffer, index_buffer=None, owner=None):
+    def vertex_array(self, program_key: str, program, layout: VertexLayout, buffer, index_buffer=None,
+                     owner=None):
         """The (shared) vertex array of a program, layout and buffers, created on first use."""
         key = (program_key, layout.name, id(buffer), id(index_buffer) if index_buffer is not None else None)
         entry = self._arrays.get(key)

@@ -111,3 +111,35 @@ EP443:
   why: The render result would be lost.
   example: enigma-pack render -o /readonly/render.png
   fix: Choose a writable output path.
+EP444:
+  name: non-finite-output
+  severity: error
+  summary: A pass wrote NaN or Inf into a float render target
+  what: With `--check-finite`, the runtime reads back every float target after each pass; this pass is the first whose output holds NaN or infinite values. The message gives the target, its side, the number of affected pixels and the first one (from the top left).
+  why: Non-finite values spread through every later pass that samples or blends them (blurs, bloom, temporal accumulation) and usually end as black or flickering pixels far from the cause.
+  example: 'vec3 dir = normalize(vec3(0.0)); // 0/0 in composite1 -> NaN in colortex3'
+  fix: Guard the divisions, `normalize` of possibly-zero vectors, and `sqrt`, `log`, `pow` and `acos` arguments of the named program (for example `max(x, 1e-6)`).
+EP445:
+  name: target-dump-unwritable
+  severity: error
+  summary: The target dump cannot be written
+  what: Writing a PNG of `--dump-targets DIR` failed (a missing permission, a path that is a file); the dump stops at that file.
+  why: The dump would be incomplete.
+  example: enigma-pack render --dump-targets /readonly/dump
+  fix: Pass a writable folder to `--dump-targets`.
+EP446:
+  name: timer-queries-unavailable
+  severity: warning
+  summary: The driver offers no GL timer queries
+  what: '`--timings` wraps each pass in a `GL_TIME_ELAPSED` query, and this driver refused to create one.'
+  why: No pass timings can be reported.
+  example: enigma-pack render --timings   # on a driver without ARB_timer_query
+  fix: Render with a driver that supports OpenGL timer queries (every OpenGL 4.3 driver should).
+EP447:
+  name: no-cull-camera
+  severity: error
+  summary: '`--cull-camera` was given but the scene has no `cull_camera`'
+  what: '`--cull-camera` culls terrain regions with the scene''s second camera, and the scene file defines none.'
+  why: There is no camera to cull with.
+  example: enigma-pack render --scene default --cull-camera
+  fix: 'Add a `cull_camera:` mapping (the fields of `camera:`) to the scene file, or leave out `--cull-camera`.'

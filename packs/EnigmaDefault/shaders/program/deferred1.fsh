@@ -1,0 +1,116 @@
+#version 330 core
+// deferred1 (fragment): deferred lighting of the opaque G-buffer into colortex0 as linear HDR.
+// Sun or moon light (diffuse, specular) through the filtered shadow map, sky and block light from
+// the lightmap, ambient occlusion (vertex AO times SSAO), emission, and distance fog towards the
+// sky. Pixels without geometry (depth 1) keep the sky that gbuffers_skybasic drew.
+
+#include "/include/settings.glsl"
+#define ENIGMA_USE_COLORTEX0
+#define ENIGMA_USE_COLORTEX1
+#define ENIGMA_USE_COLORTEX2
+#define ENIGMA_USE_COLORTEX3
+#define ENIGMA_USE_DEPTHTEX0
+#ifdef SHADOWS
+#define ENIGMA_USE_SHADOWTEX0
+#define ENIGMA_USE_SHADOWTEX1
+#define ENIGMA_USE_SHADOWCOLOR0
+#define ENIGMA_USE_SHADOWCOLOR1
+#endif
+#include "/include/core.glsl"
+#include "/include/rt_formats.glsl"
+#include "/lib/common.glsl"
+#include "/lib/noise.glsl"
+#include "/lib/atmosphere.glsl"
+#include "/lib/skyGlare.glsl"
+#include "/lib/shadow.glsl"
+#include "/lib/lighting.glsl"
+#include "/lib/ssao.glsl"
+
+in vec2 texcoord;
+
+// Distance fog: starts at this share of the render distance, complete at the render distance;
+// rain pulls the start in.
+const float FOG_START = 0.55;
+const float FOG_START_RAIN = 0.2;
+
+/* RENDERTARGETS: 0 */
+layout(location = 0) out vec4 outColor0;
+
+void main() {
+    vec4 sky = texture(colortex0, texcoord);
+    float depth = texture(depthtex0, texcoord).r;
+    if (depth >= 1.0) {
+        outColor0 = sky;
+        return;
+    }
+
+    vec3 viewPos = enigmaScreenToView(vec3(texcoord, depth));
+    vec3 playerPos = enigmaViewToPlayer(viewPos);
+    vec3 viewDir = enigmaSafeNormalize(viewPos);
+    float dist = length(viewPos);
+
+    vec3 albedo = srgbToLinear(texture(colortex1, texcoord).rgb);
+    vec4 normalMask = texture(colortex2, texcoord);
+    vec4 lightData = texture(colortex3, texcoord);
+    float mask = normalMask.w;
+    vec3 N = enigmaSafeNormalize(normalMask.xyz);
+    vec3 V = -viewDir;
+    vec3 L = shadowLightDirection();
+    float NdotL = dot(N, L);
+    float blockLevel = lightData.r;
+    float skyLevel = lightData.g;
+    float vertexAo = lightData.b;
+    float emission = lightData.a;
+    bool foliage = decodeMask(mask) == int(MASK_FOLIAGE);
+
+    // Wet surfaces are darker and glossier.
+    float wet = surfaceWetness(N, skyLevel);
+    albedo *= mix(1.0, 0.65, wet);
+
+    // Beyond the shadow map, trust the sky lightmap: open ground is lit, caves are not.
+    float openSky = smoothstep(0.8, 0.95, skyLevel);
+    vec3 shadow = vec3(openSky);
+#ifdef SHADOWS
+    vec3 playerNormal = mat3(gbufferModelViewInverse) * N;
+    // Leaves and grass take light through themselves: bias them as if lit head-on.
+    float biasNdotL = foliage ? 1.0 : NdotL;
+    shadow = shadowLight(playerPos, playerNormal, biasNdotL, gl_FragCoord.xy, openSky);
+#endif
+    // A face turned from the light is in its own shadow, whatever the map says.
+    if (!foliage) {
+        shadow *= smoothstep(-0.05, 0.05, NdotL);
+    }
+
+    vec3 direct = directIrradiance() * shadow;
+    vec3 diffuse = direct * surfaceDiffuse(NdotL, mask);
+
+    vec3 specular = vec3(0.0);
+#ifdef SPECULAR
+    specular = direct * specularTerm(N, V, L, surfaceRoughness(mask, wet));
+#endif
+
+    float ao = vertexAo;
+#ifdef SSAO
+    ao *= ambientOcclusion(texcoord, enigmaLinearizeDepth(depth), interleavedGradientNoise(gl_FragCoord.xy));
+#endif
+
+    // Block light comes from nearby sources, so occlusion dims it only half as much as sky light.
+    vec3 ambient = (skyLight(skyLevel, skyAmbientColor()) + MIN_AMBIENT) * ao;
+#ifdef SHADOWS
+    // Under water the sky's light arrives through the water and takes its colour.
+    ambient *= submergedLightColor(playerPos);
+#endif
+    ambient += blockLight(blockLevel) * mix(1.0, ao, 0.5);
+    ambient = applyVisionEffects(ambient);
+
+    vec3 color = albedo * (diffuse + ambient) + specular;
+    color += albedo * emission * EMISSION_BRIGHTNESS;
+
+#ifdef DISTANCE_FOG
+    float start = mix(FOG_START, FOG_START_RAIN, rainStrength) * far;
+    float fog = smoothstep(start, far, dist);
+    color = mix(color, skyWithGlare(viewDir), fog * fog);
+#endif
+
+    outColor0 = vec4(max(color, vec3(0.0)), 1.0);
+}
