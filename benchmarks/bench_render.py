@@ -1,15 +1,19 @@
-"""Render benchmark: GPU milliseconds per pass and per frame for built packs, read against the
-copy bandwidth of the same GL device. Prints tables; asserts nothing.
+"""Render benchmark: milliseconds per pass and per frame for built packs, read against the copy
+bandwidth of the same GL device. Prints tables; asserts nothing.
 
     python3 benchmarks/bench_render.py [--size 320x180 --size 1280x720] [--fullscreen fragment|compute|both]
-                                       [--pack PATH ...] [--scene default] [--frames 8] [--warmup 2]
+                                       [--pack PATH|NAME ...] [--scene default] [--frames 8] [--warmup 2]
+                                       [--method auto|query|sync]
 
-Each pack is built into a temporary manifest first (the compiler runs in this process), then every
-pass of a frame is wrapped in a GL timer query (``GL_TIME_ELAPSED``); the table gives each pass's
-median over the measured frames, their sum, and the wall time of ``Pipeline.render`` (which also
-reads the final image back). The copy rows time a framebuffer blit and a fullscreen
-``texelFetch`` copy of an RGBA16F texture of the frame's size; their GB/s count the bytes read plus
-the bytes written, so a fullscreen pass costing about the shader-copy time is bandwidth bound.
+Each pack is built into a temporary manifest first (the compiler runs in this process), then the
+default scene is rendered at every size (and, with ``--fullscreen both``, with fullscreen passes as
+fragment draws and as compute dispatches, the runtime's ``fullscreen=`` option). Per-pass times come
+from GL timer queries on a GPU (``Pipeline.render(timings=True)``), and from ``glFinish`` plus wall
+time on a CPU rasteriser, where deferred binning makes timer queries meaningless (``--method``). The
+table gives each pass's median over the measured frames, their sum, and the wall time of
+``Pipeline.render`` (which also reads the final image back). The copy rows time a framebuffer blit
+and a fullscreen ``texelFetch`` copy of an RGBA16F texture of the frame's size; their GB/s count the
+bytes read plus the bytes written, so a fullscreen pass near the shader-copy time is bandwidth bound.
 
 It needs only numpy, Pillow, moderngl, glcontext, pyyaml, click, rich, lark and networkx, and runs
 from a plain checkout (``enigma_pack`` and the ``runtime/`` folder as ``enigma_runtime`` are found

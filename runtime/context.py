@@ -135,3 +135,30 @@ class IndexedGL:
             _FACTORS[blend["src_alpha"]],
             _FACTORS[blend["dst_alpha"]],
         )
+
+
+class ImageCopy:
+    """Exact texture-to-texture copies (GL 4.3 ``glCopyImageSubData``) through ctypes.
+
+    Depth snapshots (depthtex1/2, shadowtex1) must be bit-exact copies: redrawing depth through
+    ``gl_FragDepth`` rounds 24-bit depth on Mesa, so ``depthtex0 != depthtex1`` where nothing
+    translucent was drawn. ``available`` is False when the entry point is missing.
+    """
+
+    _GL_TEXTURE_2D = 0x0DE1
+
+    def __init__(self) -> None:
+        self.available = False
+        loader = _proc_address_loader()
+        if loader is None:
+            return
+        address = loader("glCopyImageSubData")
+        if not address:
+            return
+        u, i = ctypes.c_uint, ctypes.c_int
+        self._copy = ctypes.CFUNCTYPE(None, u, u, i, i, i, i, u, u, i, i, i, i, i, i, i)(address)
+        self.available = True
+
+    def copy_2d(self, src_glo: int, dst_glo: int, width: int, height: int) -> None:
+        t = self._GL_TEXTURE_2D
+        self._copy(src_glo, t, 0, 0, 0, 0, dst_glo, t, 0, 0, 0, 0, width, height, 1)

@@ -348,14 +348,23 @@ class RenderTargets:
     def copy_depth(self, src_name: str, dst_name: str) -> None:
         """Copy a depth target into another of the same size (depth snapshots).
 
-        moderngl's framebuffer copy moves colour only, so the depth is redrawn through a fragment
-        shader that writes ``gl_FragDepth`` from the source texels.
+        Uses ``glCopyImageSubData`` (exact); where that entry point is missing, the depth is redrawn
+        through a fragment shader writing ``gl_FragDepth`` (moderngl's framebuffer copy moves
+        colour only), which may round the last bit of 24-bit depth.
         """
         import moderngl
 
         ctx = self.ctx
         src = self.texture(src_name)
         dst = self.texture(dst_name)
+        if getattr(self, "_image_copy", None) is None:
+            from .context import ImageCopy
+
+            self._image_copy = ImageCopy()
+        if self._image_copy.available and src.size == dst.size:
+            # Bit-exact (a redraw through gl_FragDepth rounds 24-bit depth on Mesa).
+            self._image_copy.copy_2d(src.glo, dst.glo, src.size[0], src.size[1])
+            return
         if self._depth_copy is None:
             prog = ctx.program(vertex_shader=_DEPTH_COPY_VS, fragment_shader=_DEPTH_COPY_FS)
             self._depth_copy = (prog, ctx.vertex_array(prog, []))

@@ -242,17 +242,10 @@ def lake_frames(gl, built, scene_file):
 
 
 @pytest.mark.gl
-@pytest.mark.parametrize(
-    "source",
-    [
-        pytest.param("composite-abs-gt-0", marks=pytest.mark.xfail(strict=True, reason=(
-            "runtime bug: RenderTargets.copy_depth copies depthtex0 -> depthtex1 through gl_FragDepth, and "
-            "the float round trip moves most 24-bit depths up by one step, so depthtex1 != depthtex0 "
-            "almost everywhere (exact copy: glCopyImageSubData or a depth blit)"))),
-        "readback-beyond-one-step",
-    ],
-)
-def test_depthtex1_differs_from_depthtex0_exactly_where_translucent_terrain_is(lake_frames, source):
+@pytest.mark.parametrize("source", ["composite-abs-gt-0", "readback-beyond-one-step"])
+def test_depthtex1_differs_from_depthtex0_exactly_where_translucent_terrain_is(lake_frames, gl, source):
+    # Depth snapshots are bit-exact copies (glCopyImageSubData), so the pack's own strict test holds
+    # on Mesa too; a redraw through gl_FragDepth used to round 24-bit depth there.
     translucent = lake_frames["translucent"]
     if source == "composite-abs-gt-0":
         # The pack's own test, `abs(depthtex0 - depthtex1) > 0.0`, in its composite.
