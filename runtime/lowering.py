@@ -417,9 +417,9 @@ def explain_lowering(fragment_text: str, vertex_text: str, attachments, *, mipma
 
     for type_name, name in inputs:
         if name not in varyings:
-            return _refuse(f"reads `{name}`, which the vertex shader does not pass through")
+            return _refuse(f"takes `{name}`, which the vertex shader does not pass through")
         if varyings[name] != type_name:
-            return _refuse(f"reads `{name}` as `{type_name}`, the vertex shader writes `{varyings[name]}`")
+            return _refuse(f"takes `{name}` as `{type_name}`, the vertex shader writes `{varyings[name]}`")
 
     if mipmapped:
         unsafe = _implicit_lod_on(code, set(mipmapped))
@@ -586,7 +586,8 @@ class FullscreenLowering:
         self.mode = mode
         self.entries: list[LoweringEntry] = []
         self._passes: dict[int, _LoweredPass] = {}
-        self._programs: dict[tuple, tuple[object, tuple] | str] = {}
+        # (program, formats, mipmapped) -> (compiled, outputs, formats), or why it was refused.
+        self._programs: dict[tuple, tuple | str] = {}
 
     @classmethod
     def plan(cls, pipe, requested: str = "auto") -> "FullscreenLowering":
@@ -597,7 +598,12 @@ class FullscreenLowering:
             if spec.get("kind") != "fullscreen":
                 continue
             key = str(spec.get("program", ""))
-            reason = plan._lower_pass(pipe, index, spec) if mode == "compute" else "fullscreen mode is `fragment`"
+            if mode == "compute":
+                reason = plan._lower_pass(pipe, index, spec)
+            elif requested == "auto":
+                reason = "`auto` keeps fragment passes on this driver"
+            else:
+                reason = "fullscreen mode is `fragment`"
             mode_used = "fragment" if reason else "compute"
             plan.entries.append(LoweringEntry(str(spec.get("id", "")), key, mode_used, reason))
         return plan
@@ -626,7 +632,7 @@ class FullscreenLowering:
             layouts, size, dropped = _pass_layouts(pipe, spec)
             if size is None:
                 return "it writes no allocated target"
-        mipmapped = _mipmapped_samplers(pipe, spec, pipe.programs[key])
+        mipmapped = _mipmapped_samplers(pipe, index, spec, pipe.programs[key])
         cache_key = (key, tuple(_layout_key(lay) for lay in layouts), tuple(sorted(mipmapped)))
         cached = self._programs.get(cache_key)
         if cached is None:
@@ -723,14 +729,25 @@ def _pass_layouts(pipe, spec: dict):
     return layouts, ref, any(lay is None for lay in layouts)
 
 
-def _mipmapped_samplers(pipe, spec: dict, cp) -> set[str]:
-    """Samplers of ``cp`` whose texture may have mip levels while ``spec`` runs."""
-    targets = pipe.manifest.get("targets") or {}
-    textures = {t.get("name"): t for t in pipe.manifest.get("textures") or [] if t.get("mipmaps")}
+def _mipmapped_samplers(pipe, index: int, spec: dict, cp) -> set[str]:
+    """Samplers of ``cp`` whose texture may be sampled through mip levels while pass ``index`` runs.
+
+    A target samples its levels from the pass that generates them (``mipmaps``) until the end of
+    the frame, and only on the side that was generated; earlier passes, and passes reading the
+    other side, see level 0 alone whatever level of detail they ask for. A side the manifest does
+    not name counts as the generated one. Custom textures with mipmaps always count.
+    """
+    generated: dict[str, set[str | None]] = {}
+    for earlier in pipe.passes[: index + 1]:
+        for name in earlier.get("mipmaps") or []:
+            generated.setdefault(name, set()).add((earlier.get("reads") or {}).get(name))
+    textures = {t.get("name") for t in pipe.manifest.get("textures") or [] if t.get("mipmaps")}
+    reads = spec.get("reads") or {}
     out = set()
     for name in cp.writer.samplers:
         target = pipe._target_for(name, spec, cp)
-        if (targets.get(target) or {}).get("mipmaps") or name in textures:
+        sides = generated.get(target)
+        if name in textures or (sides and (None in sides or reads.get(target) in sides or target not in reads)):
             out.add(name)
     return out
 

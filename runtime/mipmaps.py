@@ -40,7 +40,7 @@ class ImageFormat:
     """How a texture is declared as a GLSL image.
 
     Attributes:
-        qualifier: The layout format qualifier (``rgba16f``, ``r11f_g11f_b10f``, ``rg8_snorm``).
+        qualifier: The layout format qualifier (``rgba16f``, ``r11f_g11f_b10f``, ``r32ui``).
         kind: ``float`` (float and normalized formats, ``image2D``), ``int`` (``iimage2D``) or
             ``uint`` (``uimage2D``).
     """
@@ -70,8 +70,9 @@ _IMAGE_SUFFIX = {
     "f2": ("16f", "float"),
     "f4": ("32f", "float"),
     "nu2": ("16", "float"),
-    "ni1": ("8_snorm", "float"),
-    "ni2": ("16_snorm", "float"),
+    # The snorm formats are left out on purpose: llvmpipe (Mesa 22.3) stores half the value, and
+    # garbage for negative values, through `rg8_snorm`/`rgba16_snorm` images, while its
+    # framebuffer writes are right. They stay on the fragment path and glGenerateMipmap.
     "i1": ("8i", "int"),
     "i2": ("16i", "int"),
     "i4": ("32i", "int"),
@@ -96,7 +97,10 @@ _GL_ENUMS = {
 
 
 def image_format(layout) -> ImageFormat | None:
-    """The image declaration of a texture layout, or None when image load/store cannot hold it.
+    """The image declaration of a texture layout, or None when the runtime does not store it as an image.
+
+    None for what GLSL images cannot hold (three-channel formats, ``RGB5_A1``, ``RGB9_E5``, depth)
+    and for the snorm formats, whose image stores are wrong on llvmpipe.
 
     Args:
         layout: A :class:`enigma_runtime.formats.TextureLayout` (the texture as created), or a
@@ -105,8 +109,8 @@ def image_format(layout) -> ImageFormat | None:
     Examples:
         >>> image_format("RGBA16F")
         ImageFormat(qualifier='rgba16f', kind='float')
-        >>> image_format("R11F_G11F_B10F").qualifier, image_format("RG8_SNORM").qualifier
-        ('r11f_g11f_b10f', 'rg8_snorm')
+        >>> image_format("R11F_G11F_B10F").qualifier, image_format("RG8_SNORM")
+        ('r11f_g11f_b10f', None)
         >>> image_format("R32UI").image_type
         'uimage2D'
         >>> image_format("RGB8") is None, image_format("RGB16F") is None, image_format("RGB5_A1") is None

@@ -8,9 +8,14 @@ manifest order and dispatch on their ``kind`` (one runner per kind, :data:`Pipel
 * ``geometry``: one scene mesh (``geometry``), frustum-culled per region, with the pass's depth,
   cull and per-attachment blend state; the shadow group draws with the shadow matrices into
   ``shadowtex0`` and its ``shadowcolor`` attachments;
-* ``fullscreen``: one triangle over the viewport; ``final`` draws into the RGBA8 output;
+* ``fullscreen``: one triangle over the viewport; ``final`` draws into the RGBA8 output; with
+  ``fullscreen="compute"`` (or ``auto`` on NVIDIA) an eligible pass runs as a compute dispatch
+  instead (:mod:`enigma_runtime.lowering`);
 * ``compute``: a dispatch sized by ``work_groups`` or ``work_groups_render``, then a memory barrier;
 * ``copy``: depth snapshots and the end-of-frame alt -> main copies.
+
+Targets a pass lists under ``mipmaps`` get their mip chain just before it, on the side it reads,
+with the target's ``mipmap_filter`` (:mod:`enigma_runtime.mipmaps`).
 
 Every sampler a program declares gets its own texture unit: Mesa (and the GL specification) refuse
 a draw where two samplers of different types share a unit, and unbound units default to 0.

@@ -434,7 +434,11 @@ def test_driver_errors_keep_their_line(gl):
     source = explain_source(broken)
     with pytest.raises(moderngl.Error) as info:
         gl.compute_shader(source)
-    lines = {int(m.group(1)) for m in re.finditer(r"0:(\d+)\(\d+\): error", str(info.value))}
+    from enigma_runtime.pipeline import _parse_log_line
+
+    # Mesa writes `0:7(23): error: ...`, NVIDIA `0(7) : error C7011: ...`.
+    parsed = [_parse_log_line(raw) for raw in str(info.value).splitlines()]
+    lines = {p[0] for p in parsed if p is not None and p[2] == "error"}
     assert line in lines, str(info.value)
 
 
@@ -444,3 +448,18 @@ def explain_source(fragment: str) -> str:
     result = explain_lowering(fragment, VS, ["RGBA8"])
     assert result.source is not None, result.reason
     return result.source
+
+
+@pytest.mark.gl
+def test_implicit_lod_is_refused_only_while_levels_exist(gl, built):
+    from enigma_runtime.pipeline import Pipeline
+
+    manifest, root = built("lower_mip_order")
+    assert [p["id"] for p in manifest["passes"] if p.get("mipmaps")] == ["composite2"]
+    pipe = Pipeline.from_manifest(manifest, root, gl, SIZE, fullscreen="compute")
+    report = {e.pass_id: e for e in pipe.lowering_report()}
+    pipe.release()
+    assert {k: e.mode for k, e in report.items()} == {
+        "composite": "compute", "composite1": "compute", "composite2": "fragment", "composite3": "compute",
+        "final": "compute"}
+    assert "mipmapped `colortex1`" in report["composite2"].reason

@@ -445,7 +445,9 @@ def test_render_cli_maps_compile_errors_to_pack_lines(runner, tmp_path, gl):
     r = runner.invoke(render, [str(PACKS / "broken_glsl"), "--size", "16x9", "-o", str(tmp_path / "x.png"),
                                "--format", "concise"])
     assert r.exit_code == 1
-    assert "broken_glsl/shaders/composite.fsh:6:17: EP431" in r.stderr
+    # Mesa reports a column (17 after the column fix-up); NVIDIA's log has none (column 1).
+    column = 17 if "llvmpipe" in gl.info.get("GL_RENDERER", "") or "Mesa" in gl.info.get("GL_VENDOR", "") else 1
+    assert f"broken_glsl/shaders/composite.fsh:6:{column}: EP431" in r.stderr
     assert "Traceback" not in r.output
     assert not (tmp_path / "x.png").exists()
 
