@@ -29,11 +29,17 @@ HALF_MAX = 65504.0
 # reads one vec4 of inputs and writes one vec4 of outputs.
 PROBE = """#version 430
 layout(local_size_x = 64) in;
+#define ENIGMA_USE_SHADOWTEX0
+#define ENIGMA_USE_SHADOWTEX1
+#define ENIGMA_USE_SHADOWCOLOR1
+#include "/include/core.glsl"
 #include "/lib/tonemap.glsl"
 #include "/lib/bloom.glsl"
 #include "/lib/water.glsl"
 #include "/lib/fog.glsl"
 #include "/lib/underwaterDistortion.glsl"
+#include "/lib/rainbow.glsl"
+#include "/lib/volumetricLight.glsl"
 
 layout(std430, binding = 0) readonly buffer Inputs { vec4 inputs[]; };
 layout(std430, binding = 1) writeonly buffer Outputs { vec4 outputs[]; };
@@ -75,13 +81,17 @@ void main() {
         y = vec4(underwaterTransmittance(x.x), 0.0);
     } else if (probeMode == 9) {
         y = vec4(underwaterDistort(x.xy, x.z), 0.0, 0.0);
+    } else if (probeMode == 10) {
+        y = vec4(rainbowColor(normalize(x.xyz)), rainbowVisibility());
+    } else if (probeMode == 11) {
+        y.x = vlPhase(x.x);
     }
     outputs[i] = y;
 }
 """
 
 MODES = {"lottes": 0, "tonemap": 1, "srgb": 2, "fresnel": 3, "fresnel_angle": 4, "bloom": 5,
-         "tile_rect": 6, "glint": 7, "underwater": 8, "distort": 9}
+         "tile_rect": 6, "glint": 7, "underwater": 8, "distort": 9, "rainbow": 10, "vl_phase": 11}
 
 
 class Probe:
@@ -97,8 +107,11 @@ class Probe:
     def number(self, name: str) -> float:
         return float(self.values[name])
 
-    def run(self, mode: str, inputs) -> np.ndarray:
-        """Evaluate ``mode`` over ``inputs`` (N x 4, or N scalars put in x) and return N x 4 float32."""
+    def run(self, mode: str, inputs, uniforms: dict | None = None) -> np.ndarray:
+        """Evaluate ``mode`` over ``inputs`` (N x 4, or N scalars put in x) and return N x 4 float32.
+
+        ``uniforms`` sets the engine uniforms a function reads (``sunPosition``, ``rainStrength``, ...).
+        """
         data = np.asarray(inputs, dtype=np.float32)
         if data.ndim == 1:
             data = np.stack([data, data, data, data], axis=1)
@@ -109,6 +122,9 @@ class Probe:
         try:
             src.bind_to_storage_buffer(0)
             dst.bind_to_storage_buffer(1)
+            for name, value in (uniforms or {}).items():
+                if name in self.program:
+                    self.program[name] = value
             self.program["probeMode"] = MODES[mode]
             self.program["probeCount"] = n
             self.program.run((n + 63) // 64)
@@ -196,7 +212,8 @@ def fresnel_reference(cos_theta) -> np.ndarray:
 
 def dense_hdr_grid() -> np.ndarray:
     """0, then logarithmic from 1e-6 to 65504, plus a fine linear run over the curve's knee."""
-    return np.unique(np.concatenate([[0.0], np.geomspace(1e-6, HALF_MAX, 20000), np.linspace(0.0, 20.0, 20001),
+    return np.unique(np.concatenate([[0.0], np.geomspace(1e-6, HALF_MAX, 20000),
+                                     np.linspace(0.0, 20.0, 20001),
                                      [HALF_MAX]])).astype(np.float32)
 
 
@@ -271,12 +288,17 @@ def test_tonemap_is_finite_for_extreme_inputs(probe, rgb):
     assert np.all((y >= 0.0) & (y <= 1.0)), y
     curve = probe.run("lottes", x)[0, :3]
     assert np.all(np.isfinite(curve)) and np.all((curve >= 0.0) & (curve <= 1.0)), curve
-    # Overflowing channels saturate; channels at or below zero stay black.
-    for value, out in zip(rgb, y):
+    # Through the curve alone, overflowing channels saturate and channels at or below zero stay
+    # black; the full chain then pulls a saturated colour towards white (white compression).
+    for value, out in zip(rgb, curve):
         if value >= HALF_MAX:
-            assert out == pytest.approx(1.0, abs=1e-3)
+            assert out == pytest.approx(1.0, abs=1e-6)
         elif value <= 0.0:
             assert out == 0.0
+    if max(rgb) <= 0.0:
+        assert np.all(y == 0.0)
+    if min(rgb) >= HALF_MAX:
+        assert np.all(y == pytest.approx(1.0, abs=1e-3))
 
 
 @pytest.mark.gl
@@ -289,17 +311,25 @@ def test_tonemap_grey_ramp_rises_and_stays_grey(probe):
     assert np.diff(y[:, 0]).min() >= -4.0 * np.finfo(np.float32).eps
     # Mid grey lands on the display value the curve was solved for (then sRGB-encoded and lifted a
     # little by the dark-lift stage, which only acts below a luma of 0.25).
-    mid = probe.run("tonemap", [[probe.number("TONEMAP_MID_IN") / probe.number("TONEMAP_EXPOSURE")] * 4])[0, 0]
+    mid_in = probe.number("TONEMAP_MID_IN") / probe.number("TONEMAP_EXPOSURE")
+    mid = probe.run("tonemap", [[mid_in] * 4])[0, 0]
     assert mid == pytest.approx(srgb_reference(probe.number("TONEMAP_MID_OUT")), abs=2e-3)
 
 
 @pytest.mark.gl
-def test_grading_keeps_hue_order_and_boosts_muted_colours(probe):
-    # A muted and a vivid colour of the same hue: grading widens the spread of the muted one more.
-    x = np.array([[0.30, 0.25, 0.22, 0.0], [0.6, 0.05, 0.02, 0.0]], np.float32)
-    plain = probe_values_without_grading = None  # noqa: F841 - documented below
-    y = probe.run("tonemap", x)[:, :3]
-    assert np.all(y[:, 0] >= y[:, 1]) and np.all(y[:, 1] >= y[:, 2])
+def test_grading_boosts_muted_colours_more_than_vivid_ones(probe_factory):
+    # A muted and a vivid colour of the same hue, midtones (no dark or white stage acts there).
+    x = np.array([[0.30, 0.22, 0.18, 0.0], [0.45, 0.08, 0.03, 0.0]], np.float32)
+    graded = probe_factory().run("tonemap", x)[:, :3].astype(np.float64)
+    plain = probe_factory(COLOR_GRADING="false").run("tonemap", x)[:, :3].astype(np.float64)
+    spread = lambda c: c.max(axis=1) - c.min(axis=1)  # noqa: E731
+    gain = spread(graded) / spread(plain)
+    assert np.all(gain > 1.0), gain
+    assert gain[0] > gain[1], gain
+    # Hue order is kept and luma barely moves.
+    assert np.all(np.argsort(graded, axis=1) == np.argsort(plain, axis=1))
+    weights = np.array([0.2126, 0.7152, 0.0722])
+    np.testing.assert_allclose(graded @ weights, plain @ weights, atol=2e-3)
 
 
 # -- sRGB ------------------------------------------------------------------------------------------
@@ -345,7 +375,8 @@ ANGLE_CASES = [
 @pytest.mark.gl
 @pytest.mark.parametrize("length", [c[1] for c in ANGLE_CASES], ids=[c[0] for c in ANGLE_CASES])
 def test_fresnel_over_angles_including_grazing(probe, length):
-    theta = np.concatenate([np.linspace(0.0, np.pi, 3601), [np.pi / 2, np.nextafter(np.float32(np.pi / 2), 0)]])
+    grazing = [np.pi / 2, np.nextafter(np.float32(np.pi / 2), 0)]
+    theta = np.concatenate([np.linspace(0.0, np.pi, 3601), grazing])
     x = np.stack([theta, np.full_like(theta, length), np.zeros_like(theta), np.zeros_like(theta)], axis=1)
     y = probe.run("fresnel_angle", x)[:, 0]
     assert np.all((y >= 0.15 - 1e-6) & (y <= 1.0 + 1e-6))
@@ -362,7 +393,8 @@ def test_fresnel_over_angles_including_grazing(probe, length):
 
 @pytest.mark.gl
 def test_bloom_encoding_round_trips(probe):
-    x = np.unique(np.concatenate([np.linspace(0.0, 128.0, 12801), np.geomspace(1e-6, 128.0, 2000)])).astype(np.float32)
+    x = np.unique(np.concatenate([np.linspace(0.0, 128.0, 12801), np.geomspace(1e-6, 128.0, 2000)]))
+    x = x.astype(np.float32)
     y = probe.run("bloom", x)
     encoded, decoded = y[:, 0].astype(np.float64), y[:, 1].astype(np.float64)
     np.testing.assert_allclose(encoded, (x.astype(np.float64) / 128.0) ** 0.25, atol=2e-6)
@@ -423,7 +455,8 @@ def test_underwater_fog_takes_red_first(probe):
     assert np.all(y[1:5, 0] < y[1:5, 1]) and np.all(y[1:5, 1] < y[1:5, 2])
     assert np.all(np.diff(y, axis=0) <= 0.0)
     # Squared-exponential: exp(-(k d)^2) per channel, k from the library times the density option.
-    k = re.search(r"UNDERWATER_EXTINCTION = vec3\(([^)]*)\)", (PACK / "shaders/lib/fog.glsl").read_text()).group(1)
+    fog = (PACK / "shaders/lib/fog.glsl").read_text(encoding="utf-8")
+    k = re.search(r"UNDERWATER_EXTINCTION = vec3\(([^)]*)\)", fog).group(1)
     k = np.array([float(v) for v in k.split(",")]) * probe.number("UNDERWATER_FOG_DENSITY")
     np.testing.assert_allclose(y[:5], np.exp(-(k[None, :] * d[:5, None].astype(np.float64)) ** 2), rtol=1e-5)
 
@@ -433,9 +466,133 @@ def test_underwater_distortion_is_small_and_pins_the_border(probe):
     uv = np.linspace(0.0, 1.0, 41)
     u, v = np.meshgrid(uv, uv)
     t = np.full(u.size, 1234.5)
-    x = np.stack([u.ravel(), v.ravel(), t, np.zeros(u.size)], axis=1)
+    x = np.stack([u.ravel(), v.ravel(), t, np.zeros(u.size)], axis=1).astype(np.float32)
     y = probe.run("distort", x)[:, :2]
     shift = np.abs(y - x[:, :2])
     assert shift.max() < 0.01 and shift.max() > 1e-4
     border = (x[:, 0] == 0.0) | (x[:, 0] == 1.0) | (x[:, 1] == 0.0) | (x[:, 1] == 1.0)
     assert np.all(shift[border] == 0.0)
+
+
+# -- rainbow and light shafts ----------------------------------------------------------------------
+
+
+def _sun_uniforms(height: float, rain: float) -> dict:
+    """Engine uniforms for a sun at elevation sine ``height`` in the view's x-y plane (up = +y)."""
+    e = np.arcsin(height)
+    sun = (100.0 * np.cos(e), 100.0 * np.sin(e), 0.0)
+    return {"sunPosition": sun, "moonPosition": tuple(-c for c in sun), "shadowLightPosition": sun,
+            "upPosition": (0.0, 100.0, 0.0), "rainStrength": rain, "wetness": rain, "moonPhase": 0}
+
+
+def _around_antisolar(height: float, angles_deg: np.ndarray, roll_deg: float = 60.0) -> np.ndarray:
+    """View directions at ``angles_deg`` from the anti-solar point, all on one side of it."""
+    e = np.arcsin(height)
+    anti = -np.array([np.cos(e), np.sin(e), 0.0])
+    # A unit vector perpendicular to the anti-solar direction, turned by `roll` around it.
+    side = np.cross(anti, [0.0, 0.0, 1.0])
+    side /= np.linalg.norm(side)
+    up = np.cross(side, anti)
+    r = np.radians(roll_deg)
+    off = np.cos(r) * up + np.sin(r) * side
+    a = np.radians(angles_deg)[:, None]
+    dirs = np.cos(a) * anti[None, :] + np.sin(a) * off[None, :]
+    return np.concatenate([dirs, np.zeros((len(dirs), 1))], axis=1).astype(np.float32)
+
+
+@pytest.mark.gl
+def test_rainbow_is_an_arc_around_the_antisolar_point(probe):
+    angles = np.linspace(20.0, 60.0, 401)
+    y = probe.run("rainbow", _around_antisolar(0.18, angles), _sun_uniforms(0.18, 1.0))
+    brightness = y[:, :3].sum(axis=1)
+    assert np.all(np.isfinite(y)) and y[:, :3].min() >= 0.0
+    peak = angles[np.argmax(brightness)]
+    assert 40.0 <= peak <= 43.0, peak
+    assert brightness[angles < 36.0].max() < 1e-3 * brightness.max()
+    assert brightness[angles > 47.0].max() < 1e-3 * brightness.max()
+    # Red on the outside of the bow, blue-violet on the inside.
+    outer = y[np.argmin(np.abs(angles - (peak + 1.2))), :3]
+    inner = y[np.argmin(np.abs(angles - (peak - 1.2))), :3]
+    assert outer[0] > outer[2] and inner[2] > inner[0], (outer, inner)
+    # The same angle all around the anti-solar point gives the same colour: a circle, not a blob.
+    sun = _sun_uniforms(0.18, 1.0)
+    ring = [probe.run("rainbow", _around_antisolar(0.18, np.array([peak]), roll), sun)[0, :3]
+            for roll in (0.0, 45.0, 90.0)]
+    np.testing.assert_allclose(ring[0], ring[1], rtol=1e-3, atol=1e-6)
+    np.testing.assert_allclose(ring[0], ring[2], rtol=1e-3, atol=1e-6)
+
+
+RAINBOW_ABSENT = [
+    ("no-rain", 0.18, 0.0),
+    ("noon-rain", 0.95, 1.0),
+    ("sun-on-horizon", 0.02, 1.0),
+    ("night-rain", -0.5, 1.0),
+]
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("height, rain", [c[1:] for c in RAINBOW_ABSENT], ids=[c[0] for c in RAINBOW_ABSENT])
+def test_rainbow_needs_rain_and_a_low_sun(probe, height, rain):
+    dirs = _around_antisolar(height, np.linspace(30.0, 50.0, 81))
+    y = probe.run("rainbow", dirs, _sun_uniforms(height, rain))
+    assert np.all(y == 0.0)
+
+
+@pytest.mark.gl
+def test_light_shafts_favour_the_light_direction(probe):
+    v_dot_l = np.linspace(-1.0, 1.0, 201).astype(np.float32)
+    phase = probe.run("vl_phase", v_dot_l)[:, 0]
+    assert np.all(np.isfinite(phase)) and phase.min() >= 0.0 and phase[0] == 0.0
+    assert np.diff(phase).min() >= 0.0
+    assert phase[-1] > 20.0 * phase[0]
+
+
+# -- end to end: the water effects act on water and nowhere else -----------------------------------
+
+LAKE_SCENE = """
+name: lake
+camera: {position: [64.5, 66.0, 62.5], yaw: 0, pitch: 14}
+time_ticks: 6000
+size: [64, 36]
+world: {seed: 1, size_chunks: 8, sea_level: 62}
+"""
+
+# Cheap passes elsewhere (one shadow tap, no SSAO), and nothing that spreads a change across the
+# screen: bloom blurs the whole frame, and light shafts do not depend on water at all.
+ABLATION_BASE = {"BLOOM": "false", "SSAO": "false", "SHADOW_PCF_SAMPLES": "1", "VOLUMETRIC_LIGHT": "false",
+                 "RAINBOW": "false"}
+WATER_EFFECTS_OFF = {"WATER_REFLECTIONS": "false", "WATER_GLINTS": "false", "REFRACTION": "false"}
+
+
+@pytest.mark.gl
+def test_reflections_and_refraction_change_only_water_pixels(gl, tmp_path):
+    from enigma_runtime.mesh import build_scene_meshes
+    from enigma_runtime.pipeline import Pipeline, material_lookup
+    from enigma_runtime.scene import parse_scene
+
+    scene = parse_scene(LAKE_SCENE, "lake.yaml")
+    runs = {}
+    meshes = None
+    for name, defines in (("on", ABLATION_BASE), ("off", {**ABLATION_BASE, **WATER_EFFECTS_OFF})):
+        out = tmp_path / name
+        result = build_pack(PACK, out, Selection(defines=defines, use_selection_file=False))
+        assert result.ok, [d.concise() for d in result.errors]
+        manifest = load(out)
+        if meshes is None:
+            spr = float(manifest["settings"].get("sunPathRotation", 0.0) or 0.0)
+            meshes = build_scene_meshes(scene, material_lookup(manifest["materials"]), sun_path_rotation=spr)
+        pipe = Pipeline.from_manifest(manifest, out, gl, (64, 36))
+        try:
+            image = pipe.render(scene, meshes=meshes)
+            water = pipe.read_target("colortex5")[..., 3] > 0.5
+            # Glass and ice in front of water show the water through them.
+            pane = np.rint(pipe.read_target("colortex2")[..., 3]) == 4.0
+            runs[name] = (image, water, pane)
+        finally:
+            pipe.release()
+    (on, water, pane), (off, _, _) = runs["on"], runs["off"]
+    changed = np.any(on != off, axis=2)
+    assert water.sum() > 200, "the scene should look at the lake"
+    assert not np.any(changed & ~(water | pane)), np.argwhere(changed & ~(water | pane))[:10]
+    # And the effects do act: most of the lake looks different with them.
+    assert changed[water].mean() > 0.5

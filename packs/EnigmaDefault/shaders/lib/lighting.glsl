@@ -19,6 +19,9 @@ const float DIELECTRIC_F0 = 0.04;
 // Warm torch light and its brightness at light level 15.
 const vec3 BLOCK_LIGHT_COLOR = vec3(1.0, 0.6, 0.3);
 const float BLOCK_LIGHT_PEAK = 1.6;
+// The dome's colour (atmosphere.glsl) is radiance seen in one direction; a surface gathers it from
+// a whole hemisphere, and bounce light off the ground adds more.
+const float SKY_AMBIENT_GAIN = 1.5;
 // Ambient floor where neither sky nor block light reaches (deep caves), slightly blue.
 const vec3 MIN_AMBIENT = vec3(0.010, 0.011, 0.014);
 // Emissive blocks (colortex3.a) shine at this many times their albedo.
@@ -99,12 +102,12 @@ float surfaceWetness(vec3 viewNormal, float skyLevel) {
 
 // Torch light at block-light level `level` (0..1): warm, falling off fast away from the source.
 vec3 blockLight(float level) {
-    return BLOCK_LIGHT_COLOR * BLOCK_LIGHT_PEAK * BLOCK_LIGHT_STRENGTH * pow(saturate(level), 2.6);
+    return BLOCK_LIGHT_COLOR * BLOCK_LIGHT_PEAK * BLOCK_LIGHT_STRENGTH * pow(saturate(level), 4.0);
 }
 
 // Light from the sky dome at sky-light level `level`; `skyAmbient` from atmosphere.glsl.
 vec3 skyLight(float level, vec3 skyAmbient) {
-    return skyAmbient * AMBIENT_STRENGTH * pow(saturate(level), 3.0);
+    return skyAmbient * SKY_AMBIENT_GAIN * AMBIENT_STRENGTH * pow(saturate(level), 3.0);
 }
 
 // Night vision lifts, blindness and darkness crush the ambient terms, as the engine does.

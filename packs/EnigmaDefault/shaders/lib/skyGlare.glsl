@@ -2,8 +2,8 @@
 // into HDR glare added on top of the sky (and of distant fog).
 //
 // Three lobes per body: a tight core, a halo and a wide aureole. Rain widens every lobe (lower
-// exponents), dims the glare to SUN_GLARE_VISFACTOR of its clear-sky strength, and greys its
-// colour; a low sun's glare is larger and warmer, as light crosses more air.
+// exponents, lower peaks), dims the glare to SUN_GLARE_VISFACTOR of its clear-sky strength, and
+// greys its colour; a low sun's glare is larger and warmer, as light crosses more air.
 
 #include "/include/core.glsl"
 #include "/include/settings.glsl"
@@ -16,10 +16,14 @@ const vec3 GLARE_EXPONENT_RAIN = vec3(300.0, 18.0, 2.5);
 const vec3 GLARE_WEIGHT = vec3(2.0, 0.45, 0.18);
 const vec3 MOON_GLARE_COLOR = vec3(0.05, 0.065, 0.1);
 
+// Sum of the lobes at `cosAngle` from the body. A widened lobe gives up peak height for its
+// width (weight times the square root of the exponent ratio), so widening spreads the glare
+// rather than adding light to the sky.
 float glareLobes(float cosAngle, float rain, float twilightBoost) {
     float c = max(cosAngle, 0.0);
     vec3 exponent = mix(GLARE_EXPONENT_CLEAR, GLARE_EXPONENT_RAIN, rain) / twilightBoost;
-    vec3 lobes = pow(vec3(c), exponent) * GLARE_WEIGHT;
+    vec3 weight = GLARE_WEIGHT * sqrt(exponent / GLARE_EXPONENT_CLEAR);
+    vec3 lobes = pow(vec3(c), exponent) * weight;
     return lobes.x + lobes.y + lobes.z;
 }
 

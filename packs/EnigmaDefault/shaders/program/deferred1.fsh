@@ -2,7 +2,8 @@
 // deferred1 (fragment): deferred lighting of the opaque G-buffer into colortex0 as linear HDR.
 // Sun or moon light (diffuse, specular) through the filtered shadow map, sky and block light from
 // the lightmap, ambient occlusion (vertex AO times SSAO), emission, and distance fog towards the
-// sky. Pixels without geometry (depth 1) keep the sky that gbuffers_skybasic drew.
+// sky. Pixels without geometry (depth 1) keep the sky that gbuffers_skybasic drew, seen through
+// the volumetric clouds (lib/clouds.glsl).
 
 #include "/include/settings.glsl"
 #define ENIGMA_USE_COLORTEX0
@@ -25,6 +26,7 @@
 #include "/lib/shadow.glsl"
 #include "/lib/lighting.glsl"
 #include "/lib/ssao.glsl"
+#include "/lib/clouds.glsl"
 
 in vec2 texcoord;
 
@@ -40,6 +42,10 @@ void main() {
     vec4 sky = texture(colortex0, texcoord);
     float depth = texture(depthtex0, texcoord).r;
     if (depth >= 1.0) {
+#ifdef VOLUMETRIC_CLOUDS
+        vec3 skyDir = mat3(gbufferModelViewInverse) * enigmaSafeNormalize(enigmaScreenToView(vec3(texcoord, 1.0)));
+        sky.rgb = applyClouds(sky.rgb, enigmaSafeNormalize(skyDir), interleavedGradientNoise(gl_FragCoord.xy));
+#endif
         outColor0 = sky;
         return;
     }

@@ -23,6 +23,8 @@
 #include "/lib/atmosphere.glsl"
 #include "/lib/shadow.glsl"
 #include "/lib/lighting.glsl"
+#include "/lib/noise.glsl"
+#include "/lib/clouds.glsl"
 
 in vec2 texcoord;
 
@@ -48,6 +50,10 @@ void main() {
     vec4 sky = texture(colortex0, texcoord);
     float depth = texture(depthtex0, texcoord).r;
     if (depth >= 1.0) {
+#ifdef VOLUMETRIC_CLOUDS
+        vec3 skyDir = mat3(gbufferModelViewInverse) * enigmaSafeNormalize(enigmaScreenToView(vec3(texcoord, 1.0)));
+        sky.rgb = applyClouds(sky.rgb, enigmaSafeNormalize(skyDir), interleavedGradientNoise(gl_FragCoord.xy));
+#endif
         outColor0 = sky;
         return;
     }

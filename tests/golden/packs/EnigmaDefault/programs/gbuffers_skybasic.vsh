@@ -1,0 +1,414 @@
+#version 330 core
+#line 1 0
+#define ENIGMA 1
+#define ENIGMA_STAGE_VERTEX 1
+#define PPT_NONE 0
+#define PPT_RAIN 1
+#define PPT_SNOW 2
+#line 2 1
+// gbuffers_skybasic (vertex): the sky dome around the camera. Colour is computed per fragment
+// from the view direction, so the dome's tessellation never shows.
+
+#line 1 2
+// core.glsl: the engine library's main entry, turning one `#include` into every runtime uniform,
+// the vertex inputs, opt-in samplers, the standard transform and small utilities.
+//
+// Usage: in any Enigma program, after its `#version` line, optionally define the samplers the
+// program reads (`#define ENIGMA_USE_GTEXTURE`), then include `/include/core.glsl`.
+// (The path is spelled out without the directive here: moderngl expands an include directive it
+// finds anywhere in a source, comments included.)
+//
+// The compiler defines `ENIGMA` (= 1) and exactly one of `ENIGMA_STAGE_VERTEX`,
+// `ENIGMA_STAGE_GEOMETRY`, `ENIGMA_STAGE_FRAGMENT`, `ENIGMA_STAGE_COMPUTE` before the first line.
+//
+// Uniforms are always declared: a uniform the program never reads is dropped by the GLSL compiler
+// and costs nothing. Samplers are declared only on request (`ENIGMA_USE_<NAME>`, see below), so a
+// program names the targets it reads: the build allocates render targets, and runs the shadow pass,
+// only for what active programs sample. Names follow Iris; legacy aliases (`gcolor`, `gaux1`,
+// `shadow`, `texture`, ...) are not declared, use the canonical names.
+//
+// Declare each name once: GLSL rejects a second `uniform float frameTimeCounter;` in the same
+// program, so a program that includes this file must not redeclare what it declares.
+
+#line 22 2
+#define ENIGMA_CORE_GLSL
+
+#line 1 3
+// constants.glsl: math and world constants shared by the engine library.
+//
+// Has no dependencies, so any file may include it on its own; core.glsl includes it first.
+// Values are `const float` rather than macros so they obey GLSL scoping and show up in compiler
+// messages by name.
+
+#line 8 3
+#define ENIGMA_CONSTANTS_GLSL
+
+const float PI = 3.14159265358979323846;
+const float TAU = 6.28318530717958647692;
+const float HALF_PI = 1.57079632679489661923;
+const float INV_PI = 0.31830988618379067154;
+const float INV_TAU = 0.15915494309189533577;
+const float SQRT2 = 1.41421356237309504880;
+
+// Smallest value used to keep divisions and normalisations finite.
+const float EPSILON = 1e-6;
+
+// Rec. 709 luma weights (linear RGB).
+const vec3 ENIGMA_LUMA_WEIGHTS = vec3(0.2126, 0.7152, 0.0722);
+
+// One in-game day, in ticks (`worldTime` runs 0..23999).
+const int ENIGMA_TICKS_PER_DAY = 24000;
+
+// Light levels reach the vertex stream as `vaUV2` in 1/16 steps: level L arrives as L * 16 (0..240).
+const float ENIGMA_LIGHTMAP_SCALE = 1.0 / 256.0;
+const float ENIGMA_LIGHTMAP_OFFSET = 8.0 / 256.0;
+
+// `fogMode` reports the OpenGL fog enum, as Iris does.
+const int ENIGMA_FOG_MODE_LINEAR = 9729;  // GL_LINEAR
+const int ENIGMA_FOG_MODE_EXP = 2048;     // GL_EXP
+const int ENIGMA_FOG_MODE_EXP2 = 2049;    // GL_EXP2
+
+// `fogShape` values.
+const int ENIGMA_FOG_SHAPE_SPHERE = 0;
+const int ENIGMA_FOG_SHAPE_CYLINDER = 1;
+
+// `isEyeInWater` values.
+const int ENIGMA_EYE_IN_AIR = 0;
+const int ENIGMA_EYE_IN_WATER = 1;
+const int ENIGMA_EYE_IN_LAVA = 2;
+const int ENIGMA_EYE_IN_POWDER_SNOW = 3;
+
+#line 25 2
+
+// ------------------------------------------------------------------------------------------------
+// Matrices (view space is right-handed, camera at the origin looking down -Z)
+// ------------------------------------------------------------------------------------------------
+
+uniform mat4 gbufferModelView;             // player space -> view space, this frame
+uniform mat4 gbufferModelViewInverse;
+uniform mat4 gbufferPreviousModelView;     // same, previous frame
+uniform mat4 gbufferProjection;            // view space -> clip space, this frame
+uniform mat4 gbufferProjectionInverse;
+uniform mat4 gbufferPreviousProjection;
+uniform mat4 shadowModelView;              // player space -> shadow view space
+uniform mat4 shadowModelViewInverse;
+uniform mat4 shadowProjection;             // orthographic unless `shadowMapFov` is set
+uniform mat4 shadowProjectionInverse;
+uniform mat4 dhProjection;                 // Distant Horizons projection (never drawn by the engine)
+uniform mat4 dhProjectionInverse;
+uniform mat4 dhPreviousProjection;
+
+// Per-draw matrices of the current pass. In the shadow pass they hold the shadow matrices, so the
+// standard transform below is correct in every geometry pass.
+uniform mat4 modelViewMatrix;              // model -> view
+uniform mat4 modelViewMatrixInverse;
+uniform mat4 projectionMatrix;             // view -> clip
+uniform mat4 projectionMatrixInverse;
+uniform mat4 textureMatrix;                // applied to `vaUV0`; identity unless animated
+uniform mat3 normalMatrix;                 // model normal -> view normal
+uniform vec3 chunkOffset;                  // added to `vaPosition` of chunk geometry
+uniform float alphaTestRef;                // fragments with alpha <= this are discarded
+
+// ------------------------------------------------------------------------------------------------
+// Camera
+// ------------------------------------------------------------------------------------------------
+
+uniform float near;                        // near plane distance, in blocks
+uniform float far;                         // render distance, in blocks
+uniform vec3 cameraPosition;               // world position of the camera
+uniform vec3 previousCameraPosition;
+uniform ivec3 cameraPositionInt;           // floor(cameraPosition)
+uniform vec3 cameraPositionFract;          // cameraPosition - cameraPositionInt
+uniform ivec3 previousCameraPositionInt;
+uniform vec3 previousCameraPositionFract;
+uniform float eyeAltitude;                 // world Y of the eye
+uniform vec3 eyePosition;                  // world position of the player's eye
+uniform vec3 relativeEyePosition;
+uniform vec3 playerLookVector;             // unit look direction, world space
+uniform vec3 playerBodyVector;             // unit body direction, world space
+uniform bool firstPersonCamera;
+
+// ------------------------------------------------------------------------------------------------
+// Viewport
+// ------------------------------------------------------------------------------------------------
+
+uniform float viewWidth;                   // in pixels
+uniform float viewHeight;
+uniform float aspectRatio;                 // viewWidth / viewHeight
+uniform vec2 iris_ScreenSize;              // vec2(viewWidth, viewHeight)
+uniform ivec2 atlasSize;                   // size of the bound block/item atlas, in texels
+uniform ivec2 gtextureSize;                // size of the texture bound as `gtexture`
+
+// ------------------------------------------------------------------------------------------------
+// Time
+// ------------------------------------------------------------------------------------------------
+
+uniform int worldTime;                     // time of day in ticks, 0..23999 (0 = sunrise)
+uniform int worldDay;                      // whole days elapsed
+uniform int moonPhase;                     // 0..7
+uniform int frameCounter;                  // frames rendered, wraps at 720720
+uniform float frameTime;                   // seconds since the previous frame
+uniform float frameTimeCounter;            // seconds since start, wraps at 3600
+uniform float cloudTime;                   // cloud animation time
+uniform ivec3 currentDate;                 // year, month (1..12), day (1..31)
+uniform ivec3 currentTime;                 // hour, minute, second
+uniform ivec2 currentYearTime;             // seconds elapsed in the year, seconds left
+
+// ------------------------------------------------------------------------------------------------
+// Celestial bodies (view space, length 100; rotated by `sunPathRotation`)
+// ------------------------------------------------------------------------------------------------
+
+uniform float sunAngle;                    // 0..1 over a day: 0 sunrise, 0.25 noon, 0.5 sunset
+uniform float shadowAngle;                 // sunAngle by day, sunAngle - 0.5 by night
+uniform vec3 sunPosition;
+uniform vec3 moonPosition;
+uniform vec3 shadowLightPosition;          // the sun by day, the moon by night
+uniform vec3 upPosition;                   // world up
+
+// ------------------------------------------------------------------------------------------------
+// World, weather and biome
+// ------------------------------------------------------------------------------------------------
+
+uniform float rainStrength;                // 0..1
+uniform float wetness;                     // rainStrength smoothed by wetness/dryness half-lives
+uniform float thunderStrength;             // 0..1
+uniform vec3 skyColor;                     // 0..1
+uniform float ambientLight;                // dimension ambient light, 0..1
+uniform float cloudHeight;                 // world Y of the cloud layer
+uniform int bedrockLevel;                  // lowest world Y
+uniform int heightLimit;                   // world height, in blocks
+uniform int logicalHeightLimit;
+uniform bool hasCeiling;
+uniform bool hasSkylight;
+uniform int biome;
+uniform int biome_category;
+uniform int biome_precipitation;           // PPT_NONE, PPT_RAIN or PPT_SNOW
+uniform float rainfall;                    // biome downfall, 0..1
+uniform float temperature;                 // biome temperature
+uniform vec4 lightningBoltPosition;        // xyz relative to the camera, w = 1 while a bolt exists
+uniform float dhNearPlane;                 // Distant Horizons (never drawn by the engine)
+uniform float dhFarPlane;
+uniform int dhRenderDistance;
+
+// ------------------------------------------------------------------------------------------------
+// Fog
+// ------------------------------------------------------------------------------------------------
+
+uniform vec3 fogColor;                     // 0..1; colortex0's default clear colour
+uniform int fogMode;                       // ENIGMA_FOG_MODE_LINEAR / _EXP / _EXP2 (GL enums)
+uniform int fogShape;                      // ENIGMA_FOG_SHAPE_SPHERE / _CYLINDER
+uniform float fogDensity;
+uniform float fogStart;                    // in blocks
+uniform float fogEnd;
+
+// ------------------------------------------------------------------------------------------------
+// Eye and player state
+// ------------------------------------------------------------------------------------------------
+
+uniform int isEyeInWater;                  // ENIGMA_EYE_IN_AIR / _WATER / _LAVA / _POWDER_SNOW
+uniform ivec2 eyeBrightness;               // block, sky light at the eye, 0..240
+uniform ivec2 eyeBrightnessSmooth;         // same, smoothed by `eyeBrightnessHalflife`
+uniform float centerDepthSmooth;           // depth at the screen centre, smoothed
+uniform float blindness;                   // 0..1
+uniform float darknessFactor;              // 0..1
+uniform float darknessLightFactor;
+uniform float nightVision;                 // 0..1
+uniform float screenBrightness;            // the gamma slider, 0..1
+uniform float playerMood;
+uniform float constantMood;
+uniform bool hideGUI;
+uniform bool isRightHanded;
+uniform bool is_sneaking;
+uniform bool is_sprinting;
+uniform bool is_hurt;
+uniform bool is_invisible;
+uniform bool is_burning;
+uniform bool is_on_ground;
+uniform bool isSpectator;
+uniform float currentPlayerHealth;
+uniform float maxPlayerHealth;
+uniform float currentPlayerHunger;
+uniform float maxPlayerHunger;
+uniform float currentPlayerArmor;
+uniform float maxPlayerArmor;
+uniform float currentPlayerAir;
+uniform float maxPlayerAir;
+uniform float pi;                          // Iris exposes PI as a uniform too
+
+// ------------------------------------------------------------------------------------------------
+// Rendering state and ID maps
+// ------------------------------------------------------------------------------------------------
+
+uniform int renderStage;                   // MC_RENDER_STAGE_* of the current draw
+uniform ivec4 blendFunc;                   // src RGB, dst RGB, src alpha, dst alpha (GL enums)
+uniform vec4 entityColor;                  // rgb = hurt/flash tint, a = its strength
+uniform int entityId;                      // from entity.properties, -1 when unmapped
+uniform int blockEntityId;                 // from block.properties, -1 when unmapped
+uniform int currentRenderedItemId;         // from item.properties, -1 when unmapped
+uniform int heldItemId;                    // main hand, from item.properties
+uniform int heldItemId2;                   // off hand
+uniform int heldBlockLightValue;           // light emitted by the held block, 0..15
+uniform int heldBlockLightValue2;
+uniform vec3 heldBlockLightColor;
+uniform vec3 heldBlockLightColor2;
+uniform int currentSelectedBlockId;
+uniform vec3 currentSelectedBlockPos;      // relative to the camera
+uniform int currentColorSpace;
+
+// ------------------------------------------------------------------------------------------------
+// Vertex inputs (vertex stage only). Locations are fixed so every program shares one vertex layout;
+// define ENIGMA_NO_VERTEX_INPUTS to declare your own instead.
+// ------------------------------------------------------------------------------------------------
+
+#line 207 2
+#define ENIGMA_HAS_VERTEX_INPUTS
+layout(location = 0) in vec3 vaPosition;       // model space; chunk geometry adds `chunkOffset`
+layout(location = 1) in vec4 vaColor;          // tint x ambient occlusion, 0..1
+layout(location = 2) in vec2 vaUV0;            // texture coordinate in `gtexture` (atlas), 0..1
+layout(location = 4) in ivec2 vaUV2;           // block, sky light in 1/16 steps: level * 16, 0..240
+layout(location = 5) in vec3 vaNormal;         // unit model-space normal
+layout(location = 11) in vec4 mc_Entity;       // x = block ID from block.properties (-1 unmapped)
+layout(location = 12) in vec2 mc_midTexCoord;  // atlas coordinate of the quad's centre
+layout(location = 13) in vec4 at_tangent;      // xyz model-space tangent, w = bitangent sign
+layout(location = 14) in vec4 at_midBlock;     // xyz = offset to block centre x 64, w = emission 0..15
+#line 218 2
+
+// ------------------------------------------------------------------------------------------------
+// Samplers (opt-in). Define ENIGMA_USE_<NAME> before including, e.g. ENIGMA_USE_COLORTEX3.
+// With ENIGMA_SHADOW_HARDWARE_FILTERING the shadow depth textures become comparison samplers
+// (pair it with `const bool shadowHardwareFiltering = true;`).
+// ------------------------------------------------------------------------------------------------
+
+#line 240 2
+
+#line 289 2
+
+#line 299 2
+
+// Spelled out twice rather than through a type macro, so the declaration reads as a sampler even to a
+// scan that does not expand macros.
+#line 316 2
+
+#line 341 2
+
+// ------------------------------------------------------------------------------------------------
+// Small utilities (every stage)
+// ------------------------------------------------------------------------------------------------
+
+// Normalise without producing NaN for a zero vector (an unset uniform reads as zero).
+vec3 enigmaSafeNormalize(vec3 v) {
+    return v / max(length(v), EPSILON);
+}
+
+float enigmaLuma(vec3 rgb) {
+    return dot(rgb, ENIGMA_LUMA_WEIGHTS);
+}
+
+// Window-space depth (0..1, the value stored in depthtexN) -> positive distance along the view axis,
+// for the perspective projection built from `near` and `far`.
+float enigmaLinearizeDepth(float depth) {
+    float ndc = depth * 2.0 - 1.0;
+    return 2.0 * near * far / max(far + near - ndc * (far - near), EPSILON);
+}
+
+// Inverse of enigmaLinearizeDepth: view distance -> window-space depth.
+float enigmaDelinearizeDepth(float viewDistance) {
+    float ndc = (far + near - 2.0 * near * far / max(viewDistance, EPSILON)) / max(far - near, EPSILON);
+    return ndc * 0.5 + 0.5;
+}
+
+vec3 enigmaProjectAndDivide(mat4 projection, vec3 position) {
+    vec4 clip = projection * vec4(position, 1.0);
+    return clip.xyz / clip.w;
+}
+
+// Screen position (xy = 0..1 texture coordinate, z = window depth 0..1) -> view position.
+vec3 enigmaScreenToView(vec3 screenPos) {
+    return enigmaProjectAndDivide(gbufferProjectionInverse, screenPos * 2.0 - 1.0);
+}
+
+// View position -> screen position (xy = 0..1 texture coordinate, z = window depth 0..1).
+vec3 enigmaViewToScreen(vec3 viewPos) {
+    return enigmaProjectAndDivide(gbufferProjection, viewPos) * 0.5 + 0.5;
+}
+
+// View position -> player space (world axes, origin at the camera).
+vec3 enigmaViewToPlayer(vec3 viewPos) {
+    return mat3(gbufferModelViewInverse) * viewPos + gbufferModelViewInverse[3].xyz;
+}
+
+// Player space -> view position.
+vec3 enigmaPlayerToView(vec3 playerPos) {
+    return mat3(gbufferModelView) * playerPos + gbufferModelView[3].xyz;
+}
+
+// Player space -> absolute world position.
+vec3 enigmaPlayerToWorld(vec3 playerPos) {
+    return playerPos + cameraPosition;
+}
+
+// Vanilla's fixed per-face brightness (top 1.0, north/south 0.8, east/west 0.6, bottom 0.5) for a
+// world-aligned normal, blended for slanted ones. A missing (zero) normal gives 1.0.
+float enigmaFaceShade(vec3 normal) {
+    vec3 a = abs(normal);
+    float total = a.x + a.y + a.z;
+    if (total < EPSILON) {
+        return 1.0;
+    }
+    float up = normal.y > 0.0 ? 1.0 : 0.5;
+    return (a.x * 0.6 + a.y * up + a.z * 0.8) / total;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Standard vertex transform (vertex stage only)
+// ------------------------------------------------------------------------------------------------
+
+#line 415 2
+
+// Model-space position of the current vertex, chunk offset applied.
+vec3 enigmaModelPosition() {
+    return vaPosition + chunkOffset;
+}
+
+vec3 enigmaViewPosition() {
+    return (modelViewMatrix * vec4(enigmaModelPosition(), 1.0)).xyz;
+}
+
+// The clip position every geometry pass writes to gl_Position (shadow pass included).
+vec4 enigmaClipPosition() {
+    return projectionMatrix * (modelViewMatrix * vec4(enigmaModelPosition(), 1.0));
+}
+
+vec3 enigmaViewNormal() {
+    return enigmaSafeNormalize(normalMatrix * vaNormal);
+}
+
+// Texture coordinate in `gtexture`, `textureMatrix` applied.
+vec2 enigmaTexCoord() {
+    return (textureMatrix * vec4(vaUV0, 0.0, 1.0)).xy;
+}
+
+// Lightmap coordinate (x = block, y = sky), at texel centres of a 16x16 lightmap: (0.5..15.5) / 16.
+vec2 enigmaLightmapCoord() {
+    return vec2(vaUV2) * ENIGMA_LIGHTMAP_SCALE + ENIGMA_LIGHTMAP_OFFSET;
+}
+
+// Fullscreen passes draw one triangle whose `vaPosition.xy` (and `vaUV0`) are screen coordinates in
+// 0..1 units: (0,0), (2,0), (0,2), as Iris's fullscreen quad uses 0..1.
+vec4 enigmaFullscreenPosition() {
+    return vec4(vaPosition.xy * 2.0 - 1.0, 0.0, 1.0);
+}
+
+#line 451 2
+
+// ------------------------------------------------------------------------------------------------
+// Fragment helpers
+// ------------------------------------------------------------------------------------------------
+
+#line 464 2
+
+#line 6 1
+
+void main() {
+    gl_Position = enigmaClipPosition();
+}

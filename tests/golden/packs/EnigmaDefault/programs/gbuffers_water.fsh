@@ -1,0 +1,1492 @@
+#version 330 core
+#line 1 0
+#define ENIGMA 1
+#define ENIGMA_STAGE_FRAGMENT 1
+#define PPT_NONE 0
+#define PPT_RAIN 1
+#define PPT_SNOW 2
+#line 2 1
+// gbuffers_water (fragment): water with three-layer reflections, sun and moon glints, Fresnel,
+// wave normals, depth-based transparency and shoreline foam; glass and ice as lit, tinted panes.
+//
+// Outputs: colortex0 blended over the lit scene (premultiplied so the blend composes reflection,
+// scattering and what shows through in one pass), colortex2 the view normal and material mask, and
+// colortex5 the water tint and mask for the composites (the last two unblended).
+
+#define ENIGMA_USE_GTEXTURE
+#define ENIGMA_USE_DEPTHTEX1
+#define ENIGMA_USE_COLORTEX6
+#define ENIGMA_USE_SHADOWTEX0
+#define ENIGMA_USE_SHADOWTEX1
+#define ENIGMA_USE_SHADOWCOLOR0
+#line 1 2
+// core.glsl: the engine library's main entry, turning one `#include` into every runtime uniform,
+// the vertex inputs, opt-in samplers, the standard transform and small utilities.
+//
+// Usage: in any Enigma program, after its `#version` line, optionally define the samplers the
+// program reads (`#define ENIGMA_USE_GTEXTURE`), then include `/include/core.glsl`.
+// (The path is spelled out without the directive here: moderngl expands an include directive it
+// finds anywhere in a source, comments included.)
+//
+// The compiler defines `ENIGMA` (= 1) and exactly one of `ENIGMA_STAGE_VERTEX`,
+// `ENIGMA_STAGE_GEOMETRY`, `ENIGMA_STAGE_FRAGMENT`, `ENIGMA_STAGE_COMPUTE` before the first line.
+//
+// Uniforms are always declared: a uniform the program never reads is dropped by the GLSL compiler
+// and costs nothing. Samplers are declared only on request (`ENIGMA_USE_<NAME>`, see below), so a
+// program names the targets it reads: the build allocates render targets, and runs the shadow pass,
+// only for what active programs sample. Names follow Iris; legacy aliases (`gcolor`, `gaux1`,
+// `shadow`, `texture`, ...) are not declared, use the canonical names.
+//
+// Declare each name once: GLSL rejects a second `uniform float frameTimeCounter;` in the same
+// program, so a program that includes this file must not redeclare what it declares.
+
+#line 22 2
+#define ENIGMA_CORE_GLSL
+
+#line 1 3
+// constants.glsl: math and world constants shared by the engine library.
+//
+// Has no dependencies, so any file may include it on its own; core.glsl includes it first.
+// Values are `const float` rather than macros so they obey GLSL scoping and show up in compiler
+// messages by name.
+
+#line 8 3
+#define ENIGMA_CONSTANTS_GLSL
+
+const float PI = 3.14159265358979323846;
+const float TAU = 6.28318530717958647692;
+const float HALF_PI = 1.57079632679489661923;
+const float INV_PI = 0.31830988618379067154;
+const float INV_TAU = 0.15915494309189533577;
+const float SQRT2 = 1.41421356237309504880;
+
+// Smallest value used to keep divisions and normalisations finite.
+const float EPSILON = 1e-6;
+
+// Rec. 709 luma weights (linear RGB).
+const vec3 ENIGMA_LUMA_WEIGHTS = vec3(0.2126, 0.7152, 0.0722);
+
+// One in-game day, in ticks (`worldTime` runs 0..23999).
+const int ENIGMA_TICKS_PER_DAY = 24000;
+
+// Light levels reach the vertex stream as `vaUV2` in 1/16 steps: level L arrives as L * 16 (0..240).
+const float ENIGMA_LIGHTMAP_SCALE = 1.0 / 256.0;
+const float ENIGMA_LIGHTMAP_OFFSET = 8.0 / 256.0;
+
+// `fogMode` reports the OpenGL fog enum, as Iris does.
+const int ENIGMA_FOG_MODE_LINEAR = 9729;  // GL_LINEAR
+const int ENIGMA_FOG_MODE_EXP = 2048;     // GL_EXP
+const int ENIGMA_FOG_MODE_EXP2 = 2049;    // GL_EXP2
+
+// `fogShape` values.
+const int ENIGMA_FOG_SHAPE_SPHERE = 0;
+const int ENIGMA_FOG_SHAPE_CYLINDER = 1;
+
+// `isEyeInWater` values.
+const int ENIGMA_EYE_IN_AIR = 0;
+const int ENIGMA_EYE_IN_WATER = 1;
+const int ENIGMA_EYE_IN_LAVA = 2;
+const int ENIGMA_EYE_IN_POWDER_SNOW = 3;
+
+#line 25 2
+
+// ------------------------------------------------------------------------------------------------
+// Matrices (view space is right-handed, camera at the origin looking down -Z)
+// ------------------------------------------------------------------------------------------------
+
+uniform mat4 gbufferModelView;             // player space -> view space, this frame
+uniform mat4 gbufferModelViewInverse;
+uniform mat4 gbufferPreviousModelView;     // same, previous frame
+uniform mat4 gbufferProjection;            // view space -> clip space, this frame
+uniform mat4 gbufferProjectionInverse;
+uniform mat4 gbufferPreviousProjection;
+uniform mat4 shadowModelView;              // player space -> shadow view space
+uniform mat4 shadowModelViewInverse;
+uniform mat4 shadowProjection;             // orthographic unless `shadowMapFov` is set
+uniform mat4 shadowProjectionInverse;
+uniform mat4 dhProjection;                 // Distant Horizons projection (never drawn by the engine)
+uniform mat4 dhProjectionInverse;
+uniform mat4 dhPreviousProjection;
+
+// Per-draw matrices of the current pass. In the shadow pass they hold the shadow matrices, so the
+// standard transform below is correct in every geometry pass.
+uniform mat4 modelViewMatrix;              // model -> view
+uniform mat4 modelViewMatrixInverse;
+uniform mat4 projectionMatrix;             // view -> clip
+uniform mat4 projectionMatrixInverse;
+uniform mat4 textureMatrix;                // applied to `vaUV0`; identity unless animated
+uniform mat3 normalMatrix;                 // model normal -> view normal
+uniform vec3 chunkOffset;                  // added to `vaPosition` of chunk geometry
+uniform float alphaTestRef;                // fragments with alpha <= this are discarded
+
+// ------------------------------------------------------------------------------------------------
+// Camera
+// ------------------------------------------------------------------------------------------------
+
+uniform float near;                        // near plane distance, in blocks
+uniform float far;                         // render distance, in blocks
+uniform vec3 cameraPosition;               // world position of the camera
+uniform vec3 previousCameraPosition;
+uniform ivec3 cameraPositionInt;           // floor(cameraPosition)
+uniform vec3 cameraPositionFract;          // cameraPosition - cameraPositionInt
+uniform ivec3 previousCameraPositionInt;
+uniform vec3 previousCameraPositionFract;
+uniform float eyeAltitude;                 // world Y of the eye
+uniform vec3 eyePosition;                  // world position of the player's eye
+uniform vec3 relativeEyePosition;
+uniform vec3 playerLookVector;             // unit look direction, world space
+uniform vec3 playerBodyVector;             // unit body direction, world space
+uniform bool firstPersonCamera;
+
+// ------------------------------------------------------------------------------------------------
+// Viewport
+// ------------------------------------------------------------------------------------------------
+
+uniform float viewWidth;                   // in pixels
+uniform float viewHeight;
+uniform float aspectRatio;                 // viewWidth / viewHeight
+uniform vec2 iris_ScreenSize;              // vec2(viewWidth, viewHeight)
+uniform ivec2 atlasSize;                   // size of the bound block/item atlas, in texels
+uniform ivec2 gtextureSize;                // size of the texture bound as `gtexture`
+
+// ------------------------------------------------------------------------------------------------
+// Time
+// ------------------------------------------------------------------------------------------------
+
+uniform int worldTime;                     // time of day in ticks, 0..23999 (0 = sunrise)
+uniform int worldDay;                      // whole days elapsed
+uniform int moonPhase;                     // 0..7
+uniform int frameCounter;                  // frames rendered, wraps at 720720
+uniform float frameTime;                   // seconds since the previous frame
+uniform float frameTimeCounter;            // seconds since start, wraps at 3600
+uniform float cloudTime;                   // cloud animation time
+uniform ivec3 currentDate;                 // year, month (1..12), day (1..31)
+uniform ivec3 currentTime;                 // hour, minute, second
+uniform ivec2 currentYearTime;             // seconds elapsed in the year, seconds left
+
+// ------------------------------------------------------------------------------------------------
+// Celestial bodies (view space, length 100; rotated by `sunPathRotation`)
+// ------------------------------------------------------------------------------------------------
+
+uniform float sunAngle;                    // 0..1 over a day: 0 sunrise, 0.25 noon, 0.5 sunset
+uniform float shadowAngle;                 // sunAngle by day, sunAngle - 0.5 by night
+uniform vec3 sunPosition;
+uniform vec3 moonPosition;
+uniform vec3 shadowLightPosition;          // the sun by day, the moon by night
+uniform vec3 upPosition;                   // world up
+
+// ------------------------------------------------------------------------------------------------
+// World, weather and biome
+// ------------------------------------------------------------------------------------------------
+
+uniform float rainStrength;                // 0..1
+uniform float wetness;                     // rainStrength smoothed by wetness/dryness half-lives
+uniform float thunderStrength;             // 0..1
+uniform vec3 skyColor;                     // 0..1
+uniform float ambientLight;                // dimension ambient light, 0..1
+uniform float cloudHeight;                 // world Y of the cloud layer
+uniform int bedrockLevel;                  // lowest world Y
+uniform int heightLimit;                   // world height, in blocks
+uniform int logicalHeightLimit;
+uniform bool hasCeiling;
+uniform bool hasSkylight;
+uniform int biome;
+uniform int biome_category;
+uniform int biome_precipitation;           // PPT_NONE, PPT_RAIN or PPT_SNOW
+uniform float rainfall;                    // biome downfall, 0..1
+uniform float temperature;                 // biome temperature
+uniform vec4 lightningBoltPosition;        // xyz relative to the camera, w = 1 while a bolt exists
+uniform float dhNearPlane;                 // Distant Horizons (never drawn by the engine)
+uniform float dhFarPlane;
+uniform int dhRenderDistance;
+
+// ------------------------------------------------------------------------------------------------
+// Fog
+// ------------------------------------------------------------------------------------------------
+
+uniform vec3 fogColor;                     // 0..1; colortex0's default clear colour
+uniform int fogMode;                       // ENIGMA_FOG_MODE_LINEAR / _EXP / _EXP2 (GL enums)
+uniform int fogShape;                      // ENIGMA_FOG_SHAPE_SPHERE / _CYLINDER
+uniform float fogDensity;
+uniform float fogStart;                    // in blocks
+uniform float fogEnd;
+
+// ------------------------------------------------------------------------------------------------
+// Eye and player state
+// ------------------------------------------------------------------------------------------------
+
+uniform int isEyeInWater;                  // ENIGMA_EYE_IN_AIR / _WATER / _LAVA / _POWDER_SNOW
+uniform ivec2 eyeBrightness;               // block, sky light at the eye, 0..240
+uniform ivec2 eyeBrightnessSmooth;         // same, smoothed by `eyeBrightnessHalflife`
+uniform float centerDepthSmooth;           // depth at the screen centre, smoothed
+uniform float blindness;                   // 0..1
+uniform float darknessFactor;              // 0..1
+uniform float darknessLightFactor;
+uniform float nightVision;                 // 0..1
+uniform float screenBrightness;            // the gamma slider, 0..1
+uniform float playerMood;
+uniform float constantMood;
+uniform bool hideGUI;
+uniform bool isRightHanded;
+uniform bool is_sneaking;
+uniform bool is_sprinting;
+uniform bool is_hurt;
+uniform bool is_invisible;
+uniform bool is_burning;
+uniform bool is_on_ground;
+uniform bool isSpectator;
+uniform float currentPlayerHealth;
+uniform float maxPlayerHealth;
+uniform float currentPlayerHunger;
+uniform float maxPlayerHunger;
+uniform float currentPlayerArmor;
+uniform float maxPlayerArmor;
+uniform float currentPlayerAir;
+uniform float maxPlayerAir;
+uniform float pi;                          // Iris exposes PI as a uniform too
+
+// ------------------------------------------------------------------------------------------------
+// Rendering state and ID maps
+// ------------------------------------------------------------------------------------------------
+
+uniform int renderStage;                   // MC_RENDER_STAGE_* of the current draw
+uniform ivec4 blendFunc;                   // src RGB, dst RGB, src alpha, dst alpha (GL enums)
+uniform vec4 entityColor;                  // rgb = hurt/flash tint, a = its strength
+uniform int entityId;                      // from entity.properties, -1 when unmapped
+uniform int blockEntityId;                 // from block.properties, -1 when unmapped
+uniform int currentRenderedItemId;         // from item.properties, -1 when unmapped
+uniform int heldItemId;                    // main hand, from item.properties
+uniform int heldItemId2;                   // off hand
+uniform int heldBlockLightValue;           // light emitted by the held block, 0..15
+uniform int heldBlockLightValue2;
+uniform vec3 heldBlockLightColor;
+uniform vec3 heldBlockLightColor2;
+uniform int currentSelectedBlockId;
+uniform vec3 currentSelectedBlockPos;      // relative to the camera
+uniform int currentColorSpace;
+
+// ------------------------------------------------------------------------------------------------
+// Vertex inputs (vertex stage only). Locations are fixed so every program shares one vertex layout;
+// define ENIGMA_NO_VERTEX_INPUTS to declare your own instead.
+// ------------------------------------------------------------------------------------------------
+
+#line 218 2
+
+// ------------------------------------------------------------------------------------------------
+// Samplers (opt-in). Define ENIGMA_USE_<NAME> before including, e.g. ENIGMA_USE_COLORTEX3.
+// With ENIGMA_SHADOW_HARDWARE_FILTERING the shadow depth textures become comparison samplers
+// (pair it with `const bool shadowHardwareFiltering = true;`).
+// ------------------------------------------------------------------------------------------------
+
+#line 226 2
+uniform sampler2D gtexture;                // albedo (block/item atlas or entity texture)
+#line 240 2
+
+#line 260 2
+uniform sampler2D colortex6;
+#line 289 2
+
+#line 294 2
+uniform sampler2D depthtex1;               // before translucents
+#line 299 2
+
+// Spelled out twice rather than through a type macro, so the declaration reads as a sampler even to a
+// scan that does not expand macros.
+#line 306 2
+uniform sampler2D shadowtex0;
+#line 313 2
+uniform sampler2D shadowtex1;
+#line 316 2
+
+#line 318 2
+uniform sampler2D shadowcolor0;
+#line 341 2
+
+// ------------------------------------------------------------------------------------------------
+// Small utilities (every stage)
+// ------------------------------------------------------------------------------------------------
+
+// Normalise without producing NaN for a zero vector (an unset uniform reads as zero).
+vec3 enigmaSafeNormalize(vec3 v) {
+    return v / max(length(v), EPSILON);
+}
+
+float enigmaLuma(vec3 rgb) {
+    return dot(rgb, ENIGMA_LUMA_WEIGHTS);
+}
+
+// Window-space depth (0..1, the value stored in depthtexN) -> positive distance along the view axis,
+// for the perspective projection built from `near` and `far`.
+float enigmaLinearizeDepth(float depth) {
+    float ndc = depth * 2.0 - 1.0;
+    return 2.0 * near * far / max(far + near - ndc * (far - near), EPSILON);
+}
+
+// Inverse of enigmaLinearizeDepth: view distance -> window-space depth.
+float enigmaDelinearizeDepth(float viewDistance) {
+    float ndc = (far + near - 2.0 * near * far / max(viewDistance, EPSILON)) / max(far - near, EPSILON);
+    return ndc * 0.5 + 0.5;
+}
+
+vec3 enigmaProjectAndDivide(mat4 projection, vec3 position) {
+    vec4 clip = projection * vec4(position, 1.0);
+    return clip.xyz / clip.w;
+}
+
+// Screen position (xy = 0..1 texture coordinate, z = window depth 0..1) -> view position.
+vec3 enigmaScreenToView(vec3 screenPos) {
+    return enigmaProjectAndDivide(gbufferProjectionInverse, screenPos * 2.0 - 1.0);
+}
+
+// View position -> screen position (xy = 0..1 texture coordinate, z = window depth 0..1).
+vec3 enigmaViewToScreen(vec3 viewPos) {
+    return enigmaProjectAndDivide(gbufferProjection, viewPos) * 0.5 + 0.5;
+}
+
+// View position -> player space (world axes, origin at the camera).
+vec3 enigmaViewToPlayer(vec3 viewPos) {
+    return mat3(gbufferModelViewInverse) * viewPos + gbufferModelViewInverse[3].xyz;
+}
+
+// Player space -> view position.
+vec3 enigmaPlayerToView(vec3 playerPos) {
+    return mat3(gbufferModelView) * playerPos + gbufferModelView[3].xyz;
+}
+
+// Player space -> absolute world position.
+vec3 enigmaPlayerToWorld(vec3 playerPos) {
+    return playerPos + cameraPosition;
+}
+
+// Vanilla's fixed per-face brightness (top 1.0, north/south 0.8, east/west 0.6, bottom 0.5) for a
+// world-aligned normal, blended for slanted ones. A missing (zero) normal gives 1.0.
+float enigmaFaceShade(vec3 normal) {
+    vec3 a = abs(normal);
+    float total = a.x + a.y + a.z;
+    if (total < EPSILON) {
+        return 1.0;
+    }
+    float up = normal.y > 0.0 ? 1.0 : 0.5;
+    return (a.x * 0.6 + a.y * up + a.z * 0.8) / total;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Standard vertex transform (vertex stage only)
+// ------------------------------------------------------------------------------------------------
+
+#line 451 2
+
+// ------------------------------------------------------------------------------------------------
+// Fragment helpers
+// ------------------------------------------------------------------------------------------------
+
+#line 457 2
+
+// 0..1 texture coordinate of the current fragment on a screen-sized target.
+vec2 enigmaScreenUV() {
+    return gl_FragCoord.xy / max(vec2(viewWidth, viewHeight), vec2(1.0));
+}
+
+#line 464 2
+
+#line 1 4
+// settings.glsl: every user-facing option of EnigmaDefault, turning the option screen and the
+// quality profiles (shaders.properties) into preprocessor switches and constants.
+//
+// Each effect has an annotated option: a `#define NAME // comment` toggle (turn it off by
+// commenting the line, or with `!NAME` in a profile) or a value with its allowed list in brackets.
+// The profiles POTATO ... ULTRA in shaders.properties set these names; nothing else reads the
+// option screen. Values here are the HIGH defaults.
+//
+// No include guard: bundle.json's `include_mode: once` splices each file once per program, and a
+// guard macro written `#define X` would itself be discovered as a boolean option.
+
+// --- shadows ---------------------------------------------------------------------------------
+
+#define SHADOWS // Sun and moon shadows from the distorted shadow map
+const int shadowMapResolution = 2048; // Shadow map size in texels [512 1024 2048]
+const float shadowDistance = 128.0; // Blocks the shadow map reaches around the camera [64.0 96.0 128.0 160.0]
+// Tilts the sun's path off the east-west line so noon shadows fall sideways, not straight down.
+const float sunPathRotation = -30.0; // Sun path tilt in degrees [-40.0 -30.0 -20.0 0.0 20.0 30.0]
+#define SHADOW_DISTORTION 0.85 // How strongly shadow texels crowd near the camera (0 = even) [0.0 0.7 0.8 0.85 0.9]
+#define SHADOW_PCF_SAMPLES 16 // Shadow filter taps: 1 hard, 4, 8, or 16 in a rotated circle [1 4 8 16]
+#define SHADOW_SOFTNESS 1.0 // Shadow filter radius, in texels at the camera [0.5 1.0 1.5 2.0]
+#define SHADOW_FADE_BLOCKS 16.0 // Blocks over which shadows fade out before the shadow distance [8.0 16.0 32.0]
+#define SHADOW_COLOR // Translucent casters (water, glass, ice) tint the light passing through them
+#define WATER_CAUSTICS // Caustic pattern in sunlight under water
+
+// --- sky -------------------------------------------------------------------------------------
+
+#define SKY_GLARE // Glare around the sun and moon
+#define SUN_GLARE_STRENGTH 1.0 // Brightness of the sun and moon glare [0.0 0.5 1.0 1.5 2.0]
+#define SUN_GLARE_VISFACTOR 0.5 // Share of the glare that stays visible in rain (0 = gone, 1 = all) [0.0 0.25 0.5 0.75 1.0]
+#define SUNSET_WARMTH 1.0 // Strength of the warm sky around a low sun [0.0 0.5 1.0 1.5]
+#define STARS // Stars in the night sky
+#define VOLUMETRIC_CLOUDS // Ray-marched clouds with self-shadowing (off: the vanilla cloud layer)
+#define CLOUD_SAMPLES 32 // Cloud ray-march steps [16 32 48]
+
+// --- lighting --------------------------------------------------------------------------------
+
+#define DIFFUSE_MODEL 1 // Sunlight falloff: 0 = wrapped Lambert, 1 = half Lambert [0 1]
+#define SPECULAR // Sun and moon highlights on terrain
+#define SPECULAR_MODEL 1 // Highlight model: 0 = Blinn-Phong, 1 = GGX [0 1]
+#define BLOCK_LIGHT_STRENGTH 1.0 // Brightness of torches and glowing blocks [0.5 1.0 1.5 2.0]
+#define AMBIENT_STRENGTH 1.0 // Brightness of the sky's ambient light [0.5 1.0 1.5]
+#define DISTANCE_FOG // Far terrain fades into the sky colour
+
+// --- ambient occlusion -----------------------------------------------------------------------
+
+#define SSAO // Screen-space ambient occlusion (from depth only)
+#define SSAO_SAMPLES 12 // Occlusion sample pairs: 4 fast, 12 quality [4 8 12]
+#define SSAO_RADIUS 0.6 // Occlusion reach in blocks [0.3 0.6 1.0]
+#define SSAO_INTENSITY 1.5 // Occlusion strength, applied as a power [1.0 1.5 2.0 3.0]
+
+// --- water & post (H15) ----------------------------------------------------------------------
+
+#define WATER_WAVES // Wind-driven waves on water (three drifting noise layers)
+#define WATER_WAVE_STRENGTH 1.0 // Steepness of the waves [0.5 0.75 1.0 1.5 2.0]
+#define WATER_REFLECTIONS // Water reflects the scene (off: the sky only)
+#define WATER_SSR // Ray-marched screen-space reflections on water
+#define SSR_STEPS 16 // Ray-march steps of the water reflections [8 12 16 24 32]
+#define SSR_REFINE_STEPS 4 // Binary refinement steps after a reflection ray hits [0 2 4 6]
+#define WATER_MIRROR_REFLECTION // Mirrored-image reflections where the ray march finds nothing
+#define WATER_GLINTS // Sun and moon glints on water
+#define WATER_FOAM // Foam along shorelines
+#define REFRACTION // Water bends the view of what lies beneath it
+#define REFRACTION_STRENGTH 1.0 // How far refraction bends the view [0.5 1.0 1.5 2.0]
+#define UNDERWATER_FOG // Fog under water that swallows red light first
+#define UNDERWATER_FOG_DENSITY 1.0 // Density of the underwater fog [0.5 1.0 1.5 2.0]
+#define UNDERWATER_DISTORTION // Wavering view under water
+#define UNDERWATER_DISTORTION_STRENGTH 1.0 // Strength of the underwater wavering [0.5 1.0 2.0]
+#define VOLUMETRIC_LIGHT // Light shafts of the sun and moon, coloured through water
+#define VL_SAMPLES 36 // Light-shaft samples per pixel [12 24 36 50]
+#define VL_STRENGTH 1.0 // Brightness of the light shafts [0.5 1.0 1.5 2.0]
+#define RAINBOW // A rainbow opposite a low sun while it rains
+#define RAINBOW_STRENGTH 1.0 // Brightness of the rainbow [0.5 1.0 1.5]
+#define BLOOM // Glow around bright light, from a 7-level tile atlas
+#define BLOOM_STRENGTH 1.0 // Strength of the bloom [0.5 1.0 1.5 2.0]
+#define BLOOM_DARK_BOOST 1.0 // Extra bloom at night and in caves [0.0 0.5 1.0 2.0]
+#define TONEMAP // Lottes 2016 filmic tonemap (off: plain clipping)
+#define TONEMAP_EXPOSURE 1.0 // Exposure before the tonemap [0.5 0.75 1.0 1.25 1.5 2.0]
+#define TONEMAP_CONTRAST 1.35 // Tonemap contrast (Lottes' a) [1.0 1.2 1.35 1.5 1.7]
+#define TONEMAP_SHOULDER 0.975 // Tonemap shoulder (Lottes' d) [0.95 0.97 0.975 0.98 0.99]
+#define TONEMAP_HDR_MAX 12.0 // Scene brightness that becomes white [4.0 8.0 12.0 16.0 32.0]
+#define TONEMAP_MID_IN 0.18 // Scene mid grey [0.18]
+#define TONEMAP_MID_OUT 0.22 // Display brightness of scene mid grey [0.18 0.22 0.26]
+#define TONEMAP_DARK_LIFT 0.3 // Lift of the darkest tones [0.0 0.15 0.3 0.5 0.75]
+#define TONEMAP_WHITE_COMPRESSION 0.5 // How far highlights are pushed to white [0.0 0.25 0.5 0.75 1.0]
+#define TONEMAP_DARK_DESATURATION 0.3 // Colour drained from the darkest tones [0.0 0.15 0.3 0.5]
+#define COLOR_GRADING // Saturation and vibrance grading after the tonemap
+#define T_SATURATION 1.0 // Saturation [0.8 0.9 1.0 1.1 1.2]
+#define T_VIBRANCE 1.0 // Vibrance: extra saturation for muted colours [0.0 0.5 1.0 1.5 2.0]
+#line 1 5
+// common.glsl: small shared utilities, turning block IDs into material classes and sRGB texels
+// into linear colour, plus the power and luma helpers every other library uses.
+//
+// Depends on /include/core.glsl (constants, `enigmaLuma`) and /include/rt_formats.glsl (masks).
+
+#line 1 6
+// rt_formats.glsl: the render-target contract of EnigmaDefault, turned into const directives
+// (formats and clear colours) plus the names every program uses for the G-buffer channels.
+//
+// The directives sit in a comment because their values (`RGBA16F`) are not GLSL; the build reads
+// them line by line from any fragment source that includes this file, as Iris does.
+//
+// | target       | format  | clear     | content                                                   |
+// |--------------|---------|-----------|-----------------------------------------------------------|
+// | colortex0    | RGBA16F | fog       | HDR scene colour (linear, 1.0 = white lit by the noon sun)|
+// | colortex1    | RGBA8   | 0,0,0,0   | albedo rgb (sRGB-encoded), a = 1 where opaque geometry    |
+// | colortex2    | RGBA16F | 0,0,0,0   | view-space normal xyz, w = material mask (an integer)     |
+// | colortex3    | RGBA8   | 0,0,0,0   | r block light, g sky light, b vertex AO, a emission       |
+// | colortex4    | RGBA16F | 0,0,0,0   | bloom tile atlas (composite4)                             |
+// | colortex5    | RGBA16F | 0,0,0,0   | water tint rgb, a = water mask (gbuffers_water)           |
+// | shadowcolor0 | RGBA8   | 1,1,1,1   | tint of light through translucent casters, with caustics  |
+// | shadowcolor1 | RGBA8   | 1,1,1,1   | colour of light under water                               |
+//
+// shadowtex0 holds every caster, shadowtex1 only opaque ones. Both are plain `sampler2D` (no
+// hardware filtering): lib/shadow.glsl compares depths itself, so any program may read them.
+
+/*
+const int colortex0Format = RGBA16F;
+const int colortex1Format = RGBA8;
+const int colortex2Format = RGBA16F;
+const int colortex3Format = RGBA8;
+const int colortex4Format = RGBA16F;
+const int colortex5Format = RGBA16F;
+const vec4 colortex1ClearColor = vec4(0.0, 0.0, 0.0, 0.0);
+const vec4 colortex2ClearColor = vec4(0.0, 0.0, 0.0, 0.0);
+const vec4 colortex3ClearColor = vec4(0.0, 0.0, 0.0, 0.0);
+const vec4 colortex4ClearColor = vec4(0.0, 0.0, 0.0, 0.0);
+const vec4 colortex5ClearColor = vec4(0.0, 0.0, 0.0, 0.0);
+const int shadowcolor0Format = RGBA8;
+const int shadowcolor1Format = RGBA8;
+const vec4 shadowcolor0ClearColor = vec4(1.0, 1.0, 1.0, 1.0);
+const vec4 shadowcolor1ClearColor = vec4(1.0, 1.0, 1.0, 1.0);
+*/
+
+// Material masks in colortex2.w (stored as the integer itself, not divided by 255).
+const float MASK_SKY = 0.0;
+const float MASK_TERRAIN = 1.0;
+const float MASK_FOLIAGE = 2.0;
+const float MASK_WATER = 3.0;
+const float MASK_GLASS = 4.0;
+const float MASK_EMISSIVE = 5.0;
+
+// Read a mask back: RGBA16F holds small integers exactly, the rounding only guards filtering.
+int decodeMask(float stored) {
+    return int(stored + 0.5);
+}
+#line 8 5
+
+// Material IDs from block.properties: the tens digit is the class, the units digit the variant.
+const int MAT_STONE = 10;
+const int MAT_SOIL = 11;
+const int MAT_SAND = 12;
+const int MAT_LEAVES = 20;
+const int MAT_SHORT_GRASS = 21;
+const int MAT_WATER = 30;
+const int MAT_GLASS = 40;
+const int MAT_ICE = 41;
+const int MAT_GLOWSTONE = 50;
+const int MAT_TORCH = 51;
+
+// `mc_Entity.x` arrives as a float; -1 (unmapped) must not round to 0.
+int materialId(float entity) {
+    return int(floor(entity + 0.5));
+}
+
+// G-buffer mask of a material ID (rt_formats.glsl): unmapped and unknown blocks are terrain.
+float materialMask(int id) {
+    if (id < 10 || id >= 60) {
+        return MASK_TERRAIN;
+    }
+    return float(id / 10);
+}
+
+float saturate(float x) {
+    return clamp(x, 0.0, 1.0);
+}
+
+vec3 saturate(vec3 x) {
+    return clamp(x, vec3(0.0), vec3(1.0));
+}
+
+float pow2(float x) {
+    return x * x;
+}
+
+float pow4(float x) {
+    float x2 = x * x;
+    return x2 * x2;
+}
+
+float pow5(float x) {
+    return pow4(x) * x;
+}
+
+float luma(vec3 rgb) {
+    return enigmaLuma(rgb);
+}
+
+// The exact sRGB transfer function, not a 2.2 gamma: dark albedo keeps its shape.
+vec3 srgbToLinear(vec3 c) {
+    vec3 lo = c / 12.92;
+    vec3 hi = pow((c + 0.055) / 1.055, vec3(2.4));
+    return mix(lo, hi, step(vec3(0.04045), c));
+}
+
+vec3 linearToSrgb(vec3 c) {
+    c = max(c, vec3(0.0));
+    vec3 lo = c * 12.92;
+    vec3 hi = 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055;
+    return mix(lo, hi, step(vec3(0.0031308), c));
+}
+
+// Unit vectors of the celestial bodies and the zenith, in view space.
+vec3 sunDirection() {
+    return enigmaSafeNormalize(sunPosition);
+}
+
+vec3 moonDirection() {
+    return enigmaSafeNormalize(moonPosition);
+}
+
+vec3 upDirection() {
+    return enigmaSafeNormalize(upPosition);
+}
+
+vec3 shadowLightDirection() {
+    return enigmaSafeNormalize(shadowLightPosition);
+}
+
+// Height of the sun above the horizon as a sine: 1 at the zenith, 0 on the horizon, < 0 below.
+float sunHeight() {
+    return dot(sunDirection(), upDirection());
+}
+#line 1 7
+// atmosphere.glsl: an analytic sky, turning a view direction and the sun's position into linear
+// HDR sky colour, and the sun's height into the colour of direct sun and moon light.
+//
+// Not a scattering simulation: a zenith-to-horizon gradient between day and night palettes, a
+// warm band around a low sun, a darker haze below the horizon and an overcast grey in rain.
+// Direct light is reddened by an air-mass term, so a low sun lights the world orange.
+// All directions are unit vectors in view space.
+
+#line 12 7
+
+const vec3 SKY_DAY_ZENITH = vec3(0.13, 0.30, 0.78);
+const vec3 SKY_DAY_HORIZON = vec3(0.52, 0.68, 0.95);
+const vec3 SKY_NIGHT_ZENITH = vec3(0.0025, 0.0040, 0.0110);
+const vec3 SKY_NIGHT_HORIZON = vec3(0.0070, 0.0100, 0.0200);
+// Colour of the band around a low sun, and how bright it gets at its peak.
+const vec3 SKY_SUNSET_COLOR = vec3(1.0, 0.33, 0.07);
+const float SKY_SUNSET_BRIGHTNESS = 1.5;
+// Overcast sky under full rain: the clear sky's luma times this, slightly blue.
+const vec3 SKY_RAIN_TINT = vec3(0.85, 0.90, 1.0);
+const float SKY_RAIN_DIM = 0.7;
+
+// Direct light at noon, in the HDR scale of colortex0 (1.0 = diffuse white that looks white).
+const float SUN_ILLUMINANCE = 3.2;
+const vec3 SUN_COLOR = vec3(1.0, 0.97, 0.92);
+// Per-channel optical depth of one air mass: blue is scattered out first, so low sun is red.
+const vec3 AIR_EXTINCTION = vec3(0.045, 0.105, 0.25);
+const vec3 MOON_ILLUMINANCE = vec3(0.07, 0.09, 0.15);
+
+// 0 at night, 1 by day; the transition spans the sun a little below to well above the horizon.
+float dayFactor() {
+    return smoothstep(-0.12, 0.25, sunHeight());
+}
+
+// Peaks while the sun sits on the horizon, fading a few degrees above and below it.
+float twilightFactor() {
+    return exp(-pow2(sunHeight() / 0.2));
+}
+
+// Fraction of the sun's light that survives the atmosphere along its path, per channel, relative
+// to the path at the zenith (so the noon sun keeps SUN_COLOR).
+vec3 sunTransmittance() {
+    float airMass = 1.0 / (max(sunHeight(), 0.0) + 0.12) - 1.0 / 1.12;
+    return SUN_COLOR * exp(-AIR_EXTINCTION * airMass);
+}
+
+// Direct sunlight: coloured by transmittance, gone once the sun is below the horizon.
+vec3 sunIrradiance() {
+    return SUN_ILLUMINANCE * sunTransmittance() * smoothstep(-0.04, 0.08, sunHeight());
+}
+
+// Direct moonlight, scaled by the phase: full at moonPhase 0, nearly gone at the new moon (4).
+vec3 moonIrradiance() {
+    float height = dot(moonDirection(), upDirection());
+    float phase = 0.5 + 0.5 * cos(float(moonPhase) * (TAU / 8.0));
+    return MOON_ILLUMINANCE * mix(0.15, 1.0, phase) * smoothstep(-0.04, 0.1, height);
+}
+
+// The light that casts this frame's shadows: the sun by day, the moon by night.
+vec3 directIrradiance() {
+    bool sunIsLight = dot(shadowLightDirection(), sunDirection()) > 0.0;
+    vec3 light = sunIsLight ? sunIrradiance() : moonIrradiance();
+    return light * (1.0 - 0.85 * rainStrength);
+}
+
+// Clear or overcast sky colour seen along `viewDir`.
+vec3 atmosphereColor(vec3 viewDir) {
+    vec3 up = upDirection();
+    float height = dot(viewDir, up);
+    float above = max(height, 0.0);
+    // 1 on the horizon, 0 at the zenith; the power keeps most of the dome zenith-coloured.
+    float horizon = pow(1.0 - above, 4.0);
+    vec3 day = mix(SKY_DAY_ZENITH, SKY_DAY_HORIZON, horizon);
+    vec3 night = mix(SKY_NIGHT_ZENITH, SKY_NIGHT_HORIZON, horizon);
+    float dayMix = dayFactor();
+    vec3 color = mix(night, day, dayMix);
+
+    // Sunset warmth: a band along the horizon, wrapping all round but brightest towards the sun.
+    float twilight = twilightFactor() * SUNSET_WARMTH;
+    float towardSun = dot(viewDir, sunDirection()) * 0.5 + 0.5;
+    float band = pow(1.0 - above, 2.5) * (0.2 + 0.8 * pow(towardSun, 3.0));
+    float warmth = twilight * band;
+    // The band lights a dark sky too, so it is added, and it drains blue from the horizon.
+    color = mix(color, color * vec3(1.0, 0.75, 0.6), saturate(warmth * 1.5));
+    color += SKY_SUNSET_COLOR * SKY_SUNSET_BRIGHTNESS * warmth * (0.3 + 0.7 * dayMix);
+
+    // Below the horizon: a darker haze, so the horizon line reads even without terrain.
+    color *= mix(1.0, 0.45, smoothstep(0.0, -0.4, height));
+
+    float grey = luma(color) * SKY_RAIN_DIM;
+    color = mix(color, grey * SKY_RAIN_TINT, rainStrength * 0.85);
+    return max(color, vec3(0.0));
+}
+
+// Light the open sky sheds on an upward-facing surface: the dome's average, estimated from the
+// zenith and horizon colours.
+vec3 skyAmbientColor() {
+    vec3 up = upDirection();
+    vec3 zenith = atmosphereColor(up);
+    vec3 side = atmosphereColor(enigmaSafeNormalize(cross(up, vec3(1.0, 0.0, 0.0)) + up * 0.15));
+    return zenith * 0.6 + side * 0.4;
+}
+#line 1 8
+// skyGlare.glsl: the halo of scattered light around the sun and moon, turning a view direction
+// into HDR glare added on top of the sky (and of distant fog).
+//
+// Three lobes per body: a tight core, a halo and a wide aureole. Rain widens every lobe (lower
+// exponents, lower peaks), dims the glare to SUN_GLARE_VISFACTOR of its clear-sky strength, and
+// greys its colour; a low sun's glare is larger and warmer, as light crosses more air.
+
+#line 12 8
+
+// Lobe exponents in clear weather and under full rain, and lobe weights.
+const vec3 GLARE_EXPONENT_CLEAR = vec3(1400.0, 90.0, 8.0);
+const vec3 GLARE_EXPONENT_RAIN = vec3(300.0, 18.0, 2.5);
+const vec3 GLARE_WEIGHT = vec3(2.0, 0.45, 0.18);
+const vec3 MOON_GLARE_COLOR = vec3(0.05, 0.065, 0.1);
+
+// Sum of the lobes at `cosAngle` from the body. A widened lobe gives up peak height for its
+// width (weight times the square root of the exponent ratio), so widening spreads the glare
+// rather than adding light to the sky.
+float glareLobes(float cosAngle, float rain, float twilightBoost) {
+    float c = max(cosAngle, 0.0);
+    vec3 exponent = mix(GLARE_EXPONENT_CLEAR, GLARE_EXPONENT_RAIN, rain) / twilightBoost;
+    vec3 weight = GLARE_WEIGHT * sqrt(exponent / GLARE_EXPONENT_CLEAR);
+    vec3 lobes = pow(vec3(c), exponent) * weight;
+    return lobes.x + lobes.y + lobes.z;
+}
+
+// Glare seen along `viewDir` (view space, unit).
+vec3 skyGlare(vec3 viewDir) {
+#line 33 8
+    float rain = rainStrength;
+    float strength = SUN_GLARE_STRENGTH * mix(1.0, SUN_GLARE_VISFACTOR, rain);
+    // A low sun's glare spreads: the exponents shrink by up to half at the horizon.
+    float boost = 1.0 + twilightFactor();
+
+    float sunVisible = smoothstep(-0.1, 0.04, sunHeight());
+    vec3 sunColor = sunTransmittance() * (1.0 + 0.6 * twilightFactor());
+    sunColor = mix(sunColor, vec3(luma(sunColor)), rain * 0.85);
+    vec3 glare = sunColor * glareLobes(dot(viewDir, sunDirection()), rain, boost) * sunVisible;
+
+    float moonVisible = smoothstep(-0.1, 0.04, dot(moonDirection(), upDirection()));
+    vec3 moonColor = mix(MOON_GLARE_COLOR, vec3(luma(MOON_GLARE_COLOR)), rain * 0.85);
+    glare += moonColor * glareLobes(dot(viewDir, moonDirection()), rain, 1.0) * moonVisible;
+    return glare * strength;
+#line 50 8
+}
+
+// Sky colour with glare: what distant fog fades towards.
+vec3 skyWithGlare(vec3 viewDir) {
+    return atmosphereColor(viewDir) + skyGlare(viewDir);
+}
+#line 1 9
+// shadow.glsl: the distorted shadow map, turning a player-space position and normal into the
+// light that reaches it from the sun or moon (0 = shadowed, 1 = lit, tinted through translucent
+// casters).
+//
+// The shadow pass (program/shadow.vsh) writes the map through `distortShadowClip`; every reader
+// goes through the same function, so the two always agree. The distortion crowds texels near the
+// camera: clip position p is divided by mix(1, |p|, SHADOW_DISTORTION), which magnifies the
+// centre by 1 / (1 - SHADOW_DISTORTION) and leaves the map's edge where it was. Depth is
+// compressed to SHADOW_Z_SCALE of its range, which keeps the slope-dependent depth error of the
+// magnified centre inside the bias.
+//
+// Reading needs `ENIGMA_USE_SHADOWTEX0`, `ENIGMA_USE_SHADOWTEX1` (and `ENIGMA_USE_SHADOWCOLOR0`
+// for tinted light, `ENIGMA_USE_SHADOWCOLOR1` for the light colour under water) defined before
+// core.glsl; without them only the geometry helpers exist.
+
+#line 1 10
+// noise.glsl: procedural noise, turning pixel or world coordinates into repeatable pseudo-random
+// values: interleaved gradient noise for dithering sample patterns, integer hashes, value noise
+// and the water caustic pattern.
+//
+// Everything is computed, nothing is read from `noisetex`, so the results do not depend on the
+// noise texture's size or filtering.
+
+#line 9 10
+
+// Interleaved gradient noise (Jimenez, "Next Generation Post Processing in Call of Duty:
+// Advanced Warfare", 2014): a per-pixel value in [0, 1) whose neighbours differ as much as
+// possible, so a pattern rotated by it looks like fine grain instead of banding.
+float interleavedGradientNoise(vec2 pixel) {
+    return fract(52.9829189 * fract(dot(pixel, vec2(0.06711056, 0.00583715))));
+}
+
+// A 32-bit integer mixer (xor-shift-multiply rounds, "lowbias32"); every input bit affects
+// every output bit, which sine-based hashes do not guarantee on GPUs with low-precision `sin`.
+uint hashUint(uint x) {
+    x ^= x >> 16u;
+    x *= 0x7feb352du;
+    x ^= x >> 15u;
+    x *= 0x846ca68bu;
+    x ^= x >> 16u;
+    return x;
+}
+
+float hashToFloat(uint h) {
+    return float(h >> 8u) * (1.0 / 16777216.0);
+}
+
+// Hash of an integer lattice point, in [0, 1).
+float hash12(ivec2 p) {
+    return hashToFloat(hashUint(uint(p.x) * 0x9e3779b9u ^ hashUint(uint(p.y))));
+}
+
+float hash13(ivec3 p) {
+    return hashToFloat(hashUint(uint(p.x) * 0x9e3779b9u ^ hashUint(uint(p.y) * 0x85ebca6bu ^ hashUint(uint(p.z)))));
+}
+
+// Value noise on the unit lattice with a smooth (quintic) fade, in [0, 1).
+float valueNoise(vec2 p) {
+    vec2 cell = floor(p);
+    vec2 f = p - cell;
+    vec2 u = f * f * f * (f * (f * 6.0 - 15.0) + 10.0);
+    ivec2 c = ivec2(cell);
+    float a = hash12(c);
+    float b = hash12(c + ivec2(1, 0));
+    float d = hash12(c + ivec2(0, 1));
+    float e = hash12(c + ivec2(1, 1));
+    return mix(mix(a, b, u.x), mix(d, e, u.x), u.y);
+}
+
+// Three octaves of value noise, normalised back to [0, 1).
+float fbm3(vec2 p) {
+    float sum = valueNoise(p) * 0.5714;
+    sum += valueNoise(p * 2.03 + 17.3) * 0.2857;
+    sum += valueNoise(p * 4.01 + 41.7) * 0.1429;
+    return sum;
+}
+
+// Caustics under a water surface at world position `xz` (blocks) and time `t` (seconds): bright
+// thin ridges where two drifting noise layers cross, 0 (dark) to 1 (ridge).
+float causticPattern(vec2 xz, float t) {
+    vec2 p = xz * 0.9;
+    float a = fbm3(p + vec2(t * 0.35, t * 0.21));
+    float b = fbm3(p * 1.3 - vec2(t * 0.27, -t * 0.31) + 5.1);
+    float ridge = 1.0 - abs(a - b) * 3.0;
+    return pow(clamp(ridge, 0.0, 1.0), 6.0);
+}
+
+// Point `index` of `count` on a Vogel (golden-angle) spiral in the unit disc, turned by
+// `rotation` radians: evenly spread for any count, and a fresh rotation per pixel hides the pattern.
+vec2 vogelDisk(int index, int count, float rotation) {
+    const float GOLDEN_ANGLE = 2.39996323;
+    float r = sqrt((float(index) + 0.5) / float(count));
+    float theta = float(index) * GOLDEN_ANGLE + rotation;
+    return r * vec2(cos(theta), sin(theta));
+}
+#line 20 9
+
+// Share of the projection's depth range the map keeps.
+const float SHADOW_Z_SCALE = 0.2;
+// Depth difference, in blocks, over which the depth compare goes from lit to shadowed: a soft
+// compare instead of a step, so a filter tap straddling an edge gives a partial value.
+const float SHADOW_SOFT_COMPARE_BLOCKS = 0.25;
+// Normal offset, in texels of the local map resolution, at NdotL = 1 and at grazing light.
+const float SHADOW_NORMAL_BIAS_MIN = 1.2;
+const float SHADOW_NORMAL_BIAS_MAX = 3.5;
+// Extra offset per block of distance: far fragments are seen at lower screen resolution, so a
+// texel of acne there covers more pixels.
+const float SHADOW_BIAS_PER_BLOCK = 0.004;
+// Rain spreads the filter and lifts the shadows: overcast light comes from everywhere.
+const float SHADOW_RAIN_SOFTEN = 2.5;
+const float SHADOW_RAIN_LIFT = 0.6;
+
+// Magnification denominator at undistorted clip position `xy` (1 at the map's edge).
+float shadowDistortionFactor(vec2 xy) {
+    return mix(1.0, length(xy), SHADOW_DISTORTION);
+}
+
+// Shadow clip position -> the position stored in the map. Orthographic, so w stays 1.
+vec3 distortShadowClip(vec3 clip) {
+    return vec3(clip.xy / shadowDistortionFactor(clip.xy), clip.z * SHADOW_Z_SCALE);
+}
+
+// Player-space position -> undistorted shadow clip position.
+vec3 playerToShadowClip(vec3 playerPos) {
+    vec4 shadowView = shadowModelView * vec4(playerPos, 1.0);
+    return (shadowProjection * shadowView).xyz;
+}
+
+// Player-space position -> (uv, depth) in the distorted map, each in 0..1.
+vec3 playerToShadowScreen(vec3 playerPos) {
+    return distortShadowClip(playerToShadowClip(playerPos)) * 0.5 + 0.5;
+}
+
+// World size of one shadow texel at undistorted clip position `xy`, in blocks.
+float shadowTexelBlocks(vec2 xy) {
+    // Half the map's width in blocks (orthographic projection: column 0 scales x by 1/half).
+    float halfExtent = 1.0 / max(abs(shadowProjection[0][0]), EPSILON);
+    float d = shadowDistortionFactor(xy);
+    // Derivative of r / mix(1, r, k): the local magnification is (1 - k) / d^2.
+    float magnification = (1.0 - SHADOW_DISTORTION) / max(d * d, EPSILON);
+    return 2.0 * halfExtent / float(shadowMapResolution) / max(magnification, EPSILON);
+}
+
+// Window-depth units per block along the light direction, after the Z compression.
+float shadowDepthPerBlock() {
+    return 0.5 * SHADOW_Z_SCALE * abs(shadowProjection[2][2]);
+}
+
+// Shadow fade towards the shadow distance: 1 inside, 0 at and beyond `shadowDistance`.
+float shadowFade(vec3 playerPos) {
+    return clamp((shadowDistance - length(playerPos)) / SHADOW_FADE_BLOCKS, 0.0, 1.0);
+}
+
+// Normal-offset position for the lookup: along the surface normal by a few local texels, more
+// where the light grazes the surface (NdotL near 0) and further from the camera.
+vec3 shadowBiasedPosition(vec3 playerPos, vec3 playerNormal, float NdotL) {
+    vec3 clip = playerToShadowClip(playerPos);
+    float texel = shadowTexelBlocks(clip.xy);
+    float slope = 1.0 - clamp(NdotL, 0.0, 1.0);
+    float offset = texel * mix(SHADOW_NORMAL_BIAS_MIN, SHADOW_NORMAL_BIAS_MAX, slope);
+    offset += length(playerPos) * SHADOW_BIAS_PER_BLOCK;
+    return playerPos + playerNormal * offset;
+}
+
+#line 89 9
+
+// 1 where the stored depth is behind `depth` (lit), 0 well in front of it, soft in between.
+float softDepthCompare(float stored, float depth, float sharpness) {
+    return clamp((stored - depth) * sharpness + 1.0, 0.0, 1.0);
+}
+
+// Light through one map texel: full where nothing is in front, the translucent caster's colour
+// where only a translucent caster is in front, none behind an opaque one.
+vec3 shadowTap(vec2 uv, float depth, float sharpness) {
+    float open = softDepthCompare(texture(shadowtex0, uv).r, depth, sharpness);
+    float opaque = softDepthCompare(texture(shadowtex1, uv).r, depth, sharpness);
+#line 102 9
+    vec3 tint = texture(shadowcolor0, uv).rgb;
+    return vec3(open) + max(opaque - open, 0.0) * tint;
+#line 106 9
+    return vec3(open);
+}
+
+// Filtered light at a player-space position: SHADOW_PCF_SAMPLES taps (1 = one hard tap; 4, 8, 16
+// on a Vogel disc turned by interleaved gradient noise), widened and lifted by rain, faded out
+// over the last SHADOW_FADE_BLOCKS before the shadow distance. `fallback` is the light assumed
+// beyond the map (e.g. from the sky lightmap, so caves stay dark).
+vec3 shadowLight(vec3 playerPos, vec3 playerNormal, float NdotL, vec2 pixel, float fallback) {
+    float fade = shadowFade(playerPos);
+    if (fade <= 0.0) {
+        return vec3(fallback);
+    }
+    vec3 biased = shadowBiasedPosition(playerPos, playerNormal, NdotL);
+    vec3 clip = playerToShadowClip(biased);
+    vec3 pos = distortShadowClip(clip) * 0.5 + 0.5;
+    if (any(lessThan(pos.xy, vec2(0.0))) || any(greaterThan(pos.xy, vec2(1.0)))) {
+        return vec3(fallback);
+    }
+    float sharpness = 1.0 / max(SHADOW_SOFT_COMPARE_BLOCKS * shadowDepthPerBlock(), EPSILON);
+    vec3 light;
+#line 129 9
+    float texelUv = 1.0 / float(shadowMapResolution);
+    float radius = SHADOW_SOFTNESS * texelUv * (1.0 + rainStrength * SHADOW_RAIN_SOFTEN);
+    float rotation = interleavedGradientNoise(pixel) * TAU;
+    light = vec3(0.0);
+    for (int i = 0; i < SHADOW_PCF_SAMPLES; i++) {
+        vec2 offset = vogelDisk(i, SHADOW_PCF_SAMPLES, rotation) * radius * 1.5;
+        light += shadowTap(pos.xy + offset, pos.z, sharpness);
+    }
+    light /= float(SHADOW_PCF_SAMPLES);
+#line 139 9
+    light = mix(light, vec3(1.0), rainStrength * SHADOW_RAIN_LIFT);
+    return mix(vec3(fallback), light, fade);
+}
+
+// Colour of the light around a point under water or behind glass (shadowcolor1), white where no
+// translucent caster lies between it and the light. One tap: it tints ambient light, which is
+// soft anyway.
+vec3 submergedLightColor(vec3 playerPos) {
+#line 160 9
+    return vec3(1.0);
+#line 162 9
+}
+
+#line 1 11
+// water.glsl: water surface helpers, turning world positions, view angles and depths into wave
+// normals, Fresnel reflectance, absorption and shoreline foam.
+
+#line 6 11
+
+// Reflectance at normal incidence. Real water is about 0.02; the stylised look keeps at least 15 %
+// so lakes always mirror some sky (the seed's floor), and Fresnel raises it towards grazing angles.
+const float WATER_F0 = 0.15;
+
+// Scattering colour of clear lake water (what a deep column looks like when lit from above), and
+// how quickly a column of water hides what lies behind it, per block of thickness.
+const vec3 WATER_SCATTER_COLOR = vec3(0.05, 0.22, 0.30);
+const float WATER_EXTINCTION = 0.28;
+
+// Cubic Fresnel: F0 + (1 - F0)(1 - cos)^3. A cube rather than Schlick's fifth power widens the bright
+// grazing band, and the floor keeps F in [WATER_F0, 1] for every input: cosines outside 0..1 (back
+// faces, unnormalised vectors) are clamped first.
+float waterFresnel(float cosTheta) {
+    float m = 1.0 - clamp(cosTheta, 0.0, 1.0);
+    return WATER_F0 + (1.0 - WATER_F0) * (m * m * m);
+}
+
+// An integer lattice hash in 0..1: the spatial-hash primes of Teschner et al. (2003), then a
+// multiply-xorshift finaliser so neighbouring cells decorrelate.
+float waterHash(vec2 cell) {
+    ivec2 c = ivec2(cell);
+    uint n = uint(c.x) * 73856093u ^ uint(c.y) * 19349663u;
+    n ^= n >> 15;
+    n *= 2246822519u;
+    n ^= n >> 13;
+    n *= 3266489917u;
+    n ^= n >> 16;
+    return float(n) * (1.0 / 4294967295.0);
+}
+
+// Value noise in -1..1 with its analytic gradient: x = value, yz = d/dp. Quintic fade, so the
+// gradient is continuous across cells and wave normals show no grid.
+vec3 waterNoise(vec2 p) {
+    vec2 i = floor(p);
+    vec2 f = p - i;
+    vec2 u = f * f * f * (f * (f * 6.0 - 15.0) + 10.0);
+    vec2 du = 30.0 * f * f * (f * (f - 2.0) + 1.0);
+    float a = waterHash(i);
+    float b = waterHash(i + vec2(1.0, 0.0));
+    float c = waterHash(i + vec2(0.0, 1.0));
+    float d = waterHash(i + vec2(1.0, 1.0));
+    float k = a - b - c + d;
+    float value = a + (b - a) * u.x + (c - a) * u.y + k * u.x * u.y;
+    vec2 grad = du * vec2(b - a + k * u.y, c - a + k * u.x);
+    return vec3(value * 2.0 - 1.0, grad * 2.0);
+}
+
+// Weight of a wave layer of spatial frequency `freq` (cycles per block) seen with a pixel footprint
+// of `footprint` blocks: full while a wave spans several pixels, gone once it would shrink below
+// about three, where it could only alias into sparkling noise.
+float waterLayerWeight(float freq, float footprint) {
+    return 1.0 - smoothstep(0.12, 0.33, freq * footprint);
+}
+
+// Gradient of the wave height field at world position `xz` and time `t` (seconds): three layers of
+// rising frequency and falling amplitude, each drifting with its own wind speed and direction.
+// `footprint` (blocks per pixel along the surface; 0 = full detail) fades out the layers the
+// screen cannot resolve, the way a mip chain would.
+vec2 waterWaveGradient(vec2 xz, float t, float footprint) {
+    // Keep the argument small: frameTimeCounter runs to 3600 and world coordinates grow, and noise
+    // of large arguments loses its fraction bits first.
+    t = mod(t, 600.0);
+    vec2 g = vec2(0.0);
+    g += waterNoise(xz * 0.32 + t * vec2(0.35, 0.18)).yz * (0.32 * 0.50 * waterLayerWeight(0.32, footprint));
+    g += waterNoise(xz * 0.85 + t * vec2(-0.28, 0.52)).yz * (0.85 * 0.22 * waterLayerWeight(0.85, footprint));
+    g += waterNoise(xz * 2.10 + t * vec2(0.80, -0.55)).yz * (2.10 * 0.07 * waterLayerWeight(2.10, footprint));
+    return g;
+}
+
+vec2 waterWaveGradient(vec2 xz, float t) {
+    return waterWaveGradient(xz, t, 0.0);
+}
+
+// Blocks covered by one pixel of a surface `dist` blocks away seen at cosine `cosView` to its
+// normal: the on-screen footprint, stretched by the slant.
+float waterFootprint(float dist, float cosView) {
+    float pixel = 2.0 * dist / max(viewHeight * gbufferProjection[1][1], 1.0);
+    return pixel / max(cosView, 0.05);
+}
+
+// World-space normal of a horizontal water surface facing +y at `xz`, with `footprint` as above.
+vec3 waterWaveNormal(vec2 xz, float t, float footprint) {
+#line 90 11
+    vec2 g = waterWaveGradient(xz, t, footprint) * (0.35 * WATER_WAVE_STRENGTH);
+    return normalize(vec3(-g.x, 1.0, -g.y));
+#line 95 11
+}
+
+// How much of what lies `thickness` blocks behind the surface still shows through (1 = all).
+float waterTransmittance(float thickness) {
+    return exp(-WATER_EXTINCTION * max(thickness, 0.0));
+}
+
+// Foam 0..1 where the water is shallow (`thickness` in blocks), broken up by drifting noise so it
+// reads as froth on the shoreline instead of a band.
+float waterFoam(vec2 xz, float t, float thickness) {
+#line 106 11
+    float shore = 1.0 - smoothstep(0.0, 0.6, thickness);
+    float n = waterNoise(xz * 3.0 + vec2(t * 0.4, -t * 0.3)).x * 0.5 + 0.5;
+    return shore * smoothstep(0.35, 0.75, n + shore * 0.35);
+#line 112 11
+}
+
+// GGX / Trowbridge-Reitz normal distribution for roughness alpha = roughness^2.
+float waterGgx(float nDotH, float alpha) {
+    float a2 = alpha * alpha;
+    float d = nDotH * nDotH * (a2 - 1.0) + 1.0;
+    return a2 / max(PI * d * d, 1e-8);
+}
+
+// Specular glint of a light of illuminance `lightColor` from view-space direction `l` on a surface
+// with normal `n` seen along `v` (both unit, v points from the surface to the eye): GGX distribution,
+// Fresnel, and Smith-Schlick visibility.
+vec3 waterGlint(vec3 n, vec3 v, vec3 l, vec3 lightColor, float roughness) {
+    float nDotL = dot(n, l);
+    float nDotV = max(dot(n, v), 1e-3);
+    if (nDotL <= 0.0) {
+        return vec3(0.0);
+    }
+    vec3 h = normalize(l + v);
+    float alpha = roughness * roughness;
+    float d = waterGgx(max(dot(n, h), 0.0), alpha);
+    float f = waterFresnel(dot(h, v));
+    float k = alpha * 0.5;
+    float vis = 1.0 / ((nDotL * (1.0 - k) + k) * (nDotV * (1.0 - k) + k));
+    return lightColor * (d * f * vis * 0.25 * nDotL);
+}
+#line 1 12
+// reflection.glsl: a reflected view ray -> a reflection colour, from three layers blended by
+// priority: screen-space ray march (near), mirrored-image reprojection (mid), procedural sky (far).
+//
+// Each layer returns a colour and a coverage alpha; a layer shows where it covers, and what it leaves
+// uncovered falls through to the layer below: SSR over the mirrored image over the sky.
+
+#line 1 13
+// ssr.glsl: a view-space ray from a reflecting surface -> the screen position where it meets opaque
+// geometry, by an exponentially growing march against depthtex1 and a binary refinement.
+//
+// The depth texture is a parameter, so any pass can trace against whichever depth it may read.
+
+#line 8 13
+
+// First step length in blocks per block of distance from the eye, and the factor each step grows
+// by: 16 steps of x1.45 reach ~1000x the first step, past any render distance.
+const float SSR_FIRST_STEP = 0.012;
+const float SSR_GROWTH = 1.45;
+
+// Screen-edge fade: 1 inside, falling to 0 over the outer 8 % on each axis, so a reflection
+// whose hit leaves the screen fades out instead of cutting off.
+float ssrEdgeFade(vec2 uv) {
+    vec2 d = abs(uv * 2.0 - 1.0);
+    return 1.0 - smoothstep(0.92, 1.0, max(d.x, d.y));
+}
+
+// View position of the opaque surface seen at screen `uv`, from `depthTex`.
+vec3 ssrSceneAt(sampler2D depthTex, vec2 uv, out float depth) {
+    depth = texture(depthTex, uv).r;
+    return enigmaScreenToView(vec3(uv, depth));
+}
+
+// March from `origin` (view space) along unit `dir`. Returns xy = hit uv, z = hit depth, w = coverage
+// (0 = no hit; else the edge fade). The sky (depth 1) never counts as a hit: the sky layer of the
+// reflection handles it with a cleaner gradient than the screen's sky would.
+vec4 ssrTrace(sampler2D depthTex, vec3 origin, vec3 dir) {
+#line 32 13
+    // A ray towards the eye leaves the view frustum behind the camera after a few steps and cannot
+    // hit anything visible: skip it.
+    if (dir.z > 0.0 && origin.z + dir.z * 1000.0 > -near) {
+        return vec4(0.0);
+    }
+    float stepLength = max(SSR_FIRST_STEP * length(origin), 0.05);
+    vec3 previous = origin;
+    vec3 position = origin;
+    for (int i = 0; i < SSR_STEPS; i++) {
+        position = previous + dir * stepLength;
+        vec3 screen = enigmaViewToScreen(position);
+        bool offScreen = any(lessThan(screen.xy, vec2(0.0))) || any(greaterThan(screen.xy, vec2(1.0)));
+        if (offScreen || position.z > -near) {
+            return vec4(0.0);
+        }
+        float depth;
+        vec3 scene = ssrSceneAt(depthTex, screen.xy, depth);
+        // View z is negative ahead: the ray is behind the surface once its z is below the scene's.
+        float behind = scene.z - position.z;
+        if (depth < 1.0 && behind > 0.0 && behind < stepLength * 2.0 + 0.5) {
+            // Binary refinement between the last point in front and the first behind.
+            vec3 front = previous;
+            vec3 back = position;
+            for (int j = 0; j < SSR_REFINE_STEPS; j++) {
+                vec3 mid = (front + back) * 0.5;
+                vec3 s = enigmaViewToScreen(mid);
+                float d;
+                vec3 sc = ssrSceneAt(depthTex, s.xy, d);
+                if (sc.z - mid.z > 0.0) {
+                    back = mid;
+                } else {
+                    front = mid;
+                }
+            }
+            vec3 hit = enigmaViewToScreen(back);
+            float hitDepth = texture(depthTex, hit.xy).r;
+            // Depth proximity: a hit at the origin itself is the surface reflecting itself.
+            if (hitDepth >= 1.0 || length(back - origin) < 0.1) {
+                return vec4(0.0);
+            }
+            return vec4(hit.xy, hitDepth, ssrEdgeFade(hit.xy));
+        }
+        previous = position;
+        stepLength *= SSR_GROWTH;
+    }
+#line 78 13
+    return vec4(0.0);
+}
+#line 12 12
+
+// Distance (blocks) at which the mirrored-image layer assumes reflected scenery stands: its parallax
+// is computed for that distance, and its fog fades the layer out over a few times it.
+const float MIRROR_DISTANCE = 48.0;
+
+// Layer 3: the sky in view direction `dir` (unit, view space), from the pack's atmosphere: the
+// zenith-to-horizon gradient, sunset warmth on the horizon and the darker haze below it (where a
+// reflection sees the far shore). `skyLight` (0..1, the lightmap's sky level) takes it away in
+// caves and under roofs; squared, as sky light falls off faster than the level suggests.
+vec3 reflectionSky(vec3 dir, float skyLight) {
+    return atmosphereColor(dir) * (skyLight * skyLight);
+}
+
+// Layer 2: the reflected direction projected to the screen as if the scenery stood MIRROR_DISTANCE
+// away; the on-screen colour there is a fair mirror image of distant shores. Where that lands on
+// sky, the sky is at infinity and the pure direction is projected instead: the screen's own sky
+// (with its clouds and glare) then mirrors exactly. Coverage falls off at the screen edge (8th
+// power), with distance for scenery, and is 0 when the projection lands behind the camera.
+vec3 reflectionMirror(sampler2D sceneTex, sampler2D depthTex, vec3 viewPos, vec3 dir, out float coverage) {
+    coverage = 0.0;
+#line 33 12
+    // Parallax: the point is placed along the ray from the surface, not from the eye, so scenery
+    // reflected by nearby water lands lower on screen than the same scenery seen directly.
+    float dist = max(MIRROR_DISTANCE, length(viewPos));
+    vec4 clip = gbufferProjection * vec4(viewPos + dir * dist, 1.0);
+    // View-angle consistency: a reflection pointing behind the camera has nothing on screen.
+    if (clip.w <= near) {
+        return vec3(0.0);
+    }
+    vec2 uv = clip.xy / clip.w * 0.5 + 0.5;
+    float depth = texture(depthTex, uv).r;
+    float fog = 1.0;
+    if (depth >= 1.0) {
+        vec4 skyClip = gbufferProjection * vec4(dir, 0.0);
+        if (skyClip.w <= 0.0) {
+            return vec3(0.0);
+        }
+        uv = skyClip.xy / skyClip.w * 0.5 + 0.5;
+        // The sky must still be sky there, or the direction points at terrain seen from the eye.
+        if (texture(depthTex, uv).r < 1.0) {
+            return vec3(0.0);
+        }
+    } else {
+        vec3 scenePos = enigmaScreenToView(vec3(uv, depth));
+        // What the pixel shows must lie beyond the water surface, or it is not a reflection of it.
+        if (length(scenePos) < length(viewPos)) {
+            return vec3(0.0);
+        }
+        fog = exp(-length(scenePos - viewPos) / (MIRROR_DISTANCE * 3.0));
+    }
+    vec2 d = abs(uv * 2.0 - 1.0);
+    float edge = max(d.x, d.y);
+    if (edge >= 1.0) {
+        return vec3(0.0);
+    }
+    coverage = clamp((1.0 - pow(edge, 8.0)) * fog, 0.0, 1.0);
+    return texture(sceneTex, uv).rgb;
+#line 72 12
+}
+
+// The reflection colour along `dir` (unit, view space) from surface point `viewPos`: layers blended
+// by priority. `smoothness` (0..1) scales the SSR coverage, so a choppy or rough surface shows more
+// of the smoother lower layers. `sceneTex` is the lit opaque scene, `depthTex` its depth.
+vec3 reflectionColor(sampler2D sceneTex, sampler2D depthTex, vec3 viewPos, vec3 dir, float skyLight,
+                     float smoothness) {
+    vec3 color = reflectionSky(dir, skyLight);
+#line 81 12
+    float mirrorCoverage;
+    vec3 mirror = reflectionMirror(sceneTex, depthTex, viewPos, dir, mirrorCoverage);
+    color = mix(color, mirror, mirrorCoverage);
+    vec4 hit = ssrTrace(depthTex, viewPos, dir);
+    if (hit.w > 0.0) {
+        color = mix(color, texture(sceneTex, hit.xy).rgb, clamp(hit.w * smoothness, 0.0, 1.0));
+    }
+#line 89 12
+    return color;
+}
+#line 1 14
+// fog.glsl: distances through air or water -> fogged colours (border fog in air, squared-exponential
+// wavelength-dependent fog underwater).
+
+#line 6 14
+
+// Underwater extinction per block for red, green and blue: red light dies within a few blocks, blue
+// carries furthest, so distant things sink into blue-green.
+const vec3 UNDERWATER_EXTINCTION = vec3(0.060, 0.030, 0.022);
+
+// Colour of the water volume when lit by full daylight from above (linear HDR).
+const vec3 UNDERWATER_FOG_COLOR = vec3(0.012, 0.075, 0.150);
+
+// Fraction of colour that survives `dist` blocks of water, per channel: exp(-(k d)^2). The square
+// keeps nearby things clear and then closes in quickly, like a murky lake rather than thin haze.
+vec3 underwaterTransmittance(float dist) {
+    vec3 kd = UNDERWATER_EXTINCTION * UNDERWATER_FOG_DENSITY * max(dist, 0.0);
+    return exp(-kd * kd);
+}
+
+// Underwater fog over `color` (linear HDR) seen through `dist` blocks of water, the volume lit by
+// `light` (0..1: sky light reaching the eye times daylight). The mix happens on square roots, a
+// cheap gamma space, which lets the tint bite into midtones harder than a linear mix would.
+vec3 applyUnderwaterFog(vec3 color, float dist, float light) {
+    vec3 t = underwaterTransmittance(dist);
+    vec3 fog = UNDERWATER_FOG_COLOR * (0.08 + 0.92 * clamp(light, 0.0, 1.0));
+    vec3 g = mix(sqrt(fog), sqrt(max(color, vec3(0.0))), t);
+    return g * g;
+}
+
+// Distance fog amount 0..1 at `dist` blocks, the same curve deferred1 gives terrain (so water and
+// the shore behind it fade together): from FOG_START of the render distance (less in rain) to all
+// of it, squared so the onset is gentle.
+const float DISTANCE_FOG_START = 0.55;
+const float DISTANCE_FOG_START_RAIN = 0.2;
+
+float distanceFogAmount(float dist) {
+    float start = mix(DISTANCE_FOG_START, DISTANCE_FOG_START_RAIN, rainStrength) * far;
+    float amount = smoothstep(start, far, dist);
+    return amount * amount;
+}
+#line 24 1
+
+in vec2 texCoord;
+in vec2 lightCoord;
+in vec4 tint;
+in vec3 viewPos;
+in vec3 playerPos;
+in vec3 worldNormal;
+flat in int material;
+
+/* RENDERTARGETS: 0,2,5 */
+layout(location = 0) out vec4 outColor;
+layout(location = 1) out vec4 outNormal;
+layout(location = 2) out vec4 outWater;
+
+// Roughness of the water surface for the glints (GGX alpha is its square).
+const float WATER_ROUGHNESS = 0.14;
+// Refractive index of water, for the total internal reflection seen from below.
+const float WATER_IOR = 1.333;
+
+// Light levels 0..1 back from the lightmap coordinate's texel centres.
+vec2 lightLevels() {
+    return clamp((lightCoord * 16.0 - 0.5) / 15.0, 0.0, 1.0);
+}
+
+// Light the water column scatters back: sky and block light, plus a share of the direct light
+// (`direct`, shadowed) that enters the surface and scatters back out.
+vec3 waterAmbient(vec2 levels, vec3 direct) {
+    vec3 sky = skyAmbientColor() * (levels.y * levels.y);
+    vec3 block = vec3(1.0, 0.72, 0.45) * (levels.x * levels.x) * 1.5;
+    return sky + direct * 0.25 + block + vec3(0.004);
+}
+
+// The distance fog the deferred pass gives terrain, so the surface fades into the sky with it.
+vec3 fogged(vec3 color, vec3 viewDir) {
+#line 59 1
+    return mix(color, skyWithGlare(viewDir), distanceFogAmount(length(viewPos)));
+#line 63 1
+}
+
+void pane(vec2 levels, vec3 viewDir) {
+    // Glass and ice: albedo lit by the ambient light, with a faint Fresnel sky sheen.
+    vec4 albedo = texture(gtexture, texCoord) * tint;
+    if (albedo.a < 0.01) {
+        discard;
+    }
+    vec3 n = normalize(mat3(gbufferModelView) * worldNormal);
+    vec3 color = srgbToLinear(albedo.rgb) * waterAmbient(levels, directIrradiance() * levels.y);
+    float f = waterFresnel(dot(n, -viewDir)) * 0.5;
+    vec3 sheen = reflectionSky(reflect(viewDir, n), levels.y);
+    float alpha = clamp(albedo.a + f * (1.0 - albedo.a), 0.0, 1.0);
+    color = (color * albedo.a * (1.0 - f) + sheen * f) / max(alpha, 1e-3);
+    outColor = vec4(fogged(color, viewDir), alpha);
+    outNormal = vec4(n, MASK_GLASS);
+    outWater = vec4(0.0);
+}
+
+void main() {
+    vec2 levels = lightLevels();
+    vec3 viewDir = normalize(viewPos);
+    if (material != MAT_WATER) {
+        pane(levels, viewDir);
+        return;
+    }
+
+    vec3 worldPos = enigmaPlayerToWorld(playerPos);
+    float t = frameTimeCounter;
+    bool top = worldNormal.y > 0.5;
+    bool under = worldNormal.y < -0.5;
+    vec3 nWorld = normalize(worldNormal);
+    if (top || under) {
+        float cosGeom = abs(dot(normalize(mat3(gbufferModelView) * worldNormal), viewDir));
+        vec3 wave = waterWaveNormal(worldPos.xz, t, waterFootprint(length(viewPos), cosGeom));
+        nWorld = under ? vec3(wave.x, -wave.y, wave.z) : wave;
+    }
+    vec3 n = normalize(mat3(gbufferModelView) * nWorld);
+    vec3 v = -viewDir;
+    float cosV = dot(n, v);
+    if (cosV < 0.02) {
+        // A wave tilted away from the eye would reflect into the water: bend it back to the view.
+        n = normalize(n + v * (0.02 - cosV));
+        cosV = dot(n, v);
+    }
+    // Direct light at the surface, shadowed by terrain and trees (the sky level stands in beyond
+    // the shadow map, so caves stay dark).
+    vec3 lightDir = shadowLightDirection();
+    vec3 geometric = normalize(mat3(gbufferModelView) * worldNormal);
+    float nDotL = dot(geometric, lightDir);
+    vec3 shadow = vec3(0.0);
+    if (nDotL > 0.0) {
+        shadow = shadowLight(playerPos, worldNormal, nDotL, gl_FragCoord.xy, levels.y);
+    }
+    vec3 direct = directIrradiance() * shadow;
+    vec3 light = waterAmbient(levels, direct);
+    vec3 scatter = WATER_SCATTER_COLOR * light;
+
+    vec3 rgb;
+    float alpha;
+    if (under) {
+        // Seen from below: the surface mirrors the water volume, completely past the critical angle
+        // (total internal reflection), and lets the sky through inside Snell's window.
+        float sinT = WATER_IOR * sqrt(max(1.0 - cosV * cosV, 0.0));
+        float f = sinT >= 1.0 ? 1.0 : waterFresnel(sqrt(1.0 - sinT * sinT));
+        rgb = scatter;
+        alpha = f;
+    } else {
+        vec3 r = reflect(viewDir, n);
+        // A wave facing away can send the ray below the horizon, into the lake itself; a real ray
+        // would bounce again, so lift it to the horizon rather than reflect the ground haze.
+        float below = dot(r, upDirection());
+        if (below < 0.0) {
+            r = normalize(r - upDirection() * below);
+        }
+        float f = waterFresnel(cosV);
+        // Choppier water (steeper wave normal) scatters screen reflections: less SSR coverage.
+        float smoothness = clamp(1.0 - (1.0 - nWorld.y) * 6.0, 0.3, 1.0);
+        vec3 reflection = reflectionColor(colortex6, depthtex1, viewPos, r, levels.y, smoothness);
+
+        vec3 glint = vec3(0.0);
+#line 145 1
+        float open = levels.y * levels.y;
+        glint += waterGlint(n, v, sunDirection(), sunIrradiance(), WATER_ROUGHNESS);
+        glint += waterGlint(n, v, moonDirection(), moonIrradiance(), WATER_ROUGHNESS);
+        glint *= open * (1.0 - 0.85 * rainStrength) * shadow;
+#line 150 1
+
+        // Depth-based transparency: the water column between the surface and the opaque floor
+        // (depthtex1 has no translucents) hides the floor exponentially with its length.
+        float floorDepth = texelFetch(depthtex1, ivec2(gl_FragCoord.xy), 0).r;
+        float thickness = 64.0;
+        float vertical = 64.0;
+        if (floorDepth < 1.0) {
+            vec2 uv = gl_FragCoord.xy / vec2(viewWidth, viewHeight);
+            vec3 floorView = enigmaScreenToView(vec3(uv, floorDepth));
+            thickness = max(length(floorView) - length(viewPos), 0.0);
+            vertical = max(playerPos.y - enigmaViewToPlayer(floorView).y, 0.0);
+        }
+        float transmitted = waterTransmittance(thickness);
+        alpha = 1.0 - transmitted * (1.0 - f);
+        rgb = (scatter * (1.0 - transmitted) * (1.0 - f) + reflection * f + glint) / alpha;
+
+        float foam = waterFoam(worldPos.xz, t, vertical);
+        rgb = mix(rgb, vec3(0.85) * light, foam);
+        alpha = mix(alpha, 1.0, foam);
+    }
+    rgb = fogged(rgb, viewDir);
+    // Keep the premultiplied colour inside half-float range: glints are bright, alpha can be 0.15.
+    outColor = vec4(min(rgb, vec3(60000.0)), alpha);
+    outNormal = vec4(n, MASK_WATER);
+    outWater = vec4(WATER_SCATTER_COLOR, 1.0);
+}
