@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pytest
@@ -50,3 +49,26 @@ def runner():
 def _no_color(monkeypatch):
     monkeypatch.setenv("NO_COLOR", "1")
     monkeypatch.setenv("COLUMNS", "200")
+
+
+# -- the runtime's GL context and scene, shared by the runtime test modules ---------------------
+
+
+@pytest.fixture(scope="module")
+def gl():
+    """A runtime GL context (EGL: llvmpipe here, NVIDIA on a GPU machine); skips without a driver."""
+    from enigma_runtime.context import ContextError, create_context
+
+    try:
+        ctx = create_context()
+    except ContextError as exc:
+        pytest.skip(str(exc))
+    yield ctx
+    ctx.release()
+
+
+@pytest.fixture(scope="module")
+def scene():
+    from enigma_runtime.scene import load_scene
+
+    return load_scene(None)

@@ -211,18 +211,6 @@ def test_lint_clean(sub, all_profiles, variants):
 # -- GL fixtures ---------------------------------------------------------------------------------
 
 
-@pytest.fixture(scope="module")
-def gl():
-    from enigma_runtime.context import ContextError, create_context
-
-    try:
-        ctx = create_context()
-    except ContextError as exc:
-        pytest.skip(str(exc))
-    yield ctx
-    ctx.release()
-
-
 # -- library probe ---------------------------------------------------------------------------------
 
 PROBE = """#version 430

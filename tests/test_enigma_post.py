@@ -136,18 +136,6 @@ class Probe:
 
 
 @pytest.fixture(scope="module")
-def gl():
-    from enigma_runtime.context import ContextError, create_context
-
-    try:
-        ctx = create_context()
-    except ContextError as exc:
-        pytest.skip(str(exc))
-    yield ctx
-    ctx.release()
-
-
-@pytest.fixture(scope="module")
 def probe_factory(gl, tmp_path_factory):
     """``probe(**defines)``: the probe built against the pack's libraries with those option values."""
     base = tmp_path_factory.mktemp("post_probe")

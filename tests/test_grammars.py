@@ -6,7 +6,6 @@ dependency); this test loads each one through the module that owns it with stric
 
 from __future__ import annotations
 
-import functools
 from pathlib import Path
 
 import lark

@@ -9,7 +9,6 @@ import pytest
 
 from enigma_pack.cli import main
 from enigma_pack.lint.run import LintOptions, lint_pack
-from enigma_pack.resolve.resolver import Selection
 
 VSH_330 = "#version 330 core\nin vec3 vaPosition;\nvoid main() { gl_Position = vec4(vaPosition, 1.0); }\n"
 

@@ -194,18 +194,6 @@ def test_resolve_mode():
 
 
 @pytest.fixture(scope="module")
-def gl():
-    from enigma_runtime.context import ContextError, create_context
-
-    try:
-        ctx = create_context()
-    except ContextError as exc:
-        pytest.skip(str(exc))
-    yield ctx
-    ctx.release()
-
-
-@pytest.fixture(scope="module")
 def built(tmp_path_factory):
     cache: dict[str, tuple[dict, Path]] = {}
     base = tmp_path_factory.mktemp("lowering_builds")

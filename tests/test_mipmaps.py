@@ -123,18 +123,6 @@ def test_unknown_filter_is_refused_by_the_source_builder():
 
 
 @pytest.fixture(scope="module")
-def gl():
-    from enigma_runtime.context import ContextError, create_context
-
-    try:
-        ctx = create_context()
-    except ContextError as exc:
-        pytest.skip(str(exc))
-    yield ctx
-    ctx.release()
-
-
-@pytest.fixture(scope="module")
 def generator(gl):
     from enigma_runtime.mipmaps import MipmapGenerator
 

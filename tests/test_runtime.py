@@ -136,18 +136,6 @@ def test_material_lookup(name, states, expected):
 
 
 @pytest.fixture(scope="module")
-def gl():
-    from enigma_runtime.context import ContextError, create_context
-
-    try:
-        ctx = create_context()
-    except ContextError as exc:
-        pytest.skip(str(exc))
-    yield ctx
-    ctx.release()
-
-
-@pytest.fixture(scope="module")
 def built(tmp_path_factory):
     """``built(name) -> (manifest, root)`` for a pack of ``tests/runtime_packs/``, built once."""
     cache: dict[str, tuple[dict, Path]] = {}
@@ -161,13 +149,6 @@ def built(tmp_path_factory):
         return cache[name]
 
     return get
-
-
-@pytest.fixture(scope="module")
-def scene():
-    from enigma_runtime.scene import load_scene
-
-    return load_scene(None)
 
 
 def _pipeline(gl, built, name, size=SIZE):

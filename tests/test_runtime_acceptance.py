@@ -47,18 +47,6 @@ LAKE_SCENE = {
 
 
 @pytest.fixture(scope="module")
-def gl():
-    from enigma_runtime.context import ContextError, create_context
-
-    try:
-        ctx = create_context()
-    except ContextError as exc:
-        pytest.skip(str(exc))
-    yield ctx
-    ctx.release()
-
-
-@pytest.fixture(scope="module")
 def built(tmp_path_factory):
     """``built(name) -> (manifest, root)`` for a pack of :data:`SOURCES`, built once per module."""
     cache: dict[str, tuple[dict, Path]] = {}

@@ -285,18 +285,6 @@ FINITE_PACKS = {
 
 
 @pytest.fixture(scope="module")
-def gl():
-    from enigma_runtime.context import ContextError, create_context
-
-    try:
-        ctx = create_context()
-    except ContextError as exc:
-        pytest.skip(str(exc))
-    yield ctx
-    ctx.release()
-
-
-@pytest.fixture(scope="module")
 def pack_dir(tmp_path_factory):
     """``pack_dir(name) -> Path``: a `tests/runtime_packs/` pack, or a :data:`FINITE_PACKS` one written out."""
     base = tmp_path_factory.mktemp("debug_packs")
@@ -331,13 +319,6 @@ def built(tmp_path_factory, pack_dir):
         return cache[name]
 
     return get
-
-
-@pytest.fixture(scope="module")
-def scene():
-    from enigma_runtime.scene import load_scene
-
-    return load_scene(None)
 
 
 @pytest.fixture(scope="module")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import time
 
 from enigma_pack.cli import main
 from enigma_pack.watch import Watcher
