@@ -55,3 +55,54 @@ def test_showcase_scene_is_finite_at_every_profile(pipelines, scene_name):
         assert checker.checked, "no float target was checked"
         assert image.shape == (36, 64, 4)
         assert np.ptp(image[..., :3].astype(int)) > 8, (prof, "flat image")
+
+
+# -- golden images -------------------------------------------------------------------------------
+#
+# Metric: per-pixel absolute difference of RGB in 0..255. A golden matches when the mean over all
+# pixels is ≤ MEAN_TOL and at most P99_SHARE of the pixels differ by more than PIXEL_TOL (edges of
+# shadows and SSAO flip under tiny rounding changes). Goldens are compared only on the renderer
+# recorded in their sidecar (`<scene>.json`); on any other driver the test only checks that the frame
+# has content. `pytest --update-goldens` rewrites them; a mismatch writes tests/.diffs/<scene>.png
+# (golden | render | amplified difference).
+
+GOLDEN_DIR = REPO / "tests" / "golden" / "images"
+DIFFS = REPO / "tests" / ".diffs"
+MEAN_TOL = 1.5
+PIXEL_TOL = 24
+P99_SHARE = 0.01
+
+
+@pytest.mark.parametrize("scene_name", SCENES)
+def test_showcase_golden_image(pipelines, scene_name, gl, update_goldens):
+    import json
+
+    from PIL import Image
+
+    from enigma_runtime.scene import load_scene
+
+    image = pipelines["HIGH"].render(load_scene(scene_name))[..., :3]
+    renderer = gl.info.get("GL_RENDERER", "?")
+    png, meta = GOLDEN_DIR / f"{scene_name}.png", GOLDEN_DIR / f"{scene_name}.json"
+    if update_goldens:
+        GOLDEN_DIR.mkdir(parents=True, exist_ok=True)
+        Image.fromarray(image).save(png)
+        meta.write_text(json.dumps({"renderer": renderer, "size": [64, 36], "profile": "HIGH",
+                                    "metric": "mean |ΔRGB| and share of pixels with |ΔRGB| > 24",
+                                    "tolerance": {"mean": MEAN_TOL, "pixel": PIXEL_TOL, "share": P99_SHARE}}, indent=2) + "\n")
+        return
+    assert png.is_file(), f"no golden for {scene_name}: run pytest --update-goldens"
+    info = json.loads(meta.read_text())
+    if info["renderer"] != renderer:
+        assert np.ptp(image.astype(int)) > 8
+        pytest.skip(f"golden recorded on {info['renderer']}, this is {renderer}: content checked only")
+    golden = np.asarray(Image.open(png).convert("RGB"))
+    diff = np.abs(golden.astype(int) - image.astype(int)).max(axis=2)
+    mean, share = float(diff.mean()), float((diff > PIXEL_TOL).mean())
+    if mean > MEAN_TOL or share > P99_SHARE:
+        DIFFS.mkdir(parents=True, exist_ok=True)
+        amp = np.clip(diff * 8, 0, 255).astype(np.uint8)
+        strip = np.concatenate([golden, image, np.stack([amp] * 3, axis=2)], axis=1)
+        Image.fromarray(strip.astype(np.uint8)).save(DIFFS / f"{scene_name}.png")
+        raise AssertionError(f"{scene_name}: mean |Δ| {mean:.2f} (≤ {MEAN_TOL}), share > {PIXEL_TOL}: {share:.3%} "
+                             f"(≤ {P99_SHARE:.0%}); diff image in tests/.diffs/{scene_name}.png")
