@@ -106,3 +106,37 @@ def test_showcase_golden_image(pipelines, scene_name, gl, update_goldens):
         Image.fromarray(strip.astype(np.uint8)).save(DIFFS / f"{scene_name}.png")
         raise AssertionError(f"{scene_name}: mean |Δ| {mean:.2f} (≤ {MEAN_TOL}), share > {PIXEL_TOL}: {share:.3%} "
                              f"(≤ {P99_SHARE:.0%}); diff image in tests/.diffs/{scene_name}.png")
+
+
+def _render(gl, tmp_path, name: str, scene_name: str, defines: dict, size=(96, 54)):
+    from enigma_runtime.pipeline import Pipeline
+    from enigma_runtime.scene import load_scene
+
+    out = tmp_path / name
+    r = build_pack(REPO / "packs" / "EnigmaDefault", out, Selection(profile="HIGH", defines=defines))
+    assert r.ok, [d.concise() for d in r.errors]
+    pipe = Pipeline.from_manifest(load(out), out, gl, size)
+    try:
+        return pipe.render(load_scene(scene_name))[..., :3].astype(np.float64)
+    finally:
+        pipe.release()
+
+
+def test_ablation_volumetric_light_brightens_only_towards_the_sun(gl, tmp_path):
+    """Turning the light shafts off changes the sunrise shot only around the sun's direction."""
+    w, h = 96, 54
+    on = _render(gl, tmp_path, "on", "showcase_sunrise_mountain", {})
+    off = _render(gl, tmp_path, "off", "showcase_sunrise_mountain", {"VOLUMETRIC_LIGHT": "false"})
+    diff = (on - off).mean(axis=2)
+    assert diff.max() > 4, "the light shafts change nothing"
+    assert (diff < -2).mean() < 0.01, "the light shafts darken the image"
+    # The sun disc is the brightest pixel of the upper half of the frame (the shot looks into it).
+    upper = on[: h // 2].mean(axis=2)
+    _sy, sx = np.unravel_index(upper.argmax(), upper.shape)
+    cols = diff.mean(axis=0)
+    near = cols[max(0, sx - w // 5): sx + w // 5].mean()
+    opposite = 0 if sx > w / 2 else w - w // 6
+    away = cols[opposite: opposite + w // 6].mean()
+    # The shafts follow their forward lobe: columns around the sun brighten far more than the
+    # opposite side of the frame (measured here: ~14 vs ~3 of 255).
+    assert near > 2.5 * max(away, 0.05), (near, away, sx)
