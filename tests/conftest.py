@@ -72,3 +72,22 @@ def scene():
     from enigma_runtime.scene import load_scene
 
     return load_scene(None)
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    """``built(name) -> (manifest, root)`` for a pack of ``tests/runtime_packs/``, built once per module."""
+    from enigma_pack.build import build_pack
+    from enigma_pack.manifest.build import load
+
+    cache: dict[str, tuple[dict, Path]] = {}
+    base = tmp_path_factory.mktemp("runtime_builds")
+
+    def get(name: str):
+        if name not in cache:
+            result = build_pack(TESTS / "runtime_packs" / name, base / name)
+            assert result.ok, [d.concise() for d in result.errors]
+            cache[name] = (load(base / name), base / name)
+        return cache[name]
+
+    return get

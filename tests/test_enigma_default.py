@@ -208,9 +208,6 @@ def test_lint_clean(sub, all_profiles, variants):
     assert result.programs > 0 and result.compiled + result.cached > 0
 
 
-# -- GL fixtures ---------------------------------------------------------------------------------
-
-
 # -- library probe ---------------------------------------------------------------------------------
 
 PROBE = """#version 430

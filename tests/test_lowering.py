@@ -9,8 +9,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from enigma_pack.build import build_pack
-from enigma_pack.manifest.build import load
 
 TESTS = Path(__file__).resolve().parent
 PACKS = TESTS / "runtime_packs"
@@ -191,21 +189,6 @@ def test_resolve_mode():
 
 
 # -- GL ---------------------------------------------------------------------------------------------
-
-
-@pytest.fixture(scope="module")
-def built(tmp_path_factory):
-    cache: dict[str, tuple[dict, Path]] = {}
-    base = tmp_path_factory.mktemp("lowering_builds")
-
-    def get(name: str):
-        if name not in cache:
-            result = build_pack(PACKS / name, base / name)
-            assert result.ok, [d.concise() for d in result.errors]
-            cache[name] = (load(base / name), base / name)
-        return cache[name]
-
-    return get
 
 
 @pytest.fixture(scope="module")

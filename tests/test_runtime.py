@@ -8,8 +8,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from enigma_pack.build import build_pack
-from enigma_pack.manifest.build import load
 
 TESTS = Path(__file__).resolve().parent
 PACKS = TESTS / "runtime_packs"
@@ -133,22 +131,6 @@ def test_material_lookup(name, states, expected):
 
 
 # -- GL fixtures ---------------------------------------------------------------------------------
-
-
-@pytest.fixture(scope="module")
-def built(tmp_path_factory):
-    """``built(name) -> (manifest, root)`` for a pack of ``tests/runtime_packs/``, built once."""
-    cache: dict[str, tuple[dict, Path]] = {}
-    base = tmp_path_factory.mktemp("runtime_builds")
-
-    def get(name: str):
-        if name not in cache:
-            result = build_pack(PACKS / name, base / name)
-            assert result.ok, [d.concise() for d in result.errors]
-            cache[name] = (load(base / name), base / name)
-        return cache[name]
-
-    return get
 
 
 def _pipeline(gl, built, name, size=SIZE):
