@@ -425,7 +425,7 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
         "thunderStrength": 0.0,
         "skyColor": sky,
         "ambientLight": 0.0,
-        "cloudHeight": 192.0,
+        "cloudHeight": float(getattr(getattr(scene, "world", None), "cloud_height", 192.0)),
         "bedrockLevel": -64,
         "heightLimit": 384,
         "logicalHeightLimit": 384,

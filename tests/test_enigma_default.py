@@ -248,7 +248,6 @@ void main() {
         y.xy = vogelDisk(int(x.x), int(x.y), x.z);
     } else if (probeMode == 5) {
         y.x = interleavedGradientNoise(x.xy);
-        y.y = causticPattern(x.xy, x.z);
     } else if (probeMode == 6) {
         y = vec4(atmosphereColor(normalize(x.xyz)), 0.0);
     } else if (probeMode == 7) {
@@ -450,9 +449,8 @@ def test_noise_ranges(probe):
     ys, xs = np.mgrid[0:64, 0:64]
     px = np.stack([xs.ravel() + 0.5, ys.ravel() + 0.5, xs.ravel() * 0.37, xs.ravel() * 0.0], axis=1)
     got = probe.run("noise", px)
-    ign, caustic = got[:, 0], got[:, 1]
+    ign = got[:, 0]
     assert ign.min() >= 0.0 and ign.max() < 1.0 and abs(ign.mean() - 0.5) < 0.02
-    assert caustic.min() >= 0.0 and caustic.max() <= 1.0 and caustic.max() > 0.5
 
 
 MASKS = [("unmapped", -1, 1), ("stone", 10, 1), ("sand", 12, 1), ("leaves", 20, 2), ("grass", 21, 2),

@@ -267,18 +267,19 @@ def test_mipmaps_are_generated_before_the_pass(gl, built, scene):
     pipe.release()
 
 
-TIMES = [("morning", 1000, 0.0), ("noon", 6000, 0.0), ("night-rain", 15000, 0.5)]
+TIMES = [("morning", 1000, 0.0, 192.0), ("noon", 6000, 0.0, 140.0), ("night-rain", 15000, 0.5, 230.5)]
 
 
 @pytest.mark.gl
-@pytest.mark.parametrize("ticks, rain", [c[1:] for c in TIMES], ids=[c[0] for c in TIMES])
-def test_uniforms_reach_programs(gl, built, scene, ticks, rain):
+@pytest.mark.parametrize("ticks, rain, cloud_height", [c[1:] for c in TIMES], ids=[c[0] for c in TIMES])
+def test_uniforms_reach_programs(gl, built, scene, ticks, rain, cloud_height):
     from enigma_runtime.uniforms import celestial
 
     manifest, _ = built("uniforms")
     assert [u["name"] for u in manifest["custom_uniforms"]] == ["halfWidth"]
     pipe = _pipeline(gl, built, "uniforms")
-    s = dataclasses.replace(scene, time_ticks=ticks, rain=rain)
+    s = dataclasses.replace(scene, time_ticks=ticks, rain=rain,
+                            world=dataclasses.replace(scene.world, cloud_height=cloud_height))
     first = _render(pipe, s)
     second = _render(pipe, s)
     # final: viewWidth, viewHeight, frameCounter, and the custom uniform halfWidth = viewWidth / 2.
@@ -286,7 +287,8 @@ def test_uniforms_reach_programs(gl, built, scene, ticks, rain):
     assert tuple(second[0, 0]) == (64, 36, 1, 32)
     side = _pass(manifest, "composite")["attachments"][0]["side"]
     got = pipe.read_target("colortex0", side)[1, 1]
-    want = [celestial(ticks).sun_angle, ticks / 24000.0, rain, 1.0]
+    # cloudHeight follows the scene's world (it was once fixed at 192, whatever the scene said).
+    want = [celestial(ticks).sun_angle, ticks / 24000.0, rain, cloud_height / 256.0]
     assert np.allclose(got, want, atol=1.0 / 255)
     pipe.release()
 

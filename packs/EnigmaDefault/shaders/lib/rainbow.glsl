@@ -45,7 +45,7 @@ vec3 rainbowColor(vec3 viewDir) {
     vec3 spectrum = rainbowSpectrum(x * 0.5 + 0.5);
     // Sunlight reflected once inside the drops: a small share of the direct light.
     vec3 sun = sunIrradiance() / SUN_ILLUMINANCE;
-    return spectrum * sun * (bell * visibility * RAINBOW_STRENGTH * 0.35);
+    return spectrum * sun * (bell * visibility * RAINBOW_STRENGTH * 0.6);
 #else
     return vec3(0.0);
 #endif

@@ -7,7 +7,8 @@
 // under water). Under water only those coloured samples count, so shafts come from the surface.
 //
 // Needs ENIGMA_USE_SHADOWTEX0, ENIGMA_USE_SHADOWTEX1 and ENIGMA_USE_SHADOWCOLOR1 defined before
-// core.glsl.
+// core.glsl. With VOLUMETRIC_CLOUDS each sample also takes the cloud layer's shadow
+// (`cloudShadow` from lib/clouds.glsl, so the program's stage needs `cloudtex`).
 
 #include "/include/core.glsl"
 #include "/include/settings.glsl"
@@ -16,6 +17,9 @@
 #include "/lib/noise.glsl"
 #include "/lib/shadow.glsl"
 #include "/lib/fog.glsl"
+#ifdef VOLUMETRIC_CLOUDS
+#include "/lib/clouds.glsl"
+#endif
 
 // Scattering per block of air and of water: how quickly a long ray fills up with light.
 const float VL_AIR_DENSITY = 0.001;
@@ -64,10 +68,18 @@ vec3 volumetricLight(vec3 playerEnd, float dither, bool underwater) {
         vec3 s = playerToShadowScreen(p);
         if (any(lessThan(s, vec3(0.0))) || any(greaterThan(s, vec3(1.0)))) {
             // Outside the map: open air, but nothing to colour it under water.
-            lit += underwater ? vec3(0.0) : vec3(1.0);
+            float air = 1.0;
+#ifdef VOLUMETRIC_CLOUDS
+            air = cloudShadow(cameraPosition + p, lightDir);
+#endif
+            lit += underwater ? vec3(0.0) : vec3(air);
             continue;
         }
         float open = step(s.z, texture(shadowtex0, s.xy).r);
+#ifdef VOLUMETRIC_CLOUDS
+        // Clouds between this sample and the light: shafts through the gaps, not through bodies.
+        open *= cloudShadow(cameraPosition + p, lightDir);
+#endif
         float opaque = step(s.z, texture(shadowtex1, s.xy).r);
         // Only samples behind a translucent caster need its colour.
         vec3 through = opaque > open ? (opaque - open) * texture(shadowcolor1, s.xy).rgb : vec3(0.0);

@@ -1,11 +1,17 @@
 #version 330 core
-// composite1 (fragment): volumetric light shafts and the rainbow, added to the HDR scene.
+// composite1 (fragment): volumetric light shafts and the rainbow, added to the HDR scene. With
+// volumetric clouds, deferred1's cloud depth (colortex7: transmittance, distance) hides both behind
+// cloud bodies, the shafts take the clouds' shadows, and a sun behind a cloud casts no bow.
 
 #define ENIGMA_USE_COLORTEX0
 #define ENIGMA_USE_DEPTHTEX0
 #define ENIGMA_USE_SHADOWTEX0
 #define ENIGMA_USE_SHADOWTEX1
 #define ENIGMA_USE_SHADOWCOLOR1
+#include "/include/settings.glsl"
+#ifdef VOLUMETRIC_CLOUDS
+#define ENIGMA_USE_COLORTEX7
+#endif
 #include "/include/core.glsl"
 #include "/include/settings.glsl"
 #include "/lib/common.glsl"
@@ -29,11 +35,26 @@ void main() {
     vec3 playerEnd = depth >= 1.0 ? mat3(gbufferModelViewInverse) * viewDir * far
                                   : enigmaViewToPlayer(viewPos);
 
-    color += volumetricLight(playerEnd, interleavedGradientNoise(gl_FragCoord.xy), underwater) * VL_STRENGTH;
+    // Cloud in front of this pixel (1 = clear) and whether the sun itself shines past the clouds.
+    float cloudClear = 1.0;
+    float sunClear = 1.0;
+#ifdef VOLUMETRIC_CLOUDS
+    vec2 cloudDepth = texelFetch(colortex7, ivec2(gl_FragCoord.xy), 0).rg;
+    cloudClear = cloudDepth.r;
+    vec3 sunWorld = enigmaSafeNormalize(mat3(gbufferModelViewInverse) * sunDirection());
+    sunClear = cloudShadow(cameraPosition, sunWorld);
+#endif
 
-    // The bow stands in the rain far away: over the sky, and over terrain only in the distance.
+    vec3 shafts = volumetricLight(playerEnd, interleavedGradientNoise(gl_FragCoord.xy), underwater);
+    // Shafts in front of a cloud body would shine through it: the cloud hides what lies behind
+    // its own light (the shafts are mostly in front of it, but a bright cloud is the brighter).
+    color += shafts * VL_STRENGTH * mix(1.0, cloudClear, 0.85);
+
+    // The bow stands in the rain far away: over the sky, and over terrain only in the distance;
+    // the rain that makes it falls under the clouds, so a cloud behind the drops only dims it (its
+    // bright body washes the colours out), but the sun must shine past the clouds onto the rain.
     float dist = depth >= 1.0 ? far : length(viewPos);
     float behind = smoothstep(24.0, 72.0, dist);
-    color += rainbowColor(viewDir) * behind * (underwater ? 0.1 : 1.0);
+    color += rainbowColor(viewDir) * behind * mix(0.6, 1.0, cloudClear) * mix(0.35, 1.0, sunClear) * (underwater ? 0.1 : 1.0);
     outColor = vec4(color, 1.0);
 }

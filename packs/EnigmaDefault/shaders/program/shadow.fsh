@@ -9,7 +9,7 @@
 #include "/include/core.glsl"
 #include "/include/rt_formats.glsl"
 #include "/lib/common.glsl"
-#include "/lib/noise.glsl"
+#include "/lib/cloudWater.glsl"
 
 in vec2 texCoord;
 in vec4 tint;

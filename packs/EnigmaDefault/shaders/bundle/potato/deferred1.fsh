@@ -28,8 +28,36 @@
 
 in vec2 texcoord;
 
-/* RENDERTARGETS: 0 */
+// colortex6: the same lit scene again, for gbuffers_water's reflections (water blends into
+// colortex0, so it must not also sample it: that would be a feedback loop). colortex7: the cloud
+// depth for composite1, only while there are volumetric clouds. Every pixel of both is written
+// here, so neither needs a clear.
+#ifdef VOLUMETRIC_CLOUDS
+/* RENDERTARGETS: 0,6,7 */
+/*
+const int colortex7Format = RG16F;
+const bool colortex7Clear = false;
+*/
+#else
+/* RENDERTARGETS: 0,6 */
+#endif
+/*
+const int colortex6Format = RGBA16F;
+const bool colortex6Clear = false;
+*/
 layout(location = 0) out vec4 outColor0;
+layout(location = 1) out vec4 outScene;
+#ifdef VOLUMETRIC_CLOUDS
+layout(location = 2) out vec4 outCloudDepth;
+#endif
+
+void writeOutputs(vec3 color, vec2 cloudDepth) {
+    outColor0 = vec4(color, 1.0);
+    outScene = vec4(color, 1.0);
+#ifdef VOLUMETRIC_CLOUDS
+    outCloudDepth = vec4(cloudDepth, 0.0, 1.0);
+#endif
+}
 
 // One shadow tap with the full program's bias, fading and sky-light fallback.
 vec3 singleTapShadow(vec3 playerPos, vec3 playerNormal, float NdotL, float fallback) {
@@ -50,11 +78,13 @@ void main() {
     vec4 sky = texture(colortex0, texcoord);
     float depth = texture(depthtex0, texcoord).r;
     if (depth >= 1.0) {
+        vec2 cloudDepth = vec2(1.0, 0.0);
 #ifdef VOLUMETRIC_CLOUDS
         vec3 skyDir = mat3(gbufferModelViewInverse) * enigmaSafeNormalize(enigmaScreenToView(vec3(texcoord, 1.0)));
-        sky.rgb = applyClouds(sky.rgb, enigmaSafeNormalize(skyDir), interleavedGradientNoise(gl_FragCoord.xy));
+        sky.rgb = applyClouds(sky.rgb, enigmaSafeNormalize(skyDir), interleavedGradientNoise(gl_FragCoord.xy),
+                              CLOUD_MAX_DISTANCE, cloudDepth);
 #endif
-        outColor0 = sky;
+        writeOutputs(sky.rgb, cloudDepth);
         return;
     }
     vec3 viewPos = enigmaScreenToView(vec3(texcoord, depth));
@@ -83,5 +113,12 @@ void main() {
     float fog = smoothstep(mix(0.55, 0.2, rainStrength) * far, far, length(viewPos));
     color = mix(color, atmosphereColor(enigmaSafeNormalize(viewPos)), fog * fog);
 #endif
-    outColor0 = vec4(max(color, vec3(0.0)), 1.0);
+    color = max(color, vec3(0.0));
+    // Clouds between the camera and the geometry (seen from above the layer, or a peak inside
+    // it); those behind the geometry are hidden by it.
+    vec2 cloudDepth = vec2(1.0, 0.0);
+#ifdef VOLUMETRIC_CLOUDS
+    color = applyClouds(color, enigmaSafeNormalize(playerPos), interleavedGradientNoise(gl_FragCoord.xy), length(playerPos), cloudDepth);
+#endif
+    writeOutputs(color, cloudDepth);
 }

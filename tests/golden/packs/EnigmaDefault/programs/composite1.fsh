@@ -6,7 +6,9 @@
 #define PPT_RAIN 1
 #define PPT_SNOW 2
 #line 2 1
-// composite1 (fragment): volumetric light shafts and the rainbow, added to the HDR scene.
+// composite1 (fragment): volumetric light shafts and the rainbow, added to the HDR scene. With
+// volumetric clouds, deferred1's cloud depth (colortex7: transmittance, distance) hides both behind
+// cloud bodies, the shafts take the clouds' shadows, and a sun behind a cloud casts no bow.
 
 #define ENIGMA_USE_COLORTEX0
 #define ENIGMA_USE_DEPTHTEX0
@@ -14,6 +16,98 @@
 #define ENIGMA_USE_SHADOWTEX1
 #define ENIGMA_USE_SHADOWCOLOR1
 #line 1 2
+// settings.glsl: every user-facing option of EnigmaDefault, turning the option screen and the
+// quality profiles (shaders.properties) into preprocessor switches and constants.
+//
+// Each effect has an annotated option: a `#define NAME // comment` toggle (turn it off by
+// commenting the line, or with `!NAME` in a profile) or a value with its allowed list in brackets.
+// The profiles POTATO ... ULTRA in shaders.properties set these names; nothing else reads the
+// option screen. Values here are the HIGH defaults.
+//
+// No include guard: bundle.json's `include_mode: once` splices each file once per program, and a
+// guard macro written `#define X` would itself be discovered as a boolean option.
+
+// --- shadows ---------------------------------------------------------------------------------
+
+#define SHADOWS // Sun and moon shadows from the distorted shadow map
+const int shadowMapResolution = 2048; // Shadow map size in texels [512 1024 2048]
+const float shadowDistance = 128.0; // Blocks the shadow map reaches around the camera [64.0 96.0 128.0 160.0]
+// Tilts the sun's path off the east-west line so noon shadows fall sideways, not straight down.
+const float sunPathRotation = -30.0; // Sun path tilt in degrees [-40.0 -30.0 -20.0 0.0 20.0 30.0]
+#define SHADOW_DISTORTION 0.85 // How strongly shadow texels crowd near the camera (0 = even) [0.0 0.7 0.8 0.85 0.9]
+#define SHADOW_PCF_SAMPLES 16 // Shadow filter taps: 1 hard, 4, 8, or 16 in a rotated circle [1 4 8 16]
+#define SHADOW_SOFTNESS 1.0 // Shadow filter radius, in texels at the camera [0.5 1.0 1.5 2.0]
+#define SHADOW_FADE_BLOCKS 16.0 // Blocks over which shadows fade out before the shadow distance [8.0 16.0 32.0]
+#define SHADOW_COLOR // Translucent casters (water, glass, ice) tint the light passing through them
+#define WATER_CAUSTICS // Caustic pattern in sunlight under water
+
+// --- sky -------------------------------------------------------------------------------------
+
+#define SKY_GLARE // Glare around the sun and moon
+#define SUN_GLARE_STRENGTH 1.0 // Brightness of the sun and moon glare [0.0 0.5 1.0 1.5 2.0]
+#define SUN_GLARE_VISFACTOR 0.5 // Share of the glare that stays visible in rain (0 = gone, 1 = all) [0.0 0.25 0.5 0.75 1.0]
+#define SUNSET_WARMTH 1.0 // Strength of the warm sky around a low sun [0.0 0.5 1.0 1.5]
+#define STARS // Stars in the night sky
+#define VOLUMETRIC_CLOUDS // Ray-marched clouds with self-shadowing (off: the vanilla cloud layer)
+#define CLOUD_SAMPLES 32 // Cloud ray-march steps [16 32 48]
+
+// --- lighting --------------------------------------------------------------------------------
+
+#define DIFFUSE_MODEL 1 // Sunlight falloff: 0 = wrapped Lambert, 1 = half Lambert [0 1]
+#define SPECULAR // Sun and moon highlights on terrain
+#define SPECULAR_MODEL 1 // Highlight model: 0 = Blinn-Phong, 1 = GGX [0 1]
+#define BLOCK_LIGHT_STRENGTH 1.0 // Brightness of torches and glowing blocks [0.5 1.0 1.5 2.0]
+#define AMBIENT_STRENGTH 1.0 // Brightness of the sky's ambient light [0.5 1.0 1.5]
+#define DISTANCE_FOG // Far terrain fades into the sky colour
+
+// --- ambient occlusion -----------------------------------------------------------------------
+
+#define SSAO // Screen-space ambient occlusion (from depth only)
+#define SSAO_SAMPLES 12 // Occlusion sample pairs: 4 fast, 12 quality [4 8 12]
+#define SSAO_RADIUS 0.6 // Occlusion reach in blocks [0.3 0.6 1.0]
+#define SSAO_INTENSITY 1.5 // Occlusion strength, applied as a power [1.0 1.5 2.0 3.0]
+
+// --- water & post (H15) ----------------------------------------------------------------------
+
+#define WATER_WAVES // Wind-driven waves on water (three drifting noise layers)
+#define WATER_WAVE_STRENGTH 1.0 // Steepness of the waves [0.5 0.75 1.0 1.5 2.0]
+#define WATER_REFLECTIONS // Water reflects the scene (off: the sky only)
+#define WATER_SSR // Ray-marched screen-space reflections on water
+#define SSR_STEPS 16 // Ray-march steps of the water reflections [8 12 16 24 32]
+#define SSR_REFINE_STEPS 4 // Binary refinement steps after a reflection ray hits [0 2 4 6]
+#define WATER_MIRROR_REFLECTION // Mirrored-image reflections where the ray march finds nothing
+#define WATER_GLINTS // Sun and moon glints on water
+#define WATER_FOAM // Foam along shorelines
+#define REFRACTION // Water bends the view of what lies beneath it
+#define REFRACTION_STRENGTH 1.0 // How far refraction bends the view [0.5 1.0 1.5 2.0]
+#define UNDERWATER_FOG // Fog under water that swallows red light first
+#define UNDERWATER_FOG_DENSITY 1.0 // Density of the underwater fog [0.5 1.0 1.5 2.0]
+#define UNDERWATER_DISTORTION // Wavering view under water
+#define UNDERWATER_DISTORTION_STRENGTH 1.0 // Strength of the underwater wavering [0.5 1.0 2.0]
+#define VOLUMETRIC_LIGHT // Light shafts of the sun and moon, coloured through water
+#define VL_SAMPLES 36 // Light-shaft samples per pixel [12 24 36 50]
+#define VL_STRENGTH 1.0 // Brightness of the light shafts [0.5 1.0 1.5 2.0]
+#define RAINBOW // A rainbow opposite a low sun while it rains
+#define RAINBOW_STRENGTH 1.0 // Brightness of the rainbow [0.5 1.0 1.5]
+#define BLOOM // Glow around bright light, from a 7-level tile atlas
+#define BLOOM_STRENGTH 1.0 // Strength of the bloom [0.5 1.0 1.5 2.0]
+#define BLOOM_DARK_BOOST 1.0 // Extra bloom at night and in caves [0.0 0.5 1.0 2.0]
+#define TONEMAP // Lottes 2016 filmic tonemap (off: plain clipping)
+#define TONEMAP_EXPOSURE 1.0 // Exposure before the tonemap [0.5 0.75 1.0 1.25 1.5 2.0]
+#define TONEMAP_CONTRAST 1.35 // Tonemap contrast (Lottes' a) [1.0 1.2 1.35 1.5 1.7]
+#define TONEMAP_SHOULDER 0.975 // Tonemap shoulder (Lottes' d) [0.95 0.97 0.975 0.98 0.99]
+#define TONEMAP_HDR_MAX 12.0 // Scene brightness that becomes white [4.0 8.0 12.0 16.0 32.0]
+#define TONEMAP_MID_IN 0.18 // Scene mid grey [0.18]
+#define TONEMAP_MID_OUT 0.22 // Display brightness of scene mid grey [0.18 0.22 0.26]
+#define TONEMAP_DARK_LIFT 0.3 // Lift of the darkest tones [0.0 0.15 0.3 0.5 0.75]
+#define TONEMAP_WHITE_COMPRESSION 0.5 // How far highlights are pushed to white [0.0 0.25 0.5 0.75 1.0]
+#define TONEMAP_DARK_DESATURATION 0.3 // Colour drained from the darkest tones [0.0 0.15 0.3 0.5]
+#define COLOR_GRADING // Saturation and vibrance grading after the tonemap
+#define T_SATURATION 1.0 // Saturation [0.8 0.9 1.0 1.1 1.2]
+#define T_VIBRANCE 1.0 // Vibrance: extra saturation for muted colours [0.0 0.5 1.0 1.5 2.0]
+#line 13 1
+#define ENIGMA_USE_COLORTEX7
+#line 1 3
 // core.glsl: the engine library's main entry, turning one `#include` into every runtime uniform,
 // the vertex inputs, opt-in samplers, the standard transform and small utilities.
 //
@@ -34,17 +128,17 @@
 // Declare each name once: GLSL rejects a second `uniform float frameTimeCounter;` in the same
 // program, so a program that includes this file must not redeclare what it declares.
 
-#line 22 2
+#line 22 3
 #define ENIGMA_CORE_GLSL
 
-#line 1 3
+#line 1 4
 // constants.glsl: math and world constants shared by the engine library.
 //
 // Has no dependencies, so any file may include it on its own; core.glsl includes it first.
 // Values are `const float` rather than macros so they obey GLSL scoping and show up in compiler
 // messages by name.
 
-#line 8 3
+#line 8 4
 #define ENIGMA_CONSTANTS_GLSL
 
 const float PI = 3.14159265358979323846;
@@ -82,7 +176,7 @@ const int ENIGMA_EYE_IN_WATER = 1;
 const int ENIGMA_EYE_IN_LAVA = 2;
 const int ENIGMA_EYE_IN_POWDER_SNOW = 3;
 
-#line 25 2
+#line 25 3
 
 // ------------------------------------------------------------------------------------------------
 // Matrices (view space is right-handed, camera at the origin looking down -Z)
@@ -264,7 +358,7 @@ uniform int currentColorSpace;
 // define ENIGMA_NO_VERTEX_INPUTS to declare your own instead.
 // ------------------------------------------------------------------------------------------------
 
-#line 218 2
+#line 218 3
 
 // ------------------------------------------------------------------------------------------------
 // Samplers (opt-in). Define ENIGMA_USE_<NAME> before including, e.g. ENIGMA_USE_COLORTEX3.
@@ -272,27 +366,29 @@ uniform int currentColorSpace;
 // (pair it with `const bool shadowHardwareFiltering = true;`).
 // ------------------------------------------------------------------------------------------------
 
-#line 240 2
+#line 240 3
 
-#line 242 2
+#line 242 3
 uniform sampler2D colortex0;
-#line 289 2
+#line 263 3
+uniform sampler2D colortex7;
+#line 289 3
 
-#line 291 2
+#line 291 3
 uniform sampler2D depthtex0;               // all geometry so far
-#line 299 2
+#line 299 3
 
 // Spelled out twice rather than through a type macro, so the declaration reads as a sampler even to a
 // scan that does not expand macros.
-#line 306 2
+#line 306 3
 uniform sampler2D shadowtex0;
-#line 313 2
+#line 313 3
 uniform sampler2D shadowtex1;
-#line 316 2
+#line 316 3
 
-#line 321 2
+#line 321 3
 uniform sampler2D shadowcolor1;
-#line 341 2
+#line 341 3
 
 // ------------------------------------------------------------------------------------------------
 // Small utilities (every stage)
@@ -366,111 +462,21 @@ float enigmaFaceShade(vec3 normal) {
 // Standard vertex transform (vertex stage only)
 // ------------------------------------------------------------------------------------------------
 
-#line 451 2
+#line 451 3
 
 // ------------------------------------------------------------------------------------------------
 // Fragment helpers
 // ------------------------------------------------------------------------------------------------
 
-#line 457 2
+#line 457 3
 
 // 0..1 texture coordinate of the current fragment on a screen-sized target.
 vec2 enigmaScreenUV() {
     return gl_FragCoord.xy / max(vec2(viewWidth, viewHeight), vec2(1.0));
 }
 
-#line 464 2
+#line 464 3
 
-#line 1 4
-// settings.glsl: every user-facing option of EnigmaDefault, turning the option screen and the
-// quality profiles (shaders.properties) into preprocessor switches and constants.
-//
-// Each effect has an annotated option: a `#define NAME // comment` toggle (turn it off by
-// commenting the line, or with `!NAME` in a profile) or a value with its allowed list in brackets.
-// The profiles POTATO ... ULTRA in shaders.properties set these names; nothing else reads the
-// option screen. Values here are the HIGH defaults.
-//
-// No include guard: bundle.json's `include_mode: once` splices each file once per program, and a
-// guard macro written `#define X` would itself be discovered as a boolean option.
-
-// --- shadows ---------------------------------------------------------------------------------
-
-#define SHADOWS // Sun and moon shadows from the distorted shadow map
-const int shadowMapResolution = 2048; // Shadow map size in texels [512 1024 2048]
-const float shadowDistance = 128.0; // Blocks the shadow map reaches around the camera [64.0 96.0 128.0 160.0]
-// Tilts the sun's path off the east-west line so noon shadows fall sideways, not straight down.
-const float sunPathRotation = -30.0; // Sun path tilt in degrees [-40.0 -30.0 -20.0 0.0 20.0 30.0]
-#define SHADOW_DISTORTION 0.85 // How strongly shadow texels crowd near the camera (0 = even) [0.0 0.7 0.8 0.85 0.9]
-#define SHADOW_PCF_SAMPLES 16 // Shadow filter taps: 1 hard, 4, 8, or 16 in a rotated circle [1 4 8 16]
-#define SHADOW_SOFTNESS 1.0 // Shadow filter radius, in texels at the camera [0.5 1.0 1.5 2.0]
-#define SHADOW_FADE_BLOCKS 16.0 // Blocks over which shadows fade out before the shadow distance [8.0 16.0 32.0]
-#define SHADOW_COLOR // Translucent casters (water, glass, ice) tint the light passing through them
-#define WATER_CAUSTICS // Caustic pattern in sunlight under water
-
-// --- sky -------------------------------------------------------------------------------------
-
-#define SKY_GLARE // Glare around the sun and moon
-#define SUN_GLARE_STRENGTH 1.0 // Brightness of the sun and moon glare [0.0 0.5 1.0 1.5 2.0]
-#define SUN_GLARE_VISFACTOR 0.5 // Share of the glare that stays visible in rain (0 = gone, 1 = all) [0.0 0.25 0.5 0.75 1.0]
-#define SUNSET_WARMTH 1.0 // Strength of the warm sky around a low sun [0.0 0.5 1.0 1.5]
-#define STARS // Stars in the night sky
-#define VOLUMETRIC_CLOUDS // Ray-marched clouds with self-shadowing (off: the vanilla cloud layer)
-#define CLOUD_SAMPLES 32 // Cloud ray-march steps [16 32 48]
-
-// --- lighting --------------------------------------------------------------------------------
-
-#define DIFFUSE_MODEL 1 // Sunlight falloff: 0 = wrapped Lambert, 1 = half Lambert [0 1]
-#define SPECULAR // Sun and moon highlights on terrain
-#define SPECULAR_MODEL 1 // Highlight model: 0 = Blinn-Phong, 1 = GGX [0 1]
-#define BLOCK_LIGHT_STRENGTH 1.0 // Brightness of torches and glowing blocks [0.5 1.0 1.5 2.0]
-#define AMBIENT_STRENGTH 1.0 // Brightness of the sky's ambient light [0.5 1.0 1.5]
-#define DISTANCE_FOG // Far terrain fades into the sky colour
-
-// --- ambient occlusion -----------------------------------------------------------------------
-
-#define SSAO // Screen-space ambient occlusion (from depth only)
-#define SSAO_SAMPLES 12 // Occlusion sample pairs: 4 fast, 12 quality [4 8 12]
-#define SSAO_RADIUS 0.6 // Occlusion reach in blocks [0.3 0.6 1.0]
-#define SSAO_INTENSITY 1.5 // Occlusion strength, applied as a power [1.0 1.5 2.0 3.0]
-
-// --- water & post (H15) ----------------------------------------------------------------------
-
-#define WATER_WAVES // Wind-driven waves on water (three drifting noise layers)
-#define WATER_WAVE_STRENGTH 1.0 // Steepness of the waves [0.5 0.75 1.0 1.5 2.0]
-#define WATER_REFLECTIONS // Water reflects the scene (off: the sky only)
-#define WATER_SSR // Ray-marched screen-space reflections on water
-#define SSR_STEPS 16 // Ray-march steps of the water reflections [8 12 16 24 32]
-#define SSR_REFINE_STEPS 4 // Binary refinement steps after a reflection ray hits [0 2 4 6]
-#define WATER_MIRROR_REFLECTION // Mirrored-image reflections where the ray march finds nothing
-#define WATER_GLINTS // Sun and moon glints on water
-#define WATER_FOAM // Foam along shorelines
-#define REFRACTION // Water bends the view of what lies beneath it
-#define REFRACTION_STRENGTH 1.0 // How far refraction bends the view [0.5 1.0 1.5 2.0]
-#define UNDERWATER_FOG // Fog under water that swallows red light first
-#define UNDERWATER_FOG_DENSITY 1.0 // Density of the underwater fog [0.5 1.0 1.5 2.0]
-#define UNDERWATER_DISTORTION // Wavering view under water
-#define UNDERWATER_DISTORTION_STRENGTH 1.0 // Strength of the underwater wavering [0.5 1.0 2.0]
-#define VOLUMETRIC_LIGHT // Light shafts of the sun and moon, coloured through water
-#define VL_SAMPLES 36 // Light-shaft samples per pixel [12 24 36 50]
-#define VL_STRENGTH 1.0 // Brightness of the light shafts [0.5 1.0 1.5 2.0]
-#define RAINBOW // A rainbow opposite a low sun while it rains
-#define RAINBOW_STRENGTH 1.0 // Brightness of the rainbow [0.5 1.0 1.5]
-#define BLOOM // Glow around bright light, from a 7-level tile atlas
-#define BLOOM_STRENGTH 1.0 // Strength of the bloom [0.5 1.0 1.5 2.0]
-#define BLOOM_DARK_BOOST 1.0 // Extra bloom at night and in caves [0.0 0.5 1.0 2.0]
-#define TONEMAP // Lottes 2016 filmic tonemap (off: plain clipping)
-#define TONEMAP_EXPOSURE 1.0 // Exposure before the tonemap [0.5 0.75 1.0 1.25 1.5 2.0]
-#define TONEMAP_CONTRAST 1.35 // Tonemap contrast (Lottes' a) [1.0 1.2 1.35 1.5 1.7]
-#define TONEMAP_SHOULDER 0.975 // Tonemap shoulder (Lottes' d) [0.95 0.97 0.975 0.98 0.99]
-#define TONEMAP_HDR_MAX 12.0 // Scene brightness that becomes white [4.0 8.0 12.0 16.0 32.0]
-#define TONEMAP_MID_IN 0.18 // Scene mid grey [0.18]
-#define TONEMAP_MID_OUT 0.22 // Display brightness of scene mid grey [0.18 0.22 0.26]
-#define TONEMAP_DARK_LIFT 0.3 // Lift of the darkest tones [0.0 0.15 0.3 0.5 0.75]
-#define TONEMAP_WHITE_COMPRESSION 0.5 // How far highlights are pushed to white [0.0 0.25 0.5 0.75 1.0]
-#define TONEMAP_DARK_DESATURATION 0.3 // Colour drained from the darkest tones [0.0 0.15 0.3 0.5]
-#define COLOR_GRADING // Saturation and vibrance grading after the tonemap
-#define T_SATURATION 1.0 // Saturation [0.8 0.9 1.0 1.1 1.2]
-#define T_VIBRANCE 1.0 // Vibrance: extra saturation for muted colours [0.0 0.5 1.0 1.5 2.0]
 #line 1 5
 // common.glsl: small shared utilities, turning block IDs into material classes and sRGB texels
 // into linear colour, plus the power and luma helpers every other library uses.
@@ -720,7 +726,7 @@ vec3 skyAmbientColor() {
 #line 1 8
 // noise.glsl: procedural noise, turning pixel or world coordinates into repeatable pseudo-random
 // values: interleaved gradient noise for dithering sample patterns, integer hashes, value noise
-// and the water caustic pattern.
+// and Vogel-disc points. (The caustics and the cloud cover come from a texture: lib/cloudWater.glsl.)
 //
 // Everything is computed, nothing is read from `noisetex`, so the results do not depend on the
 // noise texture's size or filtering.
@@ -779,16 +785,6 @@ float fbm3(vec2 p) {
     return sum;
 }
 
-// Caustics under a water surface at world position `xz` (blocks) and time `t` (seconds): bright
-// thin ridges where two drifting noise layers cross, 0 (dark) to 1 (ridge).
-float causticPattern(vec2 xz, float t) {
-    vec2 p = xz * 0.9;
-    float a = fbm3(p + vec2(t * 0.35, t * 0.21));
-    float b = fbm3(p * 1.3 - vec2(t * 0.27, -t * 0.31) + 5.1);
-    float ridge = 1.0 - abs(a - b) * 3.0;
-    return pow(clamp(ridge, 0.0, 1.0), 6.0);
-}
-
 // Point `index` of `count` on a Vogel (golden-angle) spiral in the unit disc, turned by
 // `rotation` radians: evenly spread for any count, and a fresh rotation per pixel hides the pattern.
 vec2 vogelDisk(int index, int count, float rotation) {
@@ -807,7 +803,8 @@ vec2 vogelDisk(int index, int count, float rotation) {
 // under water). Under water only those coloured samples count, so shafts come from the surface.
 //
 // Needs ENIGMA_USE_SHADOWTEX0, ENIGMA_USE_SHADOWTEX1 and ENIGMA_USE_SHADOWCOLOR1 defined before
-// core.glsl.
+// core.glsl. With VOLUMETRIC_CLOUDS each sample also takes the cloud layer's shadow
+// (`cloudShadow` from lib/clouds.glsl, so the program's stage needs `cloudtex`).
 
 #line 1 10
 // shadow.glsl: the distorted shadow map, turning a player-space position and normal into the
@@ -1002,7 +999,193 @@ float distanceFogAmount(float dist) {
     float amount = smoothstep(start, far, dist);
     return amount * amount;
 }
-#line 19 9
+#line 1 12
+// clouds.glsl: volumetric clouds, turning a view ray from the camera and the sky behind it into
+// the sky seen through a ray-marched cloud layer, plus how much of the layer a ray crosses (the
+// cloud-depth output that composite1 uses to stop light shafts and the rainbow at cloud bodies).
+//
+// The layer is a slab from `cloudHeight` up CLOUD_THICKNESS blocks. Its coverage is a 2D texture
+// lookup (cloud-water.png: blue = cover, green = finer detail) drifting with the wind, cut by an
+// 8th-power threshold so the edges are sharp and the insides flat, thickened by rain, and shaped by
+// a height gradient (flat bases, rounded tops). Along the view ray CLOUD_SAMPLES steps accumulate
+// Beer-Lambert extinction; at each step a short march towards the sun or moon gives self-shadowing,
+// and a Henyey-Greenstein phase function makes the clouds bright around the sun (forward
+// scattering). The layer fades into the sky with distance, so the horizon stays hazy.
+//
+// Programs that include this file need `cloudtex` bound to their stage (see lib/cloudWater.glsl).
+
+#line 1 13
+// cloudWater.glsl: world coordinates -> lookups in cloud-water.png, EnigmaDefault's one noise image
+// (R caustic ridges, G cloud detail, B cloud cover; made by tools/make_cloud_water.py, sampled
+// linearly with repeat per its .enigmeta sidecar).
+//
+// The sampler is declared here once, so the clouds and the caustics can share it in one program.
+// A program that includes this file needs `texture.<stage>.cloudtex` bound for its stage in
+// shaders.properties (gbuffers for the shadow pass, deferred, composite).
+
+#line 10 13
+
+uniform sampler2D cloudtex;
+
+// Blocks covered by one repeat of the caustic channel (its 8×8 cells are ~2 blocks across).
+const float CAUSTIC_TILE = 16.0;
+
+// Caustics under a water surface at world position `xz` (blocks) and time `t` (seconds): two
+// frequencies of the ridge pattern drifting apart and blended, 0 (dark) to 1 (bright ridge). The
+// blend keeps the network of lines moving without ever repeating exactly.
+float causticPattern(vec2 xz, float t) {
+    vec2 uv = xz / CAUSTIC_TILE;
+    float a = texture(cloudtex, uv + vec2(t * 0.021, t * 0.013)).r;
+    float b = texture(cloudtex, uv * 1.37 + vec2(-t * 0.017, t * 0.024) + 0.43).r;
+    return clamp((a + b) * 0.62, 0.0, 1.0);
+}
+#line 20 12
+
+const float CLOUD_THICKNESS = 48.0;
+// Blocks covered by one repeat of cloud-water.png (its cover channel has four features across) and
+// the drift in blocks a second.
+const float CLOUD_TILE = 880.0;
+const vec2 CLOUD_WIND = vec2(4.0, 1.5);
+// Share of the sky covered in clear weather and in full rain.
+const float CLOUD_COVERAGE_CLEAR = 0.42;
+const float CLOUD_COVERAGE_RAIN = 0.8;
+// Extinction per block at full density; the march towards the light uses the same medium.
+const float CLOUD_EXTINCTION = 0.09;
+const int CLOUD_LIGHT_STEPS = 3;
+const float CLOUD_LIGHT_STEP = 10.0;
+// Forward-scattering asymmetry and the share of isotropic scattering mixed in.
+const float CLOUD_FORWARD_G = 0.6;
+const float CLOUD_ISOTROPIC = 0.35;
+// Rays longer than this (blocks) see no clouds; the layer fades out well before it.
+const float CLOUD_MAX_DISTANCE = 3000.0;
+const float CLOUD_FADE_DISTANCE = 1600.0;
+
+// Henyey-Greenstein phase function, normalised over the sphere.
+float henyeyGreenstein(float cosTheta, float g) {
+    float g2 = g * g;
+    float denom = 1.0 + g2 - 2.0 * g * cosTheta;
+    return (1.0 - g2) / (4.0 * PI * denom * sqrt(max(denom, 1e-4)));
+}
+
+// How much cloud stands over world position `xz` (0 clear … 1 full body), before the height
+// gradient. The texture's cover value is cut at a threshold set by the weather; above it the body
+// rises as 1 - (1 - x)^8, which is steep at the edge and flat inside: crisp, stylised outlines
+// instead of the soft fringe a linear ramp gives.
+float cloudBody(vec2 xz) {
+    vec2 uv = (xz + CLOUD_WIND * frameTimeCounter) / CLOUD_TILE;
+    float cover = texture(cloudtex, uv).b * 0.82 + texture(cloudtex, uv * 2.7 + 0.31).g * 0.18;
+    float threshold = 1.0 - mix(CLOUD_COVERAGE_CLEAR, CLOUD_COVERAGE_RAIN, rainStrength);
+    float x = saturate((cover - threshold) / max(1.0 - threshold, 1e-3));
+    float edge = 1.0 - x;
+    edge *= edge;
+    edge *= edge;
+    edge *= edge;
+    return 1.0 - edge;
+}
+
+// Cloud density at a world position (0 outside the layer).
+float cloudDensity(vec3 world) {
+    float h = (world.y - cloudHeight) / CLOUD_THICKNESS;
+    if (h <= 0.0 || h >= 1.0) {
+        return 0.0;
+    }
+    float body = cloudBody(world.xz);
+    // Height gradient: a quick rise at the base, a rounded, thinning top; thicker cover is taller.
+    float top = mix(0.45, 1.0, body);
+    float shape = smoothstep(0.0, 0.12, h) * (1.0 - smoothstep(top * 0.6, top, h));
+    return body * shape;
+}
+
+// Light reaching a point inside the cloud from `lightDir` (world space): the cloud's own shadow.
+float cloudLightTransmittance(vec3 world, vec3 lightDir) {
+    float depth = 0.0;
+    for (int i = 1; i <= CLOUD_LIGHT_STEPS; i++) {
+        depth += cloudDensity(world + lightDir * (CLOUD_LIGHT_STEP * float(i)));
+    }
+    return exp(-depth * CLOUD_EXTINCTION * CLOUD_LIGHT_STEP);
+}
+
+// Sunlight (or moonlight) reaching world position `world` past the cloud layer above it, along
+// `lightDir` (world space, unit): one lookup where the light's path crosses the layer's middle,
+// with the optical depth of a full body there. Used for cloud shadows on the air (light shafts).
+float cloudShadow(vec3 world, vec3 lightDir) {
+    float mid = cloudHeight + CLOUD_THICKNESS * 0.5;
+    if (world.y >= mid || lightDir.y < 0.02) {
+        return 1.0;
+    }
+    float t = (mid - world.y) / lightDir.y;
+    float body = cloudBody(world.xz + lightDir.xz * t);
+    // A low light crosses the slab on a long slant; cap it so the shadow stays a cloud's, not a wall's.
+    float path = min(CLOUD_THICKNESS * 0.6 / lightDir.y, CLOUD_THICKNESS * 3.0);
+    float shadow = exp(-body * CLOUD_EXTINCTION * path);
+    // Far crossings are lost in haze, as the visible layer is.
+    return mix(1.0, shadow, exp(-t / CLOUD_FADE_DISTANCE));
+}
+
+// The colour `background` seen along the unit player-space direction `dir` through the clouds in
+// front of it: the sky (`maxDistance` = CLOUD_MAX_DISTANCE) or geometry `maxDistance` blocks away,
+// which hides the clouds behind it. `noise` (0..1) jitters the march start so the steps do not
+// band. `depthInfo` receives the cloud
+// depth: x = transmittance through the layer (1 = no cloud), y = the transmittance-weighted
+// distance to the cloud matter in blocks (CLOUD_MAX_DISTANCE where there is none).
+vec3 applyClouds(vec3 background, vec3 dir, float noise, float maxDistance, out vec2 depthInfo) {
+    depthInfo = vec2(1.0, CLOUD_MAX_DISTANCE);
+    vec3 eye = cameraPosition;
+    float base = cloudHeight;
+    float top = cloudHeight + CLOUD_THICKNESS;
+    if (abs(dir.y) < 1e-4) {
+        return background;
+    }
+    // Where the ray enters and leaves the slab.
+    float tBase = (base - eye.y) / dir.y;
+    float tTop = (top - eye.y) / dir.y;
+    float tNear = max(min(tBase, tTop), 0.0);
+    float tFar = min(max(tBase, tTop), min(maxDistance, CLOUD_MAX_DISTANCE));
+    if (tFar <= tNear) {
+        return background;
+    }
+    vec3 lightView = shadowLightDirection();
+    vec3 lightDir = enigmaSafeNormalize(mat3(gbufferModelViewInverse) * lightView);
+    vec3 lightColor = directIrradiance();
+    vec3 ambient = skyAmbientColor();
+    float phase = mix(henyeyGreenstein(dot(dir, lightDir), CLOUD_FORWARD_G), 1.0 / (4.0 * PI), CLOUD_ISOTROPIC);
+
+    float stepLength = (tFar - tNear) / float(CLOUD_SAMPLES);
+    float transmittance = 1.0;
+    vec3 scattered = vec3(0.0);
+    float weightedDistance = 0.0;
+    for (int i = 0; i < CLOUD_SAMPLES; i++) {
+        float t = tNear + (float(i) + noise) * stepLength;
+        vec3 world = eye + dir * t;
+        float density = cloudDensity(world);
+        if (density <= 0.0) {
+            continue;
+        }
+        float h = (world.y - base) / CLOUD_THICKNESS;
+        float extinction = density * CLOUD_EXTINCTION;
+        float stepTransmittance = exp(-extinction * stepLength);
+        // Sun or moon light scattered here, plus sky light, brighter towards the cloud tops.
+        vec3 light = lightColor * cloudLightTransmittance(world, lightDir) * phase * 4.0 * PI * 0.25;
+        light += ambient * mix(0.35, 0.9, h);
+        // Energy-conserving integration of the step (in-scattering over the step's extinction).
+        scattered += transmittance * light * (1.0 - stepTransmittance);
+        weightedDistance += t * transmittance * (1.0 - stepTransmittance);
+        transmittance *= stepTransmittance;
+        if (transmittance < 0.01) {
+            break;
+        }
+    }
+    float fade = exp(-tNear / CLOUD_FADE_DISTANCE);
+    float covered = 1.0 - transmittance;
+    if (covered > 1e-4) {
+        depthInfo.y = weightedDistance / covered;
+    }
+    transmittance = mix(1.0, transmittance, fade);
+    depthInfo.x = transmittance;
+    scattered *= fade;
+    return background * transmittance + scattered;
+}
+#line 23 9
 
 // Scattering per block of air and of water: how quickly a long ray fills up with light.
 const float VL_AIR_DENSITY = 0.001;
@@ -1031,7 +1214,7 @@ vec3 vlLightColor(bool underwater) {
 // Light scattered towards the eye along the ray from the camera to `playerEnd` (player space).
 // `dither` (0..1, per pixel) shifts the samples so banding turns into fine grain.
 vec3 volumetricLight(vec3 playerEnd, float dither, bool underwater) {
-#line 48 9
+#line 52 9
     float total = length(playerEnd);
     if (total < EPSILON) {
         return vec3(0.0);
@@ -1051,10 +1234,18 @@ vec3 volumetricLight(vec3 playerEnd, float dither, bool underwater) {
         vec3 s = playerToShadowScreen(p);
         if (any(lessThan(s, vec3(0.0))) || any(greaterThan(s, vec3(1.0)))) {
             // Outside the map: open air, but nothing to colour it under water.
-            lit += underwater ? vec3(0.0) : vec3(1.0);
+            float air = 1.0;
+#line 73 9
+            air = cloudShadow(cameraPosition + p, lightDir);
+#line 75 9
+            lit += underwater ? vec3(0.0) : vec3(air);
             continue;
         }
         float open = step(s.z, texture(shadowtex0, s.xy).r);
+#line 80 9
+        // Clouds between this sample and the light: shafts through the gaps, not through bodies.
+        open *= cloudShadow(cameraPosition + p, lightDir);
+#line 83 9
         float opaque = step(s.z, texture(shadowtex1, s.xy).r);
         // Only samples behind a translucent caster need its colour.
         vec3 through = opaque > open ? (opaque - open) * texture(shadowcolor1, s.xy).rgb : vec3(0.0);
@@ -1070,16 +1261,16 @@ vec3 volumetricLight(vec3 playerEnd, float dither, bool underwater) {
         lit *= (1.0 - exp(-VL_AIR_DENSITY * len)) / float(VL_SAMPLES);
     }
     return lit * vlLightColor(underwater) * phase;
-#line 89 9
+#line 101 9
 }
-#line 1 12
+#line 1 14
 // rainbow.glsl: a view direction, the sun and the rain -> the colour of a primary rainbow, an arc
 // about 42 degrees around the anti-solar point.
 //
 // The bow shows only while it rains and the sun stands low (height 0.1 to 0.25 as a sine): with the
 // sun higher the arc sinks below the horizon, and in a real sky the sun must shine under the clouds.
 
-#line 11 12
+#line 11 14
 
 // Angular radius of the bow and half its width, in degrees (red outside, violet inside).
 const float RAINBOW_RADIUS = 41.5;
@@ -1102,7 +1293,7 @@ float rainbowVisibility() {
 
 // The rainbow's light seen along `viewDir` (view space, unit), to add to the scene.
 vec3 rainbowColor(vec3 viewDir) {
-#line 34 12
+#line 34 14
     float visibility = rainbowVisibility();
     if (visibility <= 0.0) {
         return vec3(0.0);
@@ -1117,10 +1308,10 @@ vec3 rainbowColor(vec3 viewDir) {
     vec3 spectrum = rainbowSpectrum(x * 0.5 + 0.5);
     // Sunlight reflected once inside the drops: a small share of the direct light.
     vec3 sun = sunIrradiance() / SUN_ILLUMINANCE;
-    return spectrum * sun * (bell * visibility * RAINBOW_STRENGTH * 0.35);
-#line 52 12
+    return spectrum * sun * (bell * visibility * RAINBOW_STRENGTH * 0.6);
+#line 52 14
 }
-#line 16 1
+#line 22 1
 
 in vec2 texcoord;
 
@@ -1137,11 +1328,26 @@ void main() {
     vec3 playerEnd = depth >= 1.0 ? mat3(gbufferModelViewInverse) * viewDir * far
                                   : enigmaViewToPlayer(viewPos);
 
-    color += volumetricLight(playerEnd, interleavedGradientNoise(gl_FragCoord.xy), underwater) * VL_STRENGTH;
+    // Cloud in front of this pixel (1 = clear) and whether the sun itself shines past the clouds.
+    float cloudClear = 1.0;
+    float sunClear = 1.0;
+#line 42 1
+    vec2 cloudDepth = texelFetch(colortex7, ivec2(gl_FragCoord.xy), 0).rg;
+    cloudClear = cloudDepth.r;
+    vec3 sunWorld = enigmaSafeNormalize(mat3(gbufferModelViewInverse) * sunDirection());
+    sunClear = cloudShadow(cameraPosition, sunWorld);
+#line 47 1
 
-    // The bow stands in the rain far away: over the sky, and over terrain only in the distance.
+    vec3 shafts = volumetricLight(playerEnd, interleavedGradientNoise(gl_FragCoord.xy), underwater);
+    // Shafts in front of a cloud body would shine through it: the cloud hides what lies behind
+    // its own light (the shafts are mostly in front of it, but a bright cloud is the brighter).
+    color += shafts * VL_STRENGTH * mix(1.0, cloudClear, 0.85);
+
+    // The bow stands in the rain far away: over the sky, and over terrain only in the distance;
+    // the rain that makes it falls under the clouds, so a cloud behind the drops only dims it (its
+    // bright body washes the colours out), but the sun must shine past the clouds onto the rain.
     float dist = depth >= 1.0 ? far : length(viewPos);
     float behind = smoothstep(24.0, 72.0, dist);
-    color += rainbowColor(viewDir) * behind * (underwater ? 0.1 : 1.0);
+    color += rainbowColor(viewDir) * behind * mix(0.6, 1.0, cloudClear) * mix(0.35, 1.0, sunClear) * (underwater ? 0.1 : 1.0);
     outColor = vec4(color, 1.0);
 }

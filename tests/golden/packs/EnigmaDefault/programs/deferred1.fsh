@@ -636,7 +636,7 @@ float sunHeight() {
 #line 1 7
 // noise.glsl: procedural noise, turning pixel or world coordinates into repeatable pseudo-random
 // values: interleaved gradient noise for dithering sample patterns, integer hashes, value noise
-// and the water caustic pattern.
+// and Vogel-disc points. (The caustics and the cloud cover come from a texture: lib/cloudWater.glsl.)
 //
 // Everything is computed, nothing is read from `noisetex`, so the results do not depend on the
 // noise texture's size or filtering.
@@ -693,16 +693,6 @@ float fbm3(vec2 p) {
     sum += valueNoise(p * 2.03 + 17.3) * 0.2857;
     sum += valueNoise(p * 4.01 + 41.7) * 0.1429;
     return sum;
-}
-
-// Caustics under a water surface at world position `xz` (blocks) and time `t` (seconds): bright
-// thin ridges where two drifting noise layers cross, 0 (dark) to 1 (ridge).
-float causticPattern(vec2 xz, float t) {
-    vec2 p = xz * 0.9;
-    float a = fbm3(p + vec2(t * 0.35, t * 0.21));
-    float b = fbm3(p * 1.3 - vec2(t * 0.27, -t * 0.31) + 5.1);
-    float ridge = 1.0 - abs(a - b) * 3.0;
-    return pow(clamp(ridge, 0.0, 1.0), 6.0);
 }
 
 // Point `index` of `count` on a Vogel (golden-angle) spiral in the unit disc, turned by
@@ -1201,20 +1191,50 @@ float ambientOcclusion(vec2 uv, float centerDistance, float noise) {
 
 #line 1 13
 // clouds.glsl: volumetric clouds, turning a view ray from the camera and the sky behind it into
-// the sky seen through a ray-marched cloud layer.
+// the sky seen through a ray-marched cloud layer, plus how much of the layer a ray crosses (the
+// cloud-depth output that composite1 uses to stop light shafts and the rainbow at cloud bodies).
 //
-// The layer is a slab from `cloudHeight` up CLOUD_THICKNESS blocks. Its coverage is a 2D field
-// (procedural value noise drifting with the wind, thickened by rain), shaped by a height gradient
-// (flat bases, rounded tops). Along the view ray CLOUD_SAMPLES steps accumulate Beer-Lambert
-// extinction; at each step a short march towards the sun or moon gives self-shadowing, and a
-// Henyey-Greenstein phase function makes the clouds bright around the sun (forward scattering).
-// The layer fades into the sky with distance, so the horizon stays hazy rather than cut off.
+// The layer is a slab from `cloudHeight` up CLOUD_THICKNESS blocks. Its coverage is a 2D texture
+// lookup (cloud-water.png: blue = cover, green = finer detail) drifting with the wind, cut by an
+// 8th-power threshold so the edges are sharp and the insides flat, thickened by rain, and shaped by
+// a height gradient (flat bases, rounded tops). Along the view ray CLOUD_SAMPLES steps accumulate
+// Beer-Lambert extinction; at each step a short march towards the sun or moon gives self-shadowing,
+// and a Henyey-Greenstein phase function makes the clouds bright around the sun (forward
+// scattering). The layer fades into the sky with distance, so the horizon stays hazy.
+//
+// Programs that include this file need `cloudtex` bound to their stage (see lib/cloudWater.glsl).
 
-#line 16 13
+#line 1 14
+// cloudWater.glsl: world coordinates -> lookups in cloud-water.png, EnigmaDefault's one noise image
+// (R caustic ridges, G cloud detail, B cloud cover; made by tools/make_cloud_water.py, sampled
+// linearly with repeat per its .enigmeta sidecar).
+//
+// The sampler is declared here once, so the clouds and the caustics can share it in one program.
+// A program that includes this file needs `texture.<stage>.cloudtex` bound for its stage in
+// shaders.properties (gbuffers for the shadow pass, deferred, composite).
+
+#line 10 14
+
+uniform sampler2D cloudtex;
+
+// Blocks covered by one repeat of the caustic channel (its 8×8 cells are ~2 blocks across).
+const float CAUSTIC_TILE = 16.0;
+
+// Caustics under a water surface at world position `xz` (blocks) and time `t` (seconds): two
+// frequencies of the ridge pattern drifting apart and blended, 0 (dark) to 1 (bright ridge). The
+// blend keeps the network of lines moving without ever repeating exactly.
+float causticPattern(vec2 xz, float t) {
+    vec2 uv = xz / CAUSTIC_TILE;
+    float a = texture(cloudtex, uv + vec2(t * 0.021, t * 0.013)).r;
+    float b = texture(cloudtex, uv * 1.37 + vec2(-t * 0.017, t * 0.024) + 0.43).r;
+    return clamp((a + b) * 0.62, 0.0, 1.0);
+}
+#line 20 13
 
 const float CLOUD_THICKNESS = 48.0;
-// Horizontal size of the coverage pattern's features, in blocks, and its drift in blocks a second.
-const float CLOUD_SCALE = 220.0;
+// Blocks covered by one repeat of cloud-water.png (its cover channel has four features across) and
+// the drift in blocks a second.
+const float CLOUD_TILE = 880.0;
 const vec2 CLOUD_WIND = vec2(4.0, 1.5);
 // Share of the sky covered in clear weather and in full rain.
 const float CLOUD_COVERAGE_CLEAR = 0.42;
@@ -1237,16 +1257,29 @@ float henyeyGreenstein(float cosTheta, float g) {
     return (1.0 - g2) / (4.0 * PI * denom * sqrt(max(denom, 1e-4)));
 }
 
+// How much cloud stands over world position `xz` (0 clear … 1 full body), before the height
+// gradient. The texture's cover value is cut at a threshold set by the weather; above it the body
+// rises as 1 - (1 - x)^8, which is steep at the edge and flat inside: crisp, stylised outlines
+// instead of the soft fringe a linear ramp gives.
+float cloudBody(vec2 xz) {
+    vec2 uv = (xz + CLOUD_WIND * frameTimeCounter) / CLOUD_TILE;
+    float cover = texture(cloudtex, uv).b * 0.82 + texture(cloudtex, uv * 2.7 + 0.31).g * 0.18;
+    float threshold = 1.0 - mix(CLOUD_COVERAGE_CLEAR, CLOUD_COVERAGE_RAIN, rainStrength);
+    float x = saturate((cover - threshold) / max(1.0 - threshold, 1e-3));
+    float edge = 1.0 - x;
+    edge *= edge;
+    edge *= edge;
+    edge *= edge;
+    return 1.0 - edge;
+}
+
 // Cloud density at a world position (0 outside the layer).
 float cloudDensity(vec3 world) {
     float h = (world.y - cloudHeight) / CLOUD_THICKNESS;
     if (h <= 0.0 || h >= 1.0) {
         return 0.0;
     }
-    vec2 p = (world.xz + CLOUD_WIND * frameTimeCounter) / CLOUD_SCALE;
-    float coverage = fbm3(p) * 0.8 + valueNoise(p * 3.7 + h * 0.9) * 0.2;
-    float threshold = 1.0 - mix(CLOUD_COVERAGE_CLEAR, CLOUD_COVERAGE_RAIN, rainStrength);
-    float body = saturate((coverage - threshold) * 4.0);
+    float body = cloudBody(world.xz);
     // Height gradient: a quick rise at the base, a rounded, thinning top; thicker cover is taller.
     float top = mix(0.45, 1.0, body);
     float shape = smoothstep(0.0, 0.12, h) * (1.0 - smoothstep(top * 0.6, top, h));
@@ -1262,22 +1295,44 @@ float cloudLightTransmittance(vec3 world, vec3 lightDir) {
     return exp(-depth * CLOUD_EXTINCTION * CLOUD_LIGHT_STEP);
 }
 
-// The sky colour `sky` seen along the unit player-space direction `dir` through the clouds;
-// `noise` (0..1) jitters the march start so the steps do not band.
-vec3 applyClouds(vec3 sky, vec3 dir, float noise) {
+// Sunlight (or moonlight) reaching world position `world` past the cloud layer above it, along
+// `lightDir` (world space, unit): one lookup where the light's path crosses the layer's middle,
+// with the optical depth of a full body there. Used for cloud shadows on the air (light shafts).
+float cloudShadow(vec3 world, vec3 lightDir) {
+    float mid = cloudHeight + CLOUD_THICKNESS * 0.5;
+    if (world.y >= mid || lightDir.y < 0.02) {
+        return 1.0;
+    }
+    float t = (mid - world.y) / lightDir.y;
+    float body = cloudBody(world.xz + lightDir.xz * t);
+    // A low light crosses the slab on a long slant; cap it so the shadow stays a cloud's, not a wall's.
+    float path = min(CLOUD_THICKNESS * 0.6 / lightDir.y, CLOUD_THICKNESS * 3.0);
+    float shadow = exp(-body * CLOUD_EXTINCTION * path);
+    // Far crossings are lost in haze, as the visible layer is.
+    return mix(1.0, shadow, exp(-t / CLOUD_FADE_DISTANCE));
+}
+
+// The colour `background` seen along the unit player-space direction `dir` through the clouds in
+// front of it: the sky (`maxDistance` = CLOUD_MAX_DISTANCE) or geometry `maxDistance` blocks away,
+// which hides the clouds behind it. `noise` (0..1) jitters the march start so the steps do not
+// band. `depthInfo` receives the cloud
+// depth: x = transmittance through the layer (1 = no cloud), y = the transmittance-weighted
+// distance to the cloud matter in blocks (CLOUD_MAX_DISTANCE where there is none).
+vec3 applyClouds(vec3 background, vec3 dir, float noise, float maxDistance, out vec2 depthInfo) {
+    depthInfo = vec2(1.0, CLOUD_MAX_DISTANCE);
     vec3 eye = cameraPosition;
     float base = cloudHeight;
     float top = cloudHeight + CLOUD_THICKNESS;
     if (abs(dir.y) < 1e-4) {
-        return sky;
+        return background;
     }
     // Where the ray enters and leaves the slab.
     float tBase = (base - eye.y) / dir.y;
     float tTop = (top - eye.y) / dir.y;
     float tNear = max(min(tBase, tTop), 0.0);
-    float tFar = min(max(tBase, tTop), CLOUD_MAX_DISTANCE);
+    float tFar = min(max(tBase, tTop), min(maxDistance, CLOUD_MAX_DISTANCE));
     if (tFar <= tNear) {
-        return sky;
+        return background;
     }
     vec3 lightView = shadowLightDirection();
     vec3 lightDir = enigmaSafeNormalize(mat3(gbufferModelViewInverse) * lightView);
@@ -1288,6 +1343,7 @@ vec3 applyClouds(vec3 sky, vec3 dir, float noise) {
     float stepLength = (tFar - tNear) / float(CLOUD_SAMPLES);
     float transmittance = 1.0;
     vec3 scattered = vec3(0.0);
+    float weightedDistance = 0.0;
     for (int i = 0; i < CLOUD_SAMPLES; i++) {
         float t = tNear + (float(i) + noise) * stepLength;
         vec3 world = eye + dir * t;
@@ -1303,15 +1359,21 @@ vec3 applyClouds(vec3 sky, vec3 dir, float noise) {
         light += ambient * mix(0.35, 0.9, h);
         // Energy-conserving integration of the step (in-scattering over the step's extinction).
         scattered += transmittance * light * (1.0 - stepTransmittance);
+        weightedDistance += t * transmittance * (1.0 - stepTransmittance);
         transmittance *= stepTransmittance;
         if (transmittance < 0.01) {
             break;
         }
     }
     float fade = exp(-tNear / CLOUD_FADE_DISTANCE);
+    float covered = 1.0 - transmittance;
+    if (covered > 1e-4) {
+        depthInfo.y = weightedDistance / covered;
+    }
     transmittance = mix(1.0, transmittance, fade);
+    depthInfo.x = transmittance;
     scattered *= fade;
-    return sky * transmittance + scattered;
+    return background * transmittance + scattered;
 }
 #line 30 1
 
@@ -1322,18 +1384,46 @@ in vec2 texcoord;
 const float FOG_START = 0.55;
 const float FOG_START_RAIN = 0.2;
 
-/* RENDERTARGETS: 0 */
+// colortex6: the same lit scene again, for gbuffers_water's reflections (water blends into
+// colortex0, so it must not also sample it: that would be a feedback loop). colortex7: the cloud
+// depth for composite1, only while there are volumetric clouds. Every pixel of both is written
+// here, so neither needs a clear.
+#line 43 1
+/* RENDERTARGETS: 0,6,7 */
+/*
+const int colortex7Format = RG16F;
+const bool colortex7Clear = false;
+*/
+#line 51 1
+/*
+const int colortex6Format = RGBA16F;
+const bool colortex6Clear = false;
+*/
 layout(location = 0) out vec4 outColor0;
+layout(location = 1) out vec4 outScene;
+#line 58 1
+layout(location = 2) out vec4 outCloudDepth;
+#line 60 1
+
+void writeOutputs(vec3 color, vec2 cloudDepth) {
+    outColor0 = vec4(color, 1.0);
+    outScene = vec4(color, 1.0);
+#line 65 1
+    outCloudDepth = vec4(cloudDepth, 0.0, 1.0);
+#line 67 1
+}
 
 void main() {
     vec4 sky = texture(colortex0, texcoord);
     float depth = texture(depthtex0, texcoord).r;
     if (depth >= 1.0) {
-#line 46 1
+        vec2 cloudDepth = vec2(1.0, 0.0);
+#line 75 1
         vec3 skyDir = mat3(gbufferModelViewInverse) * enigmaSafeNormalize(enigmaScreenToView(vec3(texcoord, 1.0)));
-        sky.rgb = applyClouds(sky.rgb, enigmaSafeNormalize(skyDir), interleavedGradientNoise(gl_FragCoord.xy));
-#line 49 1
-        outColor0 = sky;
+        sky.rgb = applyClouds(sky.rgb, enigmaSafeNormalize(skyDir), interleavedGradientNoise(gl_FragCoord.xy),
+                              CLOUD_MAX_DISTANCE, cloudDepth);
+#line 79 1
+        writeOutputs(sky.rgb, cloudDepth);
         return;
     }
 
@@ -1363,12 +1453,12 @@ void main() {
     // Beyond the shadow map, trust the sky lightmap: open ground is lit, caves are not.
     float openSky = smoothstep(0.8, 0.95, skyLevel);
     vec3 shadow = vec3(openSky);
-#line 80 1
+#line 110 1
     vec3 playerNormal = mat3(gbufferModelViewInverse) * N;
     // Leaves and grass take light through themselves: bias them as if lit head-on.
     float biasNdotL = foliage ? 1.0 : NdotL;
     shadow = shadowLight(playerPos, playerNormal, biasNdotL, gl_FragCoord.xy, openSky);
-#line 85 1
+#line 115 1
     // A face turned from the light is in its own shadow, whatever the map says.
     if (!foliage) {
         shadow *= smoothstep(-0.05, 0.05, NdotL);
@@ -1378,32 +1468,39 @@ void main() {
     vec3 diffuse = direct * surfaceDiffuse(NdotL, mask);
 
     vec3 specular = vec3(0.0);
-#line 95 1
+#line 125 1
     specular = direct * specularTerm(N, V, L, surfaceRoughness(mask, wet));
-#line 97 1
+#line 127 1
 
     float ao = vertexAo;
-#line 100 1
+#line 130 1
     ao *= ambientOcclusion(texcoord, enigmaLinearizeDepth(depth), interleavedGradientNoise(gl_FragCoord.xy));
-#line 102 1
+#line 132 1
 
     // Block light comes from nearby sources, so occlusion dims it only half as much as sky light.
     vec3 ambient = (skyLight(skyLevel, skyAmbientColor()) + MIN_AMBIENT) * ao;
-#line 106 1
+#line 136 1
     // Under water the sky's light arrives through the water and takes its colour.
     ambient *= submergedLightColor(playerPos);
-#line 109 1
+#line 139 1
     ambient += blockLight(blockLevel) * mix(1.0, ao, 0.5);
     ambient = applyVisionEffects(ambient);
 
     vec3 color = albedo * (diffuse + ambient) + specular;
     color += albedo * emission * EMISSION_BRIGHTNESS;
 
-#line 116 1
+#line 146 1
     float start = mix(FOG_START, FOG_START_RAIN, rainStrength) * far;
     float fog = smoothstep(start, far, dist);
     color = mix(color, skyWithGlare(viewDir), fog * fog);
-#line 120 1
+#line 150 1
 
-    outColor0 = vec4(max(color, vec3(0.0)), 1.0);
+    color = max(color, vec3(0.0));
+    // Clouds between the camera and the geometry (seen from above the layer, or a peak inside
+    // it); those behind the geometry are hidden by it.
+    vec2 cloudDepth = vec2(1.0, 0.0);
+#line 156 1
+    color = applyClouds(color, enigmaSafeNormalize(playerPos), interleavedGradientNoise(gl_FragCoord.xy), dist, cloudDepth);
+#line 158 1
+    writeOutputs(color, cloudDepth);
 }

@@ -795,7 +795,7 @@ vec3 skyWithGlare(vec3 viewDir) {
 #line 1 10
 // noise.glsl: procedural noise, turning pixel or world coordinates into repeatable pseudo-random
 // values: interleaved gradient noise for dithering sample patterns, integer hashes, value noise
-// and the water caustic pattern.
+// and Vogel-disc points. (The caustics and the cloud cover come from a texture: lib/cloudWater.glsl.)
 //
 // Everything is computed, nothing is read from `noisetex`, so the results do not depend on the
 // noise texture's size or filtering.
@@ -852,16 +852,6 @@ float fbm3(vec2 p) {
     sum += valueNoise(p * 2.03 + 17.3) * 0.2857;
     sum += valueNoise(p * 4.01 + 41.7) * 0.1429;
     return sum;
-}
-
-// Caustics under a water surface at world position `xz` (blocks) and time `t` (seconds): bright
-// thin ridges where two drifting noise layers cross, 0 (dark) to 1 (ridge).
-float causticPattern(vec2 xz, float t) {
-    vec2 p = xz * 0.9;
-    float a = fbm3(p + vec2(t * 0.35, t * 0.21));
-    float b = fbm3(p * 1.3 - vec2(t * 0.27, -t * 0.31) + 5.1);
-    float ridge = 1.0 - abs(a - b) * 3.0;
-    return pow(clamp(ridge, 0.0, 1.0), 6.0);
 }
 
 // Point `index` of `count` on a Vogel (golden-angle) spiral in the unit disc, turned by

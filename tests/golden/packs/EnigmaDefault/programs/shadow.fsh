@@ -607,84 +607,29 @@ float sunHeight() {
     return dot(sunDirection(), upDirection());
 }
 #line 1 7
-// noise.glsl: procedural noise, turning pixel or world coordinates into repeatable pseudo-random
-// values: interleaved gradient noise for dithering sample patterns, integer hashes, value noise
-// and the water caustic pattern.
+// cloudWater.glsl: world coordinates -> lookups in cloud-water.png, EnigmaDefault's one noise image
+// (R caustic ridges, G cloud detail, B cloud cover; made by tools/make_cloud_water.py, sampled
+// linearly with repeat per its .enigmeta sidecar).
 //
-// Everything is computed, nothing is read from `noisetex`, so the results do not depend on the
-// noise texture's size or filtering.
+// The sampler is declared here once, so the clouds and the caustics can share it in one program.
+// A program that includes this file needs `texture.<stage>.cloudtex` bound for its stage in
+// shaders.properties (gbuffers for the shadow pass, deferred, composite).
 
-#line 9 7
+#line 10 7
 
-// Interleaved gradient noise (Jimenez, "Next Generation Post Processing in Call of Duty:
-// Advanced Warfare", 2014): a per-pixel value in [0, 1) whose neighbours differ as much as
-// possible, so a pattern rotated by it looks like fine grain instead of banding.
-float interleavedGradientNoise(vec2 pixel) {
-    return fract(52.9829189 * fract(dot(pixel, vec2(0.06711056, 0.00583715))));
-}
+uniform sampler2D cloudtex;
 
-// A 32-bit integer mixer (xor-shift-multiply rounds, "lowbias32"); every input bit affects
-// every output bit, which sine-based hashes do not guarantee on GPUs with low-precision `sin`.
-uint hashUint(uint x) {
-    x ^= x >> 16u;
-    x *= 0x7feb352du;
-    x ^= x >> 15u;
-    x *= 0x846ca68bu;
-    x ^= x >> 16u;
-    return x;
-}
+// Blocks covered by one repeat of the caustic channel (its 8×8 cells are ~2 blocks across).
+const float CAUSTIC_TILE = 16.0;
 
-float hashToFloat(uint h) {
-    return float(h >> 8u) * (1.0 / 16777216.0);
-}
-
-// Hash of an integer lattice point, in [0, 1).
-float hash12(ivec2 p) {
-    return hashToFloat(hashUint(uint(p.x) * 0x9e3779b9u ^ hashUint(uint(p.y))));
-}
-
-float hash13(ivec3 p) {
-    return hashToFloat(hashUint(uint(p.x) * 0x9e3779b9u ^ hashUint(uint(p.y) * 0x85ebca6bu ^ hashUint(uint(p.z)))));
-}
-
-// Value noise on the unit lattice with a smooth (quintic) fade, in [0, 1).
-float valueNoise(vec2 p) {
-    vec2 cell = floor(p);
-    vec2 f = p - cell;
-    vec2 u = f * f * f * (f * (f * 6.0 - 15.0) + 10.0);
-    ivec2 c = ivec2(cell);
-    float a = hash12(c);
-    float b = hash12(c + ivec2(1, 0));
-    float d = hash12(c + ivec2(0, 1));
-    float e = hash12(c + ivec2(1, 1));
-    return mix(mix(a, b, u.x), mix(d, e, u.x), u.y);
-}
-
-// Three octaves of value noise, normalised back to [0, 1).
-float fbm3(vec2 p) {
-    float sum = valueNoise(p) * 0.5714;
-    sum += valueNoise(p * 2.03 + 17.3) * 0.2857;
-    sum += valueNoise(p * 4.01 + 41.7) * 0.1429;
-    return sum;
-}
-
-// Caustics under a water surface at world position `xz` (blocks) and time `t` (seconds): bright
-// thin ridges where two drifting noise layers cross, 0 (dark) to 1 (ridge).
+// Caustics under a water surface at world position `xz` (blocks) and time `t` (seconds): two
+// frequencies of the ridge pattern drifting apart and blended, 0 (dark) to 1 (bright ridge). The
+// blend keeps the network of lines moving without ever repeating exactly.
 float causticPattern(vec2 xz, float t) {
-    vec2 p = xz * 0.9;
-    float a = fbm3(p + vec2(t * 0.35, t * 0.21));
-    float b = fbm3(p * 1.3 - vec2(t * 0.27, -t * 0.31) + 5.1);
-    float ridge = 1.0 - abs(a - b) * 3.0;
-    return pow(clamp(ridge, 0.0, 1.0), 6.0);
-}
-
-// Point `index` of `count` on a Vogel (golden-angle) spiral in the unit disc, turned by
-// `rotation` radians: evenly spread for any count, and a fresh rotation per pixel hides the pattern.
-vec2 vogelDisk(int index, int count, float rotation) {
-    const float GOLDEN_ANGLE = 2.39996323;
-    float r = sqrt((float(index) + 0.5) / float(count));
-    float theta = float(index) * GOLDEN_ANGLE + rotation;
-    return r * vec2(cos(theta), sin(theta));
+    vec2 uv = xz / CAUSTIC_TILE;
+    float a = texture(cloudtex, uv + vec2(t * 0.021, t * 0.013)).r;
+    float b = texture(cloudtex, uv * 1.37 + vec2(-t * 0.017, t * 0.024) + 0.43).r;
+    return clamp((a + b) * 0.62, 0.0, 1.0);
 }
 #line 13 1
 
