@@ -78,7 +78,10 @@ vec3 volumetricLight(vec3 playerEnd, float dither, bool underwater) {
         float open = step(s.z, texture(shadowtex0, s.xy).r);
 #ifdef VOLUMETRIC_CLOUDS
         // Clouds between this sample and the light: shafts through the gaps, not through bodies.
-        open *= cloudShadow(cameraPosition + p, lightDir);
+        // (Only a sample the map lets light reach needs the lookup.)
+        if (open > 0.0) {
+            open *= cloudShadow(cameraPosition + p, lightDir);
+        }
 #endif
         float opaque = step(s.z, texture(shadowtex1, s.xy).r);
         // Only samples behind a translucent caster need its colour.

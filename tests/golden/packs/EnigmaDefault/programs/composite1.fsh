@@ -1244,8 +1244,11 @@ vec3 volumetricLight(vec3 playerEnd, float dither, bool underwater) {
         float open = step(s.z, texture(shadowtex0, s.xy).r);
 #line 80 9
         // Clouds between this sample and the light: shafts through the gaps, not through bodies.
-        open *= cloudShadow(cameraPosition + p, lightDir);
-#line 83 9
+        // (Only a sample the map lets light reach needs the lookup.)
+        if (open > 0.0) {
+            open *= cloudShadow(cameraPosition + p, lightDir);
+        }
+#line 86 9
         float opaque = step(s.z, texture(shadowtex1, s.xy).r);
         // Only samples behind a translucent caster need its colour.
         vec3 through = opaque > open ? (opaque - open) * texture(shadowcolor1, s.xy).rgb : vec3(0.0);
@@ -1261,7 +1264,7 @@ vec3 volumetricLight(vec3 playerEnd, float dither, bool underwater) {
         lit *= (1.0 - exp(-VL_AIR_DENSITY * len)) / float(VL_SAMPLES);
     }
     return lit * vlLightColor(underwater) * phase;
-#line 101 9
+#line 104 9
 }
 #line 1 14
 // rainbow.glsl: a view direction, the sun and the rain -> the colour of a primary rainbow, an arc
