@@ -208,6 +208,30 @@ def test_lint_clean(sub, all_profiles, variants):
     assert result.programs > 0 and result.compiled + result.cached > 0
 
 
+def _lint_findings(selection, **options):
+    from enigma_pack.lint.run import LintOptions, lint_pack
+
+    result = lint_pack(PACK, LintOptions(selection=selection, **options))
+    if result.driver is None:
+        pytest.skip("no GL driver")
+    return result, [d.concise() for d in result.diagnostics if d.severity.value in ("error", "warning")]
+
+
+@pytest.mark.gl
+def test_lint_clean_for_pairwise_boolean_options():
+    """Every pair of values of every boolean option (each effect's off switch) compiles cleanly."""
+    result, findings = _lint_findings(Selection(use_selection_file=False), options="pairwise")
+    assert findings == []
+    assert len(result.variants) >= 6
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("taps", [1, 2, 4, 8, 12, 16])
+def test_lint_clean_at_every_shadow_filter_tier(taps):
+    _, findings = _lint_findings(Selection(defines={"SHADOW_PCF_SAMPLES": str(taps)}, use_selection_file=False))
+    assert findings == []
+
+
 # -- library probe ---------------------------------------------------------------------------------
 
 PROBE = """#version 430

@@ -106,8 +106,10 @@ vec3 shadowTap(vec2 uv, float depth, float sharpness) {
     return vec3(open);
 }
 
-// Filtered light at a player-space position: SHADOW_PCF_SAMPLES taps (1 = one hard tap; 4, 8, 16
-// on a Vogel disc turned by interleaved gradient noise), widened and lifted by rain, faded out
+// Filtered light at a player-space position: SHADOW_PCF_SAMPLES taps (1 = one hard tap; 2 to 16
+// on a Vogel disc turned by interleaved gradient noise), widened with distance (up to twice the
+// radius at the shadow distance, where each texel covers more ground and a hard edge would show
+// its steps) and by rain (overcast light), lifted by rain, faded out
 // over the last SHADOW_FADE_BLOCKS before the shadow distance. `fallback` is the light assumed
 // beyond the map (e.g. from the sky lightmap, so caves stay dark).
 vec3 shadowLight(vec3 playerPos, vec3 playerNormal, float NdotL, vec2 pixel, float fallback) {
@@ -127,7 +129,8 @@ vec3 shadowLight(vec3 playerPos, vec3 playerNormal, float NdotL, vec2 pixel, flo
     light = shadowTap(pos.xy, pos.z, sharpness);
 #else
     float texelUv = 1.0 / float(shadowMapResolution);
-    float radius = SHADOW_SOFTNESS * texelUv * (1.0 + rainStrength * SHADOW_RAIN_SOFTEN);
+    float distanceShare = clamp(length(playerPos) / shadowDistance, 0.0, 1.0);
+    float radius = SHADOW_SOFTNESS * texelUv * (1.0 + distanceShare) * (1.0 + rainStrength * SHADOW_RAIN_SOFTEN);
     float rotation = interleavedGradientNoise(pixel) * TAU;
     light = vec3(0.0);
     for (int i = 0; i < SHADOW_PCF_SAMPLES; i++) {

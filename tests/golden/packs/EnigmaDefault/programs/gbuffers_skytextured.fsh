@@ -29,7 +29,7 @@ const float shadowDistance = 128.0; // Blocks the shadow map reaches around the 
 // Tilts the sun's path off the east-west line so noon shadows fall sideways, not straight down.
 const float sunPathRotation = -30.0; // Sun path tilt in degrees [-40.0 -30.0 -20.0 0.0 20.0 30.0]
 #define SHADOW_DISTORTION 0.85 // How strongly shadow texels crowd near the camera (0 = even) [0.0 0.7 0.8 0.85 0.9]
-#define SHADOW_PCF_SAMPLES 16 // Shadow filter taps: 1 hard, 4, 8, or 16 in a rotated circle [1 4 8 16]
+#define SHADOW_PCF_SAMPLES 16 // Shadow filter taps, six tiers: 1 hard, or 2 to 16 in a rotated circle [1 2 4 8 12 16]
 #define SHADOW_SOFTNESS 1.0 // Shadow filter radius, in texels at the camera [0.5 1.0 1.5 2.0]
 #define SHADOW_FADE_BLOCKS 16.0 // Blocks over which shadows fade out before the shadow distance [8.0 16.0 32.0]
 #define SHADOW_COLOR // Translucent casters (water, glass, ice) tint the light passing through them

@@ -409,7 +409,7 @@ const float shadowDistance = 128.0; // Blocks the shadow map reaches around the 
 // Tilts the sun's path off the east-west line so noon shadows fall sideways, not straight down.
 const float sunPathRotation = -30.0; // Sun path tilt in degrees [-40.0 -30.0 -20.0 0.0 20.0 30.0]
 #define SHADOW_DISTORTION 0.85 // How strongly shadow texels crowd near the camera (0 = even) [0.0 0.7 0.8 0.85 0.9]
-#define SHADOW_PCF_SAMPLES 16 // Shadow filter taps: 1 hard, 4, 8, or 16 in a rotated circle [1 4 8 16]
+#define SHADOW_PCF_SAMPLES 16 // Shadow filter taps, six tiers: 1 hard, or 2 to 16 in a rotated circle [1 2 4 8 12 16]
 #define SHADOW_SOFTNESS 1.0 // Shadow filter radius, in texels at the camera [0.5 1.0 1.5 2.0]
 #define SHADOW_FADE_BLOCKS 16.0 // Blocks over which shadows fade out before the shadow distance [8.0 16.0 32.0]
 #define SHADOW_COLOR // Translucent casters (water, glass, ice) tint the light passing through them
@@ -950,8 +950,10 @@ vec3 shadowTap(vec2 uv, float depth, float sharpness) {
     return vec3(open);
 }
 
-// Filtered light at a player-space position: SHADOW_PCF_SAMPLES taps (1 = one hard tap; 4, 8, 16
-// on a Vogel disc turned by interleaved gradient noise), widened and lifted by rain, faded out
+// Filtered light at a player-space position: SHADOW_PCF_SAMPLES taps (1 = one hard tap; 2 to 16
+// on a Vogel disc turned by interleaved gradient noise), widened with distance (up to twice the
+// radius at the shadow distance, where each texel covers more ground and a hard edge would show
+// its steps) and by rain (overcast light), lifted by rain, faded out
 // over the last SHADOW_FADE_BLOCKS before the shadow distance. `fallback` is the light assumed
 // beyond the map (e.g. from the sky lightmap, so caves stay dark).
 vec3 shadowLight(vec3 playerPos, vec3 playerNormal, float NdotL, vec2 pixel, float fallback) {
@@ -967,9 +969,10 @@ vec3 shadowLight(vec3 playerPos, vec3 playerNormal, float NdotL, vec2 pixel, flo
     }
     float sharpness = 1.0 / max(SHADOW_SOFT_COMPARE_BLOCKS * shadowDepthPerBlock(), EPSILON);
     vec3 light;
-#line 129 9
+#line 131 9
     float texelUv = 1.0 / float(shadowMapResolution);
-    float radius = SHADOW_SOFTNESS * texelUv * (1.0 + rainStrength * SHADOW_RAIN_SOFTEN);
+    float distanceShare = clamp(length(playerPos) / shadowDistance, 0.0, 1.0);
+    float radius = SHADOW_SOFTNESS * texelUv * (1.0 + distanceShare) * (1.0 + rainStrength * SHADOW_RAIN_SOFTEN);
     float rotation = interleavedGradientNoise(pixel) * TAU;
     light = vec3(0.0);
     for (int i = 0; i < SHADOW_PCF_SAMPLES; i++) {
@@ -977,7 +980,7 @@ vec3 shadowLight(vec3 playerPos, vec3 playerNormal, float NdotL, vec2 pixel, flo
         light += shadowTap(pos.xy + offset, pos.z, sharpness);
     }
     light /= float(SHADOW_PCF_SAMPLES);
-#line 139 9
+#line 142 9
     light = mix(light, vec3(1.0), rainStrength * SHADOW_RAIN_LIFT);
     return mix(vec3(fallback), light, fade);
 }
@@ -986,9 +989,9 @@ vec3 shadowLight(vec3 playerPos, vec3 playerNormal, float NdotL, vec2 pixel, flo
 // translucent caster lies between it and the light. One tap: it tints ambient light, which is
 // soft anyway.
 vec3 submergedLightColor(vec3 playerPos) {
-#line 160 9
+#line 163 9
     return vec3(1.0);
-#line 162 9
+#line 165 9
 }
 
 #line 1 11
