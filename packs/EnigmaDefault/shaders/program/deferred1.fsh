@@ -27,13 +27,9 @@
 #include "/lib/lighting.glsl"
 #include "/lib/ssao.glsl"
 #include "/lib/clouds.glsl"
+#include "/lib/fog.glsl"
 
 in vec2 texcoord;
-
-// Distance fog: starts at this share of the render distance, complete at the render distance;
-// rain pulls the start in.
-const float FOG_START = 0.55;
-const float FOG_START_RAIN = 0.2;
 
 // colortex6: the same lit scene again, for gbuffers_water's reflections (water blends into
 // colortex0, so it must not also sample it: that would be a feedback loop). colortex7: the cloud
@@ -143,9 +139,7 @@ void main() {
     color += albedo * emission * EMISSION_BRIGHTNESS;
 
 #ifdef DISTANCE_FOG
-    float start = mix(FOG_START, FOG_START_RAIN, rainStrength) * far;
-    float fog = smoothstep(start, far, dist);
-    color = mix(color, skyWithGlare(viewDir), fog * fog);
+    color = mix(color, skyWithGlare(viewDir), distanceFogAmount(dist));
 #endif
 
     color = max(color, vec3(0.0));

@@ -25,6 +25,7 @@
 #include "/lib/lighting.glsl"
 #include "/lib/noise.glsl"
 #include "/lib/clouds.glsl"
+#include "/lib/fog.glsl"
 
 in vec2 texcoord;
 
@@ -110,8 +111,7 @@ void main() {
     vec3 color = albedo * (direct + ambient + lightData.a * EMISSION_BRIGHTNESS);
 
 #ifdef DISTANCE_FOG
-    float fog = smoothstep(mix(0.55, 0.2, rainStrength) * far, far, length(viewPos));
-    color = mix(color, atmosphereColor(enigmaSafeNormalize(viewPos)), fog * fog);
+    color = mix(color, atmosphereColor(enigmaSafeNormalize(viewPos)), distanceFogAmount(length(viewPos)));
 #endif
     color = max(color, vec3(0.0));
     // Clouds between the camera and the geometry (seen from above the layer, or a peak inside

@@ -991,8 +991,8 @@ vec3 applyUnderwaterFog(vec3 color, float dist, float light) {
     return g * g;
 }
 
-// Distance fog amount 0..1 at `dist` blocks, the same curve deferred1 gives terrain (so water and
-// the shore behind it fade together): from FOG_START of the render distance (less in rain) to all
+// Distance fog amount 0..1 at `dist` blocks, for terrain (deferred1) and water alike, so water and
+// the shore behind it fade together: from DISTANCE_FOG_START of the render distance (less in rain) to all
 // of it, squared so the onset is gentle.
 const float DISTANCE_FOG_START = 0.55;
 const float DISTANCE_FOG_START_RAIN = 0.2;

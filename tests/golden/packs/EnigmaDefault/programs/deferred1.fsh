@@ -1378,42 +1378,78 @@ vec3 applyClouds(vec3 background, vec3 dir, float noise, float maxDistance, out 
     scattered *= fade;
     return background * transmittance + scattered;
 }
-#line 30 1
+#line 1 15
+// fog.glsl: distances through air or water -> fogged colours (border fog in air, squared-exponential
+// wavelength-dependent fog underwater).
+
+#line 6 15
+
+// Underwater extinction per block for red, green and blue: red light dies within a few blocks, blue
+// carries furthest, so distant things sink into blue-green.
+const vec3 UNDERWATER_EXTINCTION = vec3(0.060, 0.030, 0.022);
+
+// Colour of the water volume when lit by full daylight from above (linear HDR).
+const vec3 UNDERWATER_FOG_COLOR = vec3(0.012, 0.075, 0.150);
+
+// Fraction of colour that survives `dist` blocks of water, per channel: exp(-(k d)^2). The square
+// keeps nearby things clear and then closes in quickly, like a murky lake rather than thin haze.
+vec3 underwaterTransmittance(float dist) {
+    vec3 kd = UNDERWATER_EXTINCTION * UNDERWATER_FOG_DENSITY * max(dist, 0.0);
+    return exp(-kd * kd);
+}
+
+// Underwater fog over `color` (linear HDR) seen through `dist` blocks of water, the volume lit by
+// `light` (0..1: sky light reaching the eye times daylight). The mix happens on square roots, a
+// cheap gamma space, which lets the tint bite into midtones harder than a linear mix would.
+vec3 applyUnderwaterFog(vec3 color, float dist, float light) {
+    vec3 t = underwaterTransmittance(dist);
+    vec3 fog = UNDERWATER_FOG_COLOR * (0.08 + 0.92 * clamp(light, 0.0, 1.0));
+    vec3 g = mix(sqrt(fog), sqrt(max(color, vec3(0.0))), t);
+    return g * g;
+}
+
+// Distance fog amount 0..1 at `dist` blocks, for terrain (deferred1) and water alike, so water and
+// the shore behind it fade together: from DISTANCE_FOG_START of the render distance (less in rain) to all
+// of it, squared so the onset is gentle.
+const float DISTANCE_FOG_START = 0.55;
+const float DISTANCE_FOG_START_RAIN = 0.2;
+
+float distanceFogAmount(float dist) {
+    float start = mix(DISTANCE_FOG_START, DISTANCE_FOG_START_RAIN, rainStrength) * far;
+    float amount = smoothstep(start, far, dist);
+    return amount * amount;
+}
+#line 31 1
 
 in vec2 texcoord;
-
-// Distance fog: starts at this share of the render distance, complete at the render distance;
-// rain pulls the start in.
-const float FOG_START = 0.55;
-const float FOG_START_RAIN = 0.2;
 
 // colortex6: the same lit scene again, for gbuffers_water's reflections (water blends into
 // colortex0, so it must not also sample it: that would be a feedback loop). colortex7: the cloud
 // depth for composite1, only while there are volumetric clouds. Every pixel of both is written
 // here, so neither needs a clear.
-#line 43 1
+#line 39 1
 /* RENDERTARGETS: 0,6,7 */
 /*
 const int colortex7Format = RG16F;
 const bool colortex7Clear = false;
 */
-#line 51 1
+#line 47 1
 /*
 const int colortex6Format = RGBA16F;
 const bool colortex6Clear = false;
 */
 layout(location = 0) out vec4 outColor0;
 layout(location = 1) out vec4 outScene;
-#line 58 1
+#line 54 1
 layout(location = 2) out vec4 outCloudDepth;
-#line 60 1
+#line 56 1
 
 void writeOutputs(vec3 color, vec2 cloudDepth) {
     outColor0 = vec4(color, 1.0);
     outScene = vec4(color, 1.0);
-#line 65 1
+#line 61 1
     outCloudDepth = vec4(cloudDepth, 0.0, 1.0);
-#line 67 1
+#line 63 1
 }
 
 void main() {
@@ -1421,11 +1457,11 @@ void main() {
     float depth = texture(depthtex0, texcoord).r;
     if (depth >= 1.0) {
         vec2 cloudDepth = vec2(1.0, 0.0);
-#line 75 1
+#line 71 1
         vec3 skyDir = mat3(gbufferModelViewInverse) * enigmaSafeNormalize(enigmaScreenToView(vec3(texcoord, 1.0)));
         sky.rgb = applyClouds(sky.rgb, enigmaSafeNormalize(skyDir), interleavedGradientNoise(gl_FragCoord.xy),
                               CLOUD_MAX_DISTANCE, cloudDepth);
-#line 79 1
+#line 75 1
         writeOutputs(sky.rgb, cloudDepth);
         return;
     }
@@ -1456,12 +1492,12 @@ void main() {
     // Beyond the shadow map, trust the sky lightmap: open ground is lit, caves are not.
     float openSky = smoothstep(0.8, 0.95, skyLevel);
     vec3 shadow = vec3(openSky);
-#line 110 1
+#line 106 1
     vec3 playerNormal = mat3(gbufferModelViewInverse) * N;
     // Leaves and grass take light through themselves: bias them as if lit head-on.
     float biasNdotL = foliage ? 1.0 : NdotL;
     shadow = shadowLight(playerPos, playerNormal, biasNdotL, gl_FragCoord.xy, openSky);
-#line 115 1
+#line 111 1
     // A face turned from the light is in its own shadow, whatever the map says.
     if (!foliage) {
         shadow *= smoothstep(-0.05, 0.05, NdotL);
@@ -1471,39 +1507,37 @@ void main() {
     vec3 diffuse = direct * surfaceDiffuse(NdotL, mask);
 
     vec3 specular = vec3(0.0);
-#line 125 1
+#line 121 1
     specular = direct * specularTerm(N, V, L, surfaceRoughness(mask, wet));
-#line 127 1
+#line 123 1
 
     float ao = vertexAo;
-#line 130 1
+#line 126 1
     ao *= ambientOcclusion(texcoord, enigmaLinearizeDepth(depth), interleavedGradientNoise(gl_FragCoord.xy));
-#line 132 1
+#line 128 1
 
     // Block light comes from nearby sources, so occlusion dims it only half as much as sky light.
     vec3 ambient = (skyLight(skyLevel, skyAmbientColor()) + MIN_AMBIENT) * ao;
-#line 136 1
+#line 132 1
     // Under water the sky's light arrives through the water and takes its colour.
     ambient *= submergedLightColor(playerPos);
-#line 139 1
+#line 135 1
     ambient += blockLight(blockLevel) * mix(1.0, ao, 0.5);
     ambient = applyVisionEffects(ambient);
 
     vec3 color = albedo * (diffuse + ambient) + specular;
     color += albedo * emission * EMISSION_BRIGHTNESS;
 
-#line 146 1
-    float start = mix(FOG_START, FOG_START_RAIN, rainStrength) * far;
-    float fog = smoothstep(start, far, dist);
-    color = mix(color, skyWithGlare(viewDir), fog * fog);
-#line 150 1
+#line 142 1
+    color = mix(color, skyWithGlare(viewDir), distanceFogAmount(dist));
+#line 144 1
 
     color = max(color, vec3(0.0));
     // Clouds between the camera and the geometry (seen from above the layer, or a peak inside
     // it); those behind the geometry are hidden by it.
     vec2 cloudDepth = vec2(1.0, 0.0);
-#line 156 1
+#line 150 1
     color = applyClouds(color, enigmaSafeNormalize(playerPos), interleavedGradientNoise(gl_FragCoord.xy), dist, cloudDepth);
-#line 158 1
+#line 152 1
     writeOutputs(color, cloudDepth);
 }
