@@ -563,28 +563,60 @@ def _number(v: float) -> str:
 _INVALID_NS = 0xFFFFFFFF
 
 
+# Renderer strings of CPU rasterisers: their GL work is deferred and binned, so a timer query around
+# a pass's commands does not bracket the work they cause (it lands in a later pass, or at the finish).
+_CPU_RENDERERS = ("llvmpipe", "softpipe", "swrast", "lavapipe", "swiftshader")
+
+
+def timing_method_for(ctx) -> str:
+    """``"sync"`` on a CPU rasteriser (finish every pass, take wall time), ``"query"`` on a GPU."""
+    renderer = str(getattr(ctx, "info", {}).get("GL_RENDERER", "")).lower()
+    return "sync" if any(name in renderer for name in _CPU_RENDERERS) else "query"
+
+
 class PassTimer:
-    """One GL timer query per pass (``ctx.query(time=True)``), reused every frame.
+    """Per-pass GPU time, measured one of two ways.
+
+    ``query``: one GL timer query per pass (``ctx.query(time=True)``), reused every frame; the
+    GPU's own clock, with no stall between passes. ``sync``: ``glFinish`` before and after each
+    pass and the wall time between; on a CPU rasteriser that is exactly the device's time for the
+    pass, while a timer query would measure only the command submission.
 
     Attributes:
         available: False once the driver refused a timer query (then nothing is measured).
+        method: ``"query"`` or ``"sync"``.
     """
 
-    def __init__(self, ctx) -> None:
+    def __init__(self, ctx, method: str = "query") -> None:
+        if method not in ("query", "sync"):
+            raise ValueError(f"unknown timing method {method!r}")
         self.ctx = ctx
+        self.method = method
         self.available = True
         self._queries: dict[int, object] = {}
+        self._wall: dict[int, float] = {}
         self._ran: list[int] = []
 
     def start_frame(self) -> None:
         """Forget which passes ran in the previous frame."""
         self._ran = []
+        self._wall = {}
 
     @contextmanager
     def measure(self, index: int) -> Iterator[None]:
         """Time the GL work issued inside the block for pass ``index``."""
+        import time
+
         import moderngl
 
+        if self.method == "sync":
+            self.ctx.finish()
+            start = time.perf_counter()
+            yield
+            self.ctx.finish()
+            self._wall[index] = (time.perf_counter() - start) * 1e3
+            self._ran.append(index)
+            return
         query = self._queries.get(index)
         if query is None and self.available:
             try:
@@ -602,6 +634,9 @@ class PassTimer:
         """Milliseconds per pass id of the passes timed since :meth:`start_frame` (waits for the GPU)."""
         out: dict[str, float] = {}
         for index in self._ran:
+            if self.method == "sync":
+                out[_pass_key(passes, index)] = self._wall[index]
+                continue
             ns = int(self._queries[index].elapsed)
             if ns < 0 or ns >= _INVALID_NS:
                 continue
@@ -674,6 +709,9 @@ def timings_table(pipeline, timings: dict[str, float], frames: int | None = None
     title = "GPU time per pass"
     if frames:
         title += f" (median of {frames} frame{'s' if frames != 1 else ''})"
+    timer = getattr(pipeline, "_timer", None)
+    if timer is not None and timer.method == "sync":
+        title += ", each pass finished and wall-timed (CPU rasteriser)"
     table = Table(title=title, show_footer=True)
     table.add_column("pass", footer="total")
     table.add_column("kind")

@@ -410,6 +410,8 @@ class Pipeline:
         observers: Called after every pass (``after_pass(pipeline, index, spec)``) and at the end
             of each frame (``after_frame(pipeline)``); see :mod:`enigma_runtime.debug`.
         last_timings: Pass id -> GPU milliseconds of the last ``render(..., timings=True)``.
+        timing_method: ``"auto"`` (default), ``"query"`` or ``"sync"``: how those are measured
+            (:class:`enigma_runtime.debug.PassTimer`).
         cull_camera: A camera that culls terrain regions instead of the scene camera (debugging).
     """
 
@@ -444,6 +446,9 @@ class Pipeline:
         self.state_cache = StateCache(ctx)
         self.observers: list = []
         self.last_timings: dict[str, float] | None = None
+        # How `render(timings=True)` measures: "query" (GL timer queries), "sync" (finish + wall
+        # time per pass) or "auto" (sync on a CPU rasteriser, where queries mislead).
+        self.timing_method = "auto"
         self.cull_camera = None
         self._timer = None
         self._report_formats()
@@ -670,10 +675,13 @@ class Pipeline:
     # -- helpers -----------------------------------------------------------------------------
 
     def _pass_timer(self):
-        from .debug import PassTimer
+        from .debug import PassTimer, timing_method_for
 
-        if self._timer is None:
-            self._timer = PassTimer(self.ctx)
+        method = self.timing_method if self.timing_method != "auto" else timing_method_for(self.ctx)
+        if self._timer is None or self._timer.method != method:
+            if self._timer is not None:
+                self._timer.release()
+            self._timer = PassTimer(self.ctx, method)
         self._timer.start_frame()
         return self._timer
 

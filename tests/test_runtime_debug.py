@@ -549,6 +549,45 @@ def test_timings_per_pass_median_after_warm_up(gl, built, scene):
     pipe.release()
 
 
+class _FakeCtx:
+    def __init__(self, renderer):
+        self.info = {"GL_RENDERER": renderer}
+
+
+@pytest.mark.parametrize("renderer, method", [
+    ("llvmpipe (LLVM 15.0.6, 256 bits)", "sync"),
+    ("softpipe", "sync"),
+    ("NVIDIA H100 80GB HBM3/PCIe/SSE2", "query"),
+    ("AMD Radeon RX 7900 XTX (radeonsi, navi31, LLVM 17.0.6, DRM 3.57)", "query"),
+    ("", "query"),
+], ids=["llvmpipe", "softpipe", "nvidia", "radeonsi", "unknown"])
+def test_timing_method_follows_the_renderer(renderer, method):
+    from enigma_runtime.debug import timing_method_for
+
+    assert timing_method_for(_FakeCtx(renderer)) == method
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("method", ["query", "sync"])
+def test_both_timing_methods_time_every_pass(gl, built, scene, method):
+    import time
+
+    manifest, _ = built("blend")
+    pipe = _pipeline(gl, built, "blend")
+    pipe.timing_method = method
+    pipe.render(scene, meshes=NO_MESHES, atlas=WHITE_ATLAS, timings=True)
+    start = time.perf_counter()
+    pipe.render(scene, meshes=NO_MESHES, atlas=WHITE_ATLAS, timings=True)
+    wall_ms = (time.perf_counter() - start) * 1e3
+    assert pipe._timer.method == method
+    assert list(pipe.last_timings) == [p["id"] for p in manifest["passes"]]
+    assert all(v >= 0.0 for v in pipe.last_timings.values())
+    if method == "sync":
+        # Each pass is finished and timed on its own: the intervals lie inside the frame's wall time.
+        assert sum(pipe.last_timings.values()) <= wall_ms
+    pipe.release()
+
+
 @pytest.mark.gl
 def test_untimed_render_keeps_the_last_timings(gl, built, scene):
     pipe = _pipeline(gl, built, "constants")
