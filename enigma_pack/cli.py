@@ -371,6 +371,10 @@ from .cli_render import render as _render  # noqa: E402  (a command module; load
 
 main.add_command(_render)
 
+from .cli_bench import bench as _bench  # noqa: E402
+
+main.add_command(_bench)
+
 
 if __name__ == "__main__":  # pragma: no cover
     main()

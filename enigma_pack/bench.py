@@ -1,0 +1,375 @@
+"""A pack, its quality profiles and a scene set turned into per-pass GPU times and a speed/accuracy table.
+
+`enigma-pack bench` measures the trade a pack's profiles offer: what each costs per pass and per
+frame, and how far its image lands from a reference (by default the costliest profile, the closest
+the pack gets to its own ground truth). Every profile is built once, every scene rendered with
+per-pass timings (GL timer queries on a GPU; finish-and-wall-time on a CPU rasteriser), and the final
+images compared with the reference profile's, scene by scene.
+
+The error metric is the one the golden images use: per pixel the largest |ΔRGB| over the channels,
+in 0..255; a case reports its mean, the share of pixels off by more than 24, and the PSNR of the RGB
+image. This module renders but holds no click code; `cli_bench.py` is the command.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import statistics
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+PIXEL_TOL = 24
+
+
+@dataclass(frozen=True, slots=True)
+class ImageError:
+    """How far one image is from its reference.
+
+    Attributes:
+        mean: Mean over pixels of the largest per-channel |ΔRGB| (0..255).
+        share: Share of pixels whose largest |ΔRGB| exceeds :data:`PIXEL_TOL`.
+        psnr: Peak signal-to-noise ratio of the RGB image in dB (``inf`` when identical).
+    """
+
+    mean: float
+    share: float
+    psnr: float
+
+    def to_json(self) -> dict:
+        return {"mean": self.mean, "share": self.share, "psnr": None if math.isinf(self.psnr) else self.psnr}
+
+
+def image_error(image: np.ndarray, reference: np.ndarray) -> ImageError:
+    """Compare two ``(H, W, ≥3)`` uint8 images of the same size."""
+    a = image[..., :3].astype(np.int64)
+    b = reference[..., :3].astype(np.int64)
+    if a.shape != b.shape:
+        raise ValueError(f"image sizes differ: {a.shape} vs {b.shape}")
+    worst = np.abs(a - b).max(axis=2)
+    mse = float(((a - b) ** 2).mean())
+    psnr = math.inf if mse == 0.0 else 10.0 * math.log10(255.0 ** 2 / mse)
+    return ImageError(float(worst.mean()), float((worst > PIXEL_TOL).mean()), psnr)
+
+
+@dataclass(slots=True)
+class BenchCase:
+    """One profile on one scene.
+
+    Attributes:
+        profile: Profile name, or None for the pack's default selection.
+        scene: Scene name.
+        passes: Pass key -> median milliseconds over the measured frames, in pass order.
+        wall_ms: Median wall time of a whole ``render`` call (including the final read-back).
+        image: The last frame, ``(H, W, 4)`` uint8.
+        error: Against the reference profile's image of the same scene (None until compared).
+    """
+
+    profile: str | None
+    scene: str
+    passes: dict[str, float]
+    wall_ms: float
+    image: np.ndarray
+    error: ImageError | None = None
+
+    @property
+    def frame_ms(self) -> float:
+        return float(sum(self.passes.values()))
+
+    def to_json(self) -> dict:
+        return {"profile": self.profile, "scene": self.scene, "frame_ms": self.frame_ms, "wall_ms": self.wall_ms,
+                "passes": self.passes, "error": self.error.to_json() if self.error else None}
+
+
+@dataclass(slots=True)
+class BenchResult:
+    """Everything one bench run measured.
+
+    Attributes:
+        pack: The pack path as given.
+        renderer: GL renderer string.
+        method: ``"query"`` or ``"sync"`` (how pass times were taken).
+        size: Frame size.
+        frames: Measured frames per case (after ``warmup``).
+        warmup: Untimed frames rendered first.
+        profiles: Profiles in the order given (None = the default selection).
+        scenes: Scene names.
+        cases: One per (profile, scene).
+        reference: The profile the images are compared with.
+        pass_kinds: Pass key -> kind (``geometry``, ``fullscreen``, …) over every profile.
+    """
+
+    pack: str
+    renderer: str
+    method: str
+    size: tuple[int, int]
+    frames: int
+    warmup: int
+    profiles: list[str | None]
+    scenes: list[str]
+    cases: list[BenchCase] = field(default_factory=list)
+    reference: str | None = None
+    pass_kinds: dict[str, str] = field(default_factory=dict)
+
+    def case(self, profile: str | None, scene: str) -> BenchCase:
+        return next(c for c in self.cases if c.profile == profile and c.scene == scene)
+
+    def profile_ms(self, profile: str | None) -> float:
+        """Mean frame milliseconds of a profile over the scenes."""
+        return statistics.fmean(c.frame_ms for c in self.cases if c.profile == profile)
+
+    def profile_error(self, profile: str | None) -> tuple[float, float, float, float]:
+        """(mean |Δ| over scenes, worst scene's mean |Δ|, mean share over tolerance, worst-scene PSNR)."""
+        errors = [c.error for c in self.cases if c.profile == profile and c.error is not None]
+        if not errors:
+            return 0.0, 0.0, 0.0, math.inf
+        return (statistics.fmean(e.mean for e in errors), max(e.mean for e in errors),
+                statistics.fmean(e.share for e in errors), min(e.psnr for e in errors))
+
+    def by_cost(self) -> list[str | None]:
+        """Profiles from the cheapest to the costliest (mean frame time)."""
+        return sorted(self.profiles, key=self.profile_ms)
+
+    def pass_order(self) -> list[str]:
+        """Every pass key seen, in the order passes run (first profile that has it decides)."""
+        order: list[str] = []
+        for c in self.cases:
+            for key in c.passes:
+                if key not in order:
+                    order.append(key)
+        return order
+
+    def pass_ms(self, profile: str | None, key: str) -> float | None:
+        """Mean over scenes of a pass's median ms for a profile (None where the pass did not run)."""
+        values = [c.passes[key] for c in self.cases if c.profile == profile and key in c.passes]
+        return statistics.fmean(values) if values else None
+
+    def to_json(self) -> dict:
+        return {
+            "schema_version": 1,
+            "pack": self.pack,
+            "renderer": self.renderer,
+            "method": self.method,
+            "size": list(self.size),
+            "frames": self.frames,
+            "warmup": self.warmup,
+            "reference": self.reference,
+            "metric": f"per pixel max |ΔRGB| (0..255): mean, share > {PIXEL_TOL}, PSNR over RGB",
+            "profiles": [
+                {"profile": p, "frame_ms": self.profile_ms(p), "mean_error": self.profile_error(p)[0],
+                 "worst_error": self.profile_error(p)[1]}
+                for p in self.by_cost()
+            ],
+            "cases": [c.to_json() for c in self.cases],
+        }
+
+
+def profile_label(profile: str | None) -> str:
+    return profile if profile is not None else "default"
+
+
+def run_bench(pack: Path, profiles: list[str | None], scenes: list, size: tuple[int, int], diags, *,
+              frames: int = 3, warmup: int = 1, method: str = "auto", reference: str | None = None,
+              defines: dict | None = None, sub_bundle: str | None = None, fullscreen: str = "auto",
+              on_case: Callable[[str | None, str], None] | None = None) -> BenchResult | None:
+    """Build every profile of ``pack`` and render every scene with per-pass timings.
+
+    Args:
+        pack: Pack folder or zip.
+        profiles: Profiles to measure (None = the default selection).
+        scenes: Loaded scenes (``enigma_runtime.scene.Scene``).
+        size: Frame size.
+        diags: Collects build and runtime diagnostics.
+        frames: Measured frames per case; the pass times are their medians.
+        warmup: Untimed frames first (compilation and first-use allocation).
+        method: ``auto``, ``query`` or ``sync`` (``Pipeline.timing_method``).
+        reference: The profile images are compared with; default the costliest measured.
+        defines: Options set on top of every profile.
+        sub_bundle: Sub-bundle to build.
+        fullscreen: How eligible fullscreen passes run (``auto``, ``fragment``, ``compute``).
+        on_case: Called after each (profile, scene) case, for progress.
+
+    Returns:
+        The result, or None when a profile failed to build (the errors are in ``diags``).
+
+    Raises:
+        enigma_runtime.context.ContextError: No OpenGL context.
+        enigma_runtime.pipeline.PipelineError: A pass failed on the driver.
+    """
+    from enigma_runtime.context import create_context
+
+    gl = create_context()
+    try:
+        return _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, reference, defines,
+                    sub_bundle, fullscreen, on_case)
+    finally:
+        gl.release()
+
+
+def _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, reference, defines, sub_bundle,
+         fullscreen, on_case):
+    from enigma_runtime.debug import _pass_key
+    from enigma_runtime.mesh import build_scene_meshes
+    from enigma_runtime.pipeline import Pipeline, material_lookup
+
+    from .build import build_pack
+    from .manifest.build import load
+    from .resolve.resolver import Selection
+
+    result = BenchResult(str(pack), str(gl.info.get("GL_RENDERER", "?")), method, tuple(size), frames, warmup,
+                         list(profiles), [s.name for s in scenes])
+    meshes: dict = {}
+    with tempfile.TemporaryDirectory(prefix="enigma-bench-") as tmp:
+        for i, profile in enumerate(profiles):
+            out = Path(tmp) / f"p{i}"
+            built = build_pack(pack, out, Selection(profile=profile, defines=dict(defines or {}), sub_bundle=sub_bundle))
+            diags.extend(built.diagnostics)
+            if not built.ok:
+                return None
+            manifest = load(out)
+            pipe = Pipeline.from_manifest(manifest, out, gl, tuple(size), diagnostics=diags, fullscreen=fullscreen)
+            pipe.timing_method = method
+            try:
+                for index, spec in enumerate(pipe.passes):
+                    result.pass_kinds.setdefault(_pass_key(pipe.passes, index), str(spec.get("kind", "")))
+                lookup = material_lookup(manifest["materials"])
+                spr = float(manifest["settings"].get("sunPathRotation", 0.0) or 0.0)
+                for scene in scenes:
+                    key = (scene.name, spr, json.dumps(manifest["materials"], sort_keys=True))
+                    if key not in meshes:
+                        meshes[key] = build_scene_meshes(scene, lookup, sun_path_rotation=spr)
+                    result.cases.append(_measure(pipe, scene, meshes[key], profile, frames, warmup))
+                    if result.method == "auto" and pipe._timer is not None:
+                        result.method = pipe._timer.method
+                    if on_case is not None:
+                        on_case(profile, scene.name)
+            finally:
+                pipe.release()
+    result.reference = reference if reference is not None else max(result.profiles, key=result.profile_ms)
+    for case in result.cases:
+        case.error = image_error(case.image, result.case(result.reference, case.scene).image)
+    return result
+
+
+def _measure(pipe, scene, meshes, profile, frames: int, warmup: int) -> BenchCase:
+    import time
+
+    for _ in range(warmup):
+        pipe.render(scene, meshes=meshes)
+    samples: dict[str, list[float]] = {}
+    walls: list[float] = []
+    image = None
+    for _ in range(max(1, frames)):
+        start = time.perf_counter()
+        image = pipe.render(scene, meshes=meshes, timings=True)
+        walls.append((time.perf_counter() - start) * 1e3)
+        for key, ms in (pipe.last_timings or {}).items():
+            samples.setdefault(key, []).append(ms)
+    passes = {key: statistics.median(v) for key, v in samples.items()}
+    return BenchCase(profile, scene.name, passes, statistics.median(walls), image)
+
+
+# -- pictures ------------------------------------------------------------------------------------
+
+_PALETTE = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75),
+            (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207)]
+
+
+def tradeoff_plot(result: BenchResult, path: Path, size: tuple[int, int] = (720, 440)) -> Path:
+    """Draw frame time (x) against error vs the reference (y): one faint line per scene through
+    the profiles in cost order, and the mean over scenes as labelled points. Written as a PNG."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    w, h = size
+    left, right, top, bottom = 70, 30, 40, 60
+    img = Image.new("RGB", size, (255, 255, 255))
+    draw = ImageDraw.Draw(img)
+    font = ImageFont.load_default()
+    order = result.by_cost()
+    max_ms = max(result.profile_ms(p) for p in order) or 1.0
+    max_ms = max([max_ms] + [c.frame_ms for c in result.cases])
+    max_err = max([1.0] + [c.error.mean for c in result.cases if c.error is not None])
+
+    def xy(ms: float, err: float) -> tuple[float, float]:
+        return (left + (w - left - right) * ms / (max_ms * 1.08),
+                h - bottom - (h - top - bottom) * err / (max_err * 1.12))
+
+    # Axes with ticks at round numbers.
+    draw.line([(left, top), (left, h - bottom), (w - right, h - bottom)], fill=(0, 0, 0), width=1)
+    for value in _ticks(max_ms * 1.08):
+        x, _ = xy(value, 0)
+        draw.line([(x, h - bottom), (x, h - bottom + 4)], fill=(0, 0, 0))
+        draw.text((x - 10, h - bottom + 7), f"{value:g}", fill=(0, 0, 0), font=font)
+    for value in _ticks(max_err * 1.12):
+        _, y = xy(0, value)
+        draw.line([(left - 4, y), (left, y)], fill=(0, 0, 0))
+        draw.line([(left + 1, y), (w - right, y)], fill=(235, 235, 235))
+        draw.text((left - 40, y - 6), f"{value:g}", fill=(0, 0, 0), font=font)
+    draw.text((left + (w - left - right) // 2 - 90, h - 25), f"frame ms ({result.method}, {result.size[0]}x{result.size[1]})",
+              fill=(0, 0, 0), font=font)
+    draw.text((8, top - 28), f"mean |dRGB| vs {profile_label(result.reference)} (0..255)", fill=(0, 0, 0), font=font)
+    draw.text((w - right - 300, top - 28), f"{Path(result.pack).name} on {result.renderer[:34]}", fill=(90, 90, 90), font=font)
+    # One line per scene.
+    for i, scene in enumerate(result.scenes):
+        colour = _PALETTE[i % len(_PALETTE)]
+        faint = tuple(int(c + (255 - c) * 0.55) for c in colour)
+        pts = [xy(result.case(p, scene).frame_ms, result.case(p, scene).error.mean) for p in order]
+        if len(pts) > 1:
+            draw.line(pts, fill=faint, width=1)
+        for x, y in pts:
+            draw.ellipse([x - 2, y - 2, x + 2, y + 2], fill=faint)
+    # The mean over scenes, labelled.
+    means = [xy(result.profile_ms(p), result.profile_error(p)[0]) for p in order]
+    if len(means) > 1:
+        draw.line(means, fill=(0, 0, 0), width=2)
+    for p, (x, y) in zip(order, means):
+        draw.ellipse([x - 4, y - 4, x + 4, y + 4], fill=(0, 0, 0))
+        draw.text((x + 6, y - 14), profile_label(p), fill=(0, 0, 0), font=font)
+    # Legend of scenes.
+    for i, scene in enumerate(result.scenes[:10]):
+        colour = _PALETTE[i % len(_PALETTE)]
+        y = top + 4 + 12 * i
+        draw.line([(w - right - 190, y + 5), (w - right - 175, y + 5)], fill=colour, width=2)
+        draw.text((w - right - 170, y), scene[:28], fill=(60, 60, 60), font=font)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    img.save(path)
+    return path
+
+
+def _ticks(span: float) -> list[float]:
+    """About five round tick values from 0 to ``span``."""
+    if span <= 0:
+        return [0.0]
+    raw = span / 5
+    mag = 10 ** math.floor(math.log10(raw))
+    step = next(m * mag for m in (1, 2, 5, 10) if m * mag >= raw)
+    return [round(i * step, 10) for i in range(int(span / step) + 1)]
+
+
+def contact_sheet(result: BenchResult, path: Path) -> Path:
+    """Every case's image in a grid: profiles (cheapest first) as rows, scenes as columns, with labels."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    order = result.by_cost()
+    w, h = result.size
+    label_w, label_h = 90, 14
+    sheet = Image.new("RGB", (label_w + w * len(result.scenes), label_h + h * len(order)), (255, 255, 255))
+    draw = ImageDraw.Draw(sheet)
+    font = ImageFont.load_default()
+    for j, scene in enumerate(result.scenes):
+        draw.text((label_w + j * w + 2, 1), scene[: max(4, w // 6)], fill=(0, 0, 0), font=font)
+    for i, profile in enumerate(order):
+        case_err = result.profile_error(profile)[0]
+        draw.text((2, label_h + i * h + 2), profile_label(profile), fill=(0, 0, 0), font=font)
+        draw.text((2, label_h + i * h + 16), f"{result.profile_ms(profile):.1f} ms", fill=(80, 80, 80), font=font)
+        draw.text((2, label_h + i * h + 30), f"|d| {case_err:.1f}", fill=(80, 80, 80), font=font)
+        for j, scene in enumerate(result.scenes):
+            image = Image.fromarray(result.case(profile, scene).image[..., :3])
+            sheet.paste(image, (label_w + j * w, label_h + i * h))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    sheet.save(path)
+    return path
