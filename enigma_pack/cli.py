@@ -375,6 +375,10 @@ from .cli_bench import bench as _bench  # noqa: E402
 
 main.add_command(_bench)
 
+from .cli_check import check as _check  # noqa: E402
+
+main.add_command(_check)
+
 
 if __name__ == "__main__":  # pragma: no cover
     main()

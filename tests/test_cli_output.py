@@ -69,7 +69,7 @@ def test_every_code_is_explained(runner, code):
 def test_code_bands_match_stage_areas():
     bands = {"pack": "1", "preprocessor": "1", "directives": "1", "expressions": "1", "materials": "1",
              "includes": "2", "options": "2", "properties": "2", "plan": "2", "programs": "2",
-             "lint": "3", "lint_glsl": "3", "gl": "4", "runtime": "4"}
+             "lint": "3", "lint_glsl": "3", "gl": "4", "runtime": "4", "check": "5", "bench": "5"}
     for code, info in registry().items():
         assert code[2] == bands[info.area], (code, info.area)
 

@@ -404,3 +404,21 @@ def test_ablation_clouds_block_the_light_shafts(gl, tmp_path):
     ratio_gap = shafts[gap & lit].mean() / shafts_clear[gap & lit].mean()
     assert ratio_body < 0.35, ratio_body
     assert ratio_gap > 0.5, ratio_gap
+
+
+def test_ablation_underwater_shafts_come_from_the_sun_through_the_surface(gl, tmp_path):
+    """Under water the shafts add light only looking towards the sun (nothing where the view ray
+    points away from it), and switching them off removes exactly that light."""
+    steps = ("composite", "composite1")
+    shot = _shot(gl, tmp_path, "showcase_underwater_shafts", QUIET, hdr_after=steps)
+    shafts = _luma(shot.hdr["composite1"] - shot.hdr["composite"])
+    assert shafts.min() >= -1e-4
+    sun = np.asarray(shot.uniforms.values["sunPosition"], np.float64)
+    facing = shot.view_directions() @ (sun / np.linalg.norm(sun))
+    towards, away = facing > 0.5, facing < 0.0
+    assert towards.mean() > 0.05 and away.mean() > 0.05, "the shot should see both sides of the sun"
+    assert np.all(shafts[away] == 0.0)
+    assert shafts[towards].mean() > 0.01, shafts[towards].mean()
+    # Turning the shafts off removes exactly this light and nothing else.
+    off = _shot(gl, tmp_path, "showcase_underwater_shafts", {**QUIET, "VOLUMETRIC_LIGHT": "false"}, hdr_after=steps)
+    np.testing.assert_array_equal(off.hdr["composite1"], off.hdr["composite"])

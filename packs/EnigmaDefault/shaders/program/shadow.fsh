@@ -31,11 +31,16 @@ void main() {
     }
     vec3 transmitted = vec3(1.0);
     vec3 underwater = vec3(1.0);
+    // shadowcolor1.a: how strongly the light beneath this caster is focused, over 2 (1 = even),
+    // so the light shafts under water carry the caustic pattern down into the volume.
+    float focus = 0.5;
     if (material == MAT_WATER) {
         underwater = WATER_LIGHT_COLOR;
         float caustic = 1.0;
 #ifdef WATER_CAUSTICS
-        caustic = mix(CAUSTIC_TROUGH, 1.0, causticPattern(worldPos.xz, frameTimeCounter));
+        float pattern = causticPattern(worldPos.xz, frameTimeCounter);
+        caustic = mix(CAUSTIC_TROUGH, 1.0, pattern);
+        focus = mix(0.12, 1.0, pattern);
 #endif
         transmitted = WATER_LIGHT_COLOR * caustic;
     } else if (material == MAT_GLASS || material == MAT_ICE) {
@@ -44,5 +49,5 @@ void main() {
         underwater = transmitted;
     }
     outTint = vec4(transmitted, 1.0);
-    outUnderwater = vec4(underwater, 1.0);
+    outUnderwater = vec4(underwater, focus);
 }

@@ -1192,9 +1192,11 @@ vec3 applyClouds(vec3 background, vec3 dir, float noise, float maxDistance, out 
 
 // Scattering per block of air and of water: how quickly a long ray fills up with light.
 const float VL_AIR_DENSITY = 0.001;
-const float VL_WATER_DENSITY = 0.008;
+const float VL_WATER_DENSITY = 0.02;
 // Rays under water stop here: further water is fog anyway.
 const float VL_WATER_DISTANCE = 80.0;
+// Per block of water above a sample, the share of the shaft's light lost on the way down.
+const float VL_WATER_DEPTH_FALLOFF = 0.06;
 
 // Directional modulation: a forward-scattering lobe on VdotL, so shafts show looking towards the
 // light and the air does not glow looking away from it.
@@ -1217,7 +1219,7 @@ vec3 vlLightColor(bool underwater) {
 // Light scattered towards the eye along the ray from the camera to `playerEnd` (player space).
 // `dither` (0..1, per pixel) shifts the samples so banding turns into fine grain.
 vec3 volumetricLight(vec3 playerEnd, float dither, bool underwater) {
-#line 52 9
+#line 54 9
     float total = length(playerEnd);
     if (total < EPSILON) {
         return vec3(0.0);
@@ -1238,23 +1240,32 @@ vec3 volumetricLight(vec3 playerEnd, float dither, bool underwater) {
         if (any(lessThan(s, vec3(0.0))) || any(greaterThan(s, vec3(1.0)))) {
             // Outside the map: open air, but nothing to colour it under water.
             float air = 1.0;
-#line 73 9
-            air = cloudShadow(cameraPosition + p, lightDir);
 #line 75 9
+            air = cloudShadow(cameraPosition + p, lightDir);
+#line 77 9
             lit += underwater ? vec3(0.0) : vec3(air);
             continue;
         }
         float open = step(s.z, texture(shadowtex0, s.xy).r);
-#line 80 9
-        // Clouds between this sample and the light: shafts through the gaps, not through bodies.
-        // (Only a sample the map lets light reach needs the lookup.)
-        if (open > 0.0) {
-            open *= cloudShadow(cameraPosition + p, lightDir);
-        }
-#line 86 9
         float opaque = step(s.z, texture(shadowtex1, s.xy).r);
         // Only samples behind a translucent caster need its colour.
-        vec3 through = opaque > open ? (opaque - open) * texture(shadowcolor1, s.xy).rgb : vec3(0.0);
+        vec3 through = vec3(0.0);
+        if (opaque > open) {
+            vec4 water = texture(shadowcolor1, s.xy);
+            // The light's colour under the caster, focused into the caustic pattern (alpha × 2), and
+            // dimmed with the depth of water above this sample: deep water gets less of the sun.
+            float below = max(s.z - texture(shadowtex0, s.xy).r, 0.0) / shadowDepthPerBlock();
+            through = (opaque - open) * water.rgb * (2.0 * water.a) * exp(-VL_WATER_DEPTH_FALLOFF * below);
+        }
+#line 92 9
+        // Clouds between this sample and the light: shafts through the gaps, not through bodies.
+        // (Only a sample some light reaches needs the lookup.)
+        if (opaque > 0.0) {
+            float cloud = cloudShadow(cameraPosition + p, lightDir);
+            open *= cloud;
+            through *= cloud;
+        }
+#line 100 9
         if (underwater) {
             // Light scattered far away is absorbed again on its way back to the eye: weight each
             // sample by the water's own transmittance over its distance.
@@ -1267,7 +1278,7 @@ vec3 volumetricLight(vec3 playerEnd, float dither, bool underwater) {
         lit *= (1.0 - exp(-VL_AIR_DENSITY * len)) / float(VL_SAMPLES);
     }
     return lit * vlLightColor(underwater) * phase;
-#line 104 9
+#line 115 9
 }
 #line 1 14
 // rainbow.glsl: a view direction, the sun and the rain -> the colour of a primary rainbow, an arc

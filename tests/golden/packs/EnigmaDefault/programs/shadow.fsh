@@ -653,12 +653,17 @@ void main() {
     }
     vec3 transmitted = vec3(1.0);
     vec3 underwater = vec3(1.0);
+    // shadowcolor1.a: how strongly the light beneath this caster is focused, over 2 (1 = even),
+    // so the light shafts under water carry the caustic pattern down into the volume.
+    float focus = 0.5;
     if (material == MAT_WATER) {
         underwater = WATER_LIGHT_COLOR;
         float caustic = 1.0;
-#line 38 1
-        caustic = mix(CAUSTIC_TROUGH, 1.0, causticPattern(worldPos.xz, frameTimeCounter));
-#line 40 1
+#line 41 1
+        float pattern = causticPattern(worldPos.xz, frameTimeCounter);
+        caustic = mix(CAUSTIC_TROUGH, 1.0, pattern);
+        focus = mix(0.12, 1.0, pattern);
+#line 45 1
         transmitted = WATER_LIGHT_COLOR * caustic;
     } else if (material == MAT_GLASS || material == MAT_ICE) {
         // Light keeps more of its strength through clear blocks than through their texture's alpha.
@@ -666,5 +671,5 @@ void main() {
         underwater = transmitted;
     }
     outTint = vec4(transmitted, 1.0);
-    outUnderwater = vec4(underwater, 1.0);
+    outUnderwater = vec4(underwater, focus);
 }

@@ -1,0 +1,122 @@
+"""`enigma-pack check`: the command line of the CI gate (:mod:`enigma_pack.check`) turned into
+diagnostics, a table, workflow annotations and an exit code.
+
+Exit codes: 0 every case passed (warnings allowed), 1 a case failed or an error was reported, 2 usage
+errors (click's). Nothing here imports moderngl until the command runs.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+
+import click
+
+__all__ = ["check"]
+
+
+def _size_option(ctx, param, value):
+    from .cli_render import _size_option as parse
+
+    return parse(ctx, param, value)
+
+
+@click.command("check")
+@click.argument("pack", type=click.Path(exists=True, path_type=Path))
+@click.option("--scene", "scenes", multiple=True, metavar="NAME|FILE",
+              help="Scene to check (repeatable): a built-in name or a YAML file (default: `scenes:` of "
+                   "enigma-check.yaml, else `default`).")
+@click.option("--profile", "profiles", multiple=True, metavar="NAME",
+              help="Profile to check (repeatable; `default` is the pack's default selection).")
+@click.option("--size", "size", metavar="WxH", callback=_size_option, help="Render size (default: 160x90).")
+@click.option("--goldens", "goldens", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
+              help="Goldens folder (default: `goldens:` of enigma-check.yaml, else PACK/goldens).")
+@click.option("--update-goldens", is_flag=True, help="Record every rendered case as its golden (atomically) and pass.")
+@click.option("--report", "report_dir", type=click.Path(file_okay=False, path_type=Path), default=Path("check-report"),
+              show_default=True, metavar="DIR", help="Report folder (results.json, index.html, images).")
+@click.option("--no-lint", is_flag=True, help="Skip the lint step.")
+@click.option("--format", "fmt", type=click.Choice(["full", "concise", "json", "github"]), default=None,
+              help="Output format (default: full on a terminal, concise otherwise); json prints results.json.")
+def check(pack: Path, scenes, profiles, size, goldens, update_goldens, report_dir, no_lint, fmt) -> None:
+    """CI gate: lint PACK, build each profile, render each scene and compare with the goldens; write a report.
+
+    Settings come from PACK/enigma-check.yaml (`scenes`, `profiles`, `size`, `goldens`, `tolerance`);
+    options override them.
+    """
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from . import console
+    from .check import CheckOptions, run_check
+    from .cli import _fmt
+
+    fmt = _fmt(fmt)
+    options = CheckOptions(scenes=tuple(scenes), profiles=tuple(profiles), size=size, goldens=goldens,
+                           update_goldens=update_goldens, report=report_dir, lint=not no_lint)
+    err = console.stderr()
+    with Progress(
+        TextColumn("[progress.description]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+        console=err, transient=True, disable=not err.is_terminal,
+    ) as bar:
+        tasks: dict[str, object] = {}
+
+        def progress(step: str, done: int, total: int, what: str) -> None:
+            if step not in tasks:
+                if step == "cases" and "lint" in tasks:
+                    bar.remove_task(tasks.pop("lint"))
+                tasks[step] = bar.add_task(step, total=None)
+            bar.update(tasks[step], description=what[:60], completed=done, total=total)
+
+        result = run_check(pack, options, progress)
+    _print(result, pack, fmt)
+    sys.exit(0 if result.ok else 1)
+
+
+def _print(result, pack: Path, fmt: str) -> None:
+    from rich.table import Table
+    from rich.text import Text
+
+    from . import console
+    from .check import FAILING, RENDERER_DIFFERS, github_summary, summary_line
+    from .cli import report
+
+    out, err = console.stdout(), console.stderr()
+    # json: stdout carries results.json alone, so diagnostics go to stderr as concise lines.
+    report(result.diagnostics, pack, "concise" if fmt == "json" else fmt)
+    if fmt == "json":
+        out.print(Text(json.dumps(result.to_json(), indent=2)), soft_wrap=True)
+    elif result.cases:
+        table = Table(title=f"enigma-pack check — {result.renderer or 'no renderer'}, "
+                            f"{result.size[0]}x{result.size[1]}")
+        table.add_column("profile")
+        table.add_column("scene")
+        table.add_column("status")
+        table.add_column("mean |Δ|", justify="right")
+        table.add_column(f"share > {result.tolerance.pixel}", justify="right")
+        for c in result.cases:
+            style = "diag.error" if c.status in FAILING else ("diag.warning" if c.status == RENDERER_DIFFERS else "result.ok")
+            table.add_row(c.profile, c.scene, Text(c.status, style=style),
+                          "–" if c.mean is None else f"{c.mean:.2f}", "–" if c.share is None else f"{c.share:.2%}")
+        out.print(table)
+        for c in result.cases:
+            if c.status in FAILING or c.status == RENDERER_DIFFERS:
+                out.print(Text(f"{c.name}: {c.status} {c.code or ''} {c.message}".replace("  ", " ")), soft_wrap=True)
+    if fmt == "github":
+        for c in result.cases:
+            if c.status in FAILING or c.status == RENDERER_DIFFERS:
+                kind = "error" if c.status in FAILING else "warning"
+                msg = f"{c.name}: {c.status} {c.message}".replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+                err.print(Text(f"::{kind} title=enigma-pack check::{msg}"), soft_wrap=True)
+        summary = os.environ.get("GITHUB_STEP_SUMMARY")
+        if summary:
+            try:
+                with open(summary, "a", encoding="utf-8") as fh:
+                    fh.write(github_summary(result))
+            except OSError as exc:
+                err.print(Text(f"cannot append to $GITHUB_STEP_SUMMARY `{summary}`: {exc.strerror or exc}"),
+                          soft_wrap=True)
+    line = summary_line(result)
+    if result.report is not None:
+        line += f" — report: {result.report / 'index.html'}"
+    err.print(Text(line, style="result.ok" if result.ok else "diag.error"), soft_wrap=True)
