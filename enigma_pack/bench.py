@@ -276,7 +276,7 @@ def _measure(pipe, scene, meshes, profile, frames: int, warmup: int) -> BenchCas
 # -- pictures ------------------------------------------------------------------------------------
 
 _PALETTE = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75),
-            (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207)]
+            (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207), (0, 0, 128), (128, 128, 0)]
 
 
 def tradeoff_plot(result: BenchResult, path: Path, size: tuple[int, int] = (720, 440)) -> Path:
@@ -330,7 +330,7 @@ def tradeoff_plot(result: BenchResult, path: Path, size: tuple[int, int] = (720,
         draw.ellipse([x - 4, y - 4, x + 4, y + 4], fill=(0, 0, 0))
         draw.text((x + 6, y - 14), profile_label(p), fill=(0, 0, 0), font=font)
     # Legend of scenes.
-    for i, scene in enumerate(result.scenes[:10]):
+    for i, scene in enumerate(result.scenes[: len(_PALETTE)]):
         colour = _PALETTE[i % len(_PALETTE)]
         y = top + 4 + 12 * i
         draw.line([(w - right - 190, y + 5), (w - right - 175, y + 5)], fill=colour, width=2)
