@@ -33,6 +33,8 @@ import numpy as np
 from enigma_pack.diagnostics import Diagnostic, Diagnostics, Span
 
 from .capture import read_rgba8, read_texture
+from .compat import to_core
+from .unused import remove_unused_functions
 from .context import IndexedGL
 from .lowering import FULLSCREEN_MODES, FullscreenLowering, LoweringEntry
 from .mipmaps import MipmapGenerator, image_format
@@ -160,7 +162,12 @@ class ProgramError(PipelineError):
             diags.emit(code, span, f"{subject}: {message}", notes=[f"driver: `{raw.strip()}`"])
             emitted = True
         if not emitted:
-            diags.emit(code, fallback, str(self), notes=[f"driver: `{ln.strip()}`" for ln in self.log.splitlines() if ln.strip()][:8])
+            # Errors without a position (link limits such as "Too much shared memory used") still
+            # say what went wrong: use them as the message rather than the bare "Linker failed".
+            bare = [m.group(1).strip() for m in (_BARE_ERROR.match(ln) for ln in self.log.splitlines()) if m]
+            subject = f"{self.stage} shader of `{self.program}`" if self.stage else f"Linking `{self.program}`"
+            message = f"{subject}: {'; '.join(bare)}" if bare else str(self)
+            diags.emit(code, fallback, message, notes=[f"driver: `{ln.strip()}`" for ln in self.log.splitlines() if ln.strip()][:8])
         return diags.sorted()
 
 
@@ -171,6 +178,9 @@ _LOG_PATTERNS = (
     re.compile(r"^\s*(?P<file>\d+)\((?P<line>\d+)\)\s*:\s*(?P<sev>error|warning)\s*(?:[A-Z]\d+)?\s*:?\s*(?P<msg>.*)$", re.I),
     re.compile(r"^\s*(?P<sev>ERROR|WARNING):\s*(?P<file>\d+):(?P<line>\d+):\s*(?P<msg>.*)$", re.I),
 )
+
+
+_BARE_ERROR = re.compile(r"^\s*(?:error|ERROR)\s*(?:[A-Z]\d+)?\s*:\s*(.+)$")
 
 
 def _parse_log_line(raw: str) -> tuple[int, int | None, str, str] | None:
@@ -446,6 +456,8 @@ class Pipeline:
         self.state_cache = StateCache(ctx)
         self.observers: list = []
         self.last_timings: dict[str, float] | None = None
+        # Program key -> stages rewritten from the compatibility profile (runtime/compat.py).
+        self.compat_programs: dict[str, list[str]] = {}
         # How `render(timings=True)` measures: "query" (GL timer queries), "sync" (finish + wall
         # time per pass) or "auto" (sync on a CPU rasteriser, where queries mislead).
         self.timing_method = "auto"
@@ -536,6 +548,18 @@ class Pipeline:
 
         stages = record.get("stages") or {}
         texts = {stage: self._read_stage(rec) for stage, rec in stages.items()}
+        # As Iris does before compiling: functions `main` cannot reach are removed (real packs keep
+        # helpers naming uniforms a program never declares), then compatibility-profile stages are
+        # rewritten for the core context. Both keep every line where it was.
+        rewritten = []
+        for stage, text in texts.items():
+            text = texts[stage] = remove_unused_functions(text)[0]
+            core = to_core(text, stage)
+            if core.changed:
+                texts[stage] = core.text
+                rewritten.append(stage)
+        if rewritten:
+            self.compat_programs[key] = rewritten
         try:
             if "compute" in texts:
                 program = self.ctx.compute_shader(texts["compute"])

@@ -1,0 +1,266 @@
+"""Compatibility-profile GLSL turned into core-profile GLSL with the same lines, for the core context.
+
+Most Iris/OptiFine packs are written against the compatibility profile (`#version 120`, or
+`#version 400 compatibility`): fixed-function inputs (`gl_Vertex`, `gl_MultiTexCoord0`, `gl_Color`),
+matrices (`gl_ModelViewMatrix`, `gl_TextureMatrix[1]`), legacy outputs (`gl_FragData[i]`) and
+functions (`texture2D`). The runtime renders with a core context, and Iris itself rewrites such
+programs before compiling them; this module does the same job, written for this project from the
+GLSL specifications (the legacy names and what they mean, GLSL 1.20 / 4.60 §7), not from Iris.
+
+Every rewrite keeps the line numbers: replacements happen inside their line, `#extension` lines are
+moved to the top and leave an empty line behind, and the declarations the rewrites need are added
+right after `#version`, followed by a `#line` directive that puts the rest back on its original
+numbers. So driver messages keep pointing at the right pack lines through the manifest's source map. A text that already is core profile
+(`#version 150` or newer without `compatibility`) is returned unchanged.
+
+Only what the runtime feeds is mapped: its vertex attributes (`vaPosition`, `vaColor`, `vaUV0`,
+`vaUV2`, `vaNormal`) and matrix uniforms (`modelViewMatrix`, `projectionMatrix`, `normalMatrix`,
+`textureMatrix`, their inverses, `chunkOffset`), and the fog uniforms it computes.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+_VERSION = re.compile(r"^[ \t]*#[ \t]*version[ \t]+(\d+)(?:[ \t]+(\w+))?[ \t]*$", re.M)
+_EXTENSION = re.compile(r"^[ \t]*#[ \t]*extension\b.*$")
+_IF = re.compile(r"^[ \t]*#[ \t]*(if|ifdef|ifndef)\b")
+_ENDIF = re.compile(r"^[ \t]*#[ \t]*endif\b")
+
+# The light map's texture matrix: OptiFine's lightmap coordinates run 0..240 (levels × 16); the
+# matrix maps them onto the centres of a 16-texel lightmap (coord / 256 + 1/32).
+_LIGHTMAP_MATRIX = ("mat4(vec4(0.00390625, 0.0, 0.0, 0.0), vec4(0.0, 0.00390625, 0.0, 0.0), "
+                    "vec4(0.0, 0.0, 0.00390625, 0.0), vec4(0.03125, 0.03125, 0.03125, 1.0))")
+
+# name -> (replacement, declarations it needs)
+_VERTEX_INPUTS = {
+    "gl_Vertex": ("vec4(vaPosition + chunkOffset, 1.0)", ("in vec3 vaPosition;", "uniform vec3 chunkOffset;")),
+    "gl_Color": ("vaColor", ("in vec4 vaColor;",)),
+    "gl_MultiTexCoord0": ("vec4(vaUV0, 0.0, 1.0)", ("in vec2 vaUV0;",)),
+    "gl_MultiTexCoord1": ("vec4(vaUV2, 0.0, 1.0)", ("in ivec2 vaUV2;",)),
+    "gl_MultiTexCoord2": ("vec4(vaUV2, 0.0, 1.0)", ("in ivec2 vaUV2;",)),
+    "gl_Normal": ("vaNormal", ("in vec3 vaNormal;",)),
+}
+_MATRICES = {
+    "gl_ModelViewMatrix": ("modelViewMatrix", ("uniform mat4 modelViewMatrix;",)),
+    "gl_ModelViewMatrixInverse": ("modelViewMatrixInverse", ("uniform mat4 modelViewMatrixInverse;",)),
+    "gl_ProjectionMatrix": ("projectionMatrix", ("uniform mat4 projectionMatrix;",)),
+    "gl_ProjectionMatrixInverse": ("projectionMatrixInverse", ("uniform mat4 projectionMatrixInverse;",)),
+    "gl_ModelViewProjectionMatrix": ("(projectionMatrix * modelViewMatrix)",
+                                     ("uniform mat4 modelViewMatrix;", "uniform mat4 projectionMatrix;")),
+    "gl_NormalMatrix": ("normalMatrix", ("uniform mat3 normalMatrix;",)),
+}
+_FOG = {
+    "gl_Fog.color": ("vec4(fogColor, 1.0)", ("uniform vec3 fogColor;",)),
+    "gl_Fog.density": ("fogDensity", ("uniform float fogDensity;",)),
+    "gl_Fog.start": ("fogStart", ("uniform float fogStart;",)),
+    "gl_Fog.end": ("fogEnd", ("uniform float fogEnd;",)),
+    "gl_Fog.scale": ("(1.0 / (fogEnd - fogStart))", ("uniform float fogStart;", "uniform float fogEnd;")),
+}
+# Legacy texture functions -> their overloaded core names.
+_FUNCTIONS = {
+    "texture1D": "texture", "texture2D": "texture", "texture3D": "texture", "textureCube": "texture",
+    "texture2DLod": "textureLod", "texture3DLod": "textureLod", "textureCubeLod": "textureLod",
+    "texture2DGrad": "textureGrad", "texture2DGradARB": "textureGrad", "texture2DProj": "textureProj",
+    "texture2DProjLod": "textureProjLod", "texture2DLodARB": "textureLod", "texture2DRect": "texture",
+}
+# shadow2D returned a vec4 (the comparison in every channel); texture() on a shadow sampler a float.
+_SHADOW_FUNCTIONS = {"shadow2D": "texture", "shadow2DLod": "textureLod", "shadow2DProj": "textureProj"}
+
+
+@dataclass(slots=True)
+class CoreText:
+    """The result of :func:`to_core`.
+
+    Attributes:
+        text: Core-profile GLSL (the input itself when nothing needed rewriting).
+        changed: Whether anything was rewritten.
+        rewrites: What was rewritten, one short phrase each (for notes and tests).
+    """
+
+    text: str
+    changed: bool = False
+    rewrites: list[str] = field(default_factory=list)
+
+
+def _word(name: str) -> re.Pattern:
+    return re.compile(r"(?<![A-Za-z0-9_.])" + re.escape(name) + r"(?![A-Za-z0-9_])")
+
+
+def needs_core_rewrite(text: str) -> bool:
+    """True when ``text`` declares the compatibility profile or a pre-1.50 version."""
+    m = _VERSION.search(text)
+    if m is None:
+        return False
+    version, profile = int(m.group(1)), (m.group(2) or "").lower()
+    return profile == "compatibility" or (version < 150 and profile != "es")
+
+
+def _declared(text: str, name: str) -> bool:
+    return re.search(r"\b(?:in|uniform|attribute|varying|out)\b[^;{}]*\b" + re.escape(name) + r"\b", text) is not None
+
+
+def _wrap_calls(text: str, name: str, inner: str, rewrites: list[str]) -> str:
+    """``name(args)`` -> ``vec4(inner(args))``, with the argument parentheses matched."""
+    pattern = _word(name)
+    out, pos = [], 0
+    for m in pattern.finditer(text):
+        j = m.end()
+        while j < len(text) and text[j] in " \t":
+            j += 1
+        if j >= len(text) or text[j] != "(" or m.start() < pos:
+            continue
+        depth, k = 0, j
+        while k < len(text):
+            if text[k] == "(":
+                depth += 1
+            elif text[k] == ")":
+                depth -= 1
+                if depth == 0:
+                    break
+            elif text[k] == "\n" and depth == 0:
+                break
+            k += 1
+        if k >= len(text) or text[k] != ")":
+            continue
+        out.append(text[pos:m.start()])
+        out.append(f"vec4({inner}{text[j:k + 1]})")
+        pos = k + 1
+        rewrites.append(f"{name}() -> vec4({inner}())")
+    out.append(text[pos:])
+    return "".join(out)
+
+
+def to_core(text: str, stage: str) -> CoreText:
+    """Rewrite compatibility-profile GLSL of one ``stage`` (``vertex``, ``fragment``, ``geometry``,
+    ``tess_control``, ``tess_eval``, ``compute``) into core-profile GLSL with the same lines.
+
+    Examples:
+        >>> r = to_core("#version 120\\nvarying vec2 uv;\\nvoid main() { gl_FragColor = texture2D(tex, uv); }\\n", "fragment")
+        >>> print(r.text)
+        #version 330 core
+        layout(location = 0) out vec4 iris_FragData0;
+        #line 2
+        in vec2 uv;
+        void main() { iris_FragData0 = texture(tex, uv); }
+        <BLANKLINE>
+    """
+    if not needs_core_rewrite(text):
+        return CoreText(text)
+    rewrites: list[str] = []
+    m = _VERSION.search(text)
+    version = int(m.group(1))
+    head, body = text[:m.start()], text[m.end():]
+    new_version = f"#version {max(version, 330)} core"
+    rewrites.append(f"#version {version}{' ' + m.group(2) if m.group(2) else ''} -> {new_version[9:]}")
+
+    # #extension lines outside conditionals go right after #version (an empty line stays behind):
+    # declarations must follow every #extension.
+    extensions: list[str] = []
+    lines = body.split("\n")
+    depth = 0
+    for i, line in enumerate(lines):
+        if _IF.match(line):
+            depth += 1
+        elif _ENDIF.match(line):
+            depth = max(0, depth - 1)
+        elif depth == 0 and _EXTENSION.match(line):
+            extensions.append(line.strip())
+            lines[i] = ""
+    body = "\n".join(lines)
+
+    needed: list[str] = []
+
+    def need(decls) -> None:
+        for d in decls:
+            name = d.rstrip(";").split()[-1]
+            if d not in needed and not _declared(body, name):
+                needed.append(d)
+
+    def sub(name: str, replacement: str, decls=()) -> None:
+        nonlocal body
+        pattern = _word(name)
+        if pattern.search(body):
+            body = pattern.sub(replacement, body)
+            need(decls)
+            rewrites.append(f"{name} -> {replacement}")
+
+    # A sampler called `texture` (common in 1.20 packs) would hide the core function of that name.
+    texture_var = re.compile(r"(?<![A-Za-z0-9_.])texture(?![A-Za-z0-9_])(?!\s*\()")
+    if re.search(r"\buniform\s+sampler\w*\s+texture\s*;", body):
+        body = texture_var.sub("gtexture", body)
+        rewrites.append("sampler `texture` -> gtexture")
+
+    # Storage qualifiers of 1.20.
+    if stage == "vertex":
+        sub("attribute", "in")
+        sub("varying", "out")
+    elif stage == "fragment":
+        sub("varying", "in")
+
+    # Fixed-function vertex inputs and legacy varyings.
+    if stage == "vertex":
+        for name, (rep, decls) in _VERTEX_INPUTS.items():
+            sub(name, rep, decls)
+        if re.search(r"\bftransform\s*\(\s*\)", body):
+            body = re.sub(r"\bftransform\s*\(\s*\)", "(projectionMatrix * modelViewMatrix * vec4(vaPosition + chunkOffset, 1.0))", body)
+            need(("uniform mat4 projectionMatrix;", "uniform mat4 modelViewMatrix;", "in vec3 vaPosition;",
+                  "uniform vec3 chunkOffset;"))
+            rewrites.append("ftransform() -> projectionMatrix * modelViewMatrix * position")
+        sub("gl_FrontColor", "iris_FrontColor", ("out vec4 iris_FrontColor;",))
+        sub("gl_FogFragCoord", "iris_FogFragCoord", ("out float iris_FogFragCoord;",))
+        for k in sorted({int(x) for x in re.findall(r"\bgl_TexCoord\s*\[\s*(\d+)\s*\]", body)}):
+            body = re.sub(r"\bgl_TexCoord\s*\[\s*" + str(k) + r"\s*\]", f"iris_TexCoord{k}", body)
+            need((f"out vec4 iris_TexCoord{k};",))
+            rewrites.append(f"gl_TexCoord[{k}] -> iris_TexCoord{k}")
+    elif stage == "fragment":
+        sub("gl_Color", "iris_FrontColor", ("in vec4 iris_FrontColor;",))
+        sub("gl_FogFragCoord", "iris_FogFragCoord", ("in float iris_FogFragCoord;",))
+        for k in sorted({int(x) for x in re.findall(r"\bgl_TexCoord\s*\[\s*(\d+)\s*\]", body)}):
+            body = re.sub(r"\bgl_TexCoord\s*\[\s*" + str(k) + r"\s*\]", f"iris_TexCoord{k}", body)
+            need((f"in vec4 iris_TexCoord{k};",))
+            rewrites.append(f"gl_TexCoord[{k}] -> iris_TexCoord{k}")
+        # Legacy outputs: each constant index becomes an output at that location.
+        slots = sorted({int(x) for x in re.findall(r"\bgl_FragData\s*\[\s*(\d+)\s*\]", body)})
+        for k in slots:
+            body = re.sub(r"\bgl_FragData\s*\[\s*" + str(k) + r"\s*\]", f"iris_FragData{k}", body)
+            need((f"layout(location = {k}) out vec4 iris_FragData{k};",))
+            rewrites.append(f"gl_FragData[{k}] -> iris_FragData{k}")
+        if _word("gl_FragColor").search(body):
+            body = _word("gl_FragColor").sub("iris_FragData0", body)
+            need(("layout(location = 0) out vec4 iris_FragData0;",))
+            rewrites.append("gl_FragColor -> iris_FragData0")
+
+    # Matrices, in every stage.
+    for name, (rep, decls) in _MATRICES.items():
+        sub(name, rep, decls)
+    for k in sorted({int(x) for x in re.findall(r"\bgl_TextureMatrix\s*\[\s*(\d+)\s*\]", body)}):
+        pattern = r"\bgl_TextureMatrix\s*\[\s*" + str(k) + r"\s*\]"
+        if k == 0:
+            body = re.sub(pattern, "textureMatrix", body)
+            need(("uniform mat4 textureMatrix;",))
+        else:
+            body = re.sub(pattern, _LIGHTMAP_MATRIX, body)
+        rewrites.append(f"gl_TextureMatrix[{k}] -> {'textureMatrix' if k == 0 else 'the lightmap matrix'}")
+    for name, (rep, decls) in _FOG.items():
+        if name in body:
+            body = body.replace(name, rep)
+            need(decls)
+            rewrites.append(f"{name} -> {rep}")
+
+    # Texture functions.
+    for name, inner in _SHADOW_FUNCTIONS.items():
+        if _word(name).search(body):
+            body = _wrap_calls(body, name, inner, rewrites)
+    for name, rep in _FUNCTIONS.items():
+        sub(name, rep)
+
+    # Declarations (after the hoisted #extension lines) go between #version and the body, and a
+    # `#line` puts the body back on its own line numbers (GLSL 3.30+: the line after the directive
+    # is the number given), so the driver's messages still match the flattened file.
+    prelude = ""
+    if extensions or needed:
+        first_body_line = head.count("\n") + 2
+        prelude = "".join("\n" + line for line in extensions + needed) + f"\n#line {first_body_line}"
+    return CoreText(head + new_version + prelude + body, True, rewrites)
