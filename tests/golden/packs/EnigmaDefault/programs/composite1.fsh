@@ -498,8 +498,10 @@ vec2 enigmaScreenUV() {
 // | colortex3    | RGBA8   | 0,0,0,0   | r block light, g sky light, b vertex AO, a emission       |
 // | colortex4    | RGBA16F | 0,0,0,0   | bloom tile atlas (composite4)                             |
 // | colortex5    | RGBA16F | 0,0,0,0   | water tint rgb, a = water mask (gbuffers_water)           |
+// | colortex6    | RGBA16F | (none)    | lit opaque scene for reflections (deferred1)              |
+// | colortex7    | RG16F   | (none)    | cloud depth: transmittance, distance (deferred1, clouds)  |
 // | shadowcolor0 | RGBA8   | 1,1,1,1   | tint of light through translucent casters, with caustics  |
-// | shadowcolor1 | RGBA8   | 1,1,1,1   | colour of light under water                               |
+// | shadowcolor1 | RGBA8   | 1,1,1,1   | colour of light under water; a = caustic focus / 2        |
 //
 // shadowtex0 holds every caster, shadowtex1 only opaque ones. Both are plain `sampler2D` (no
 // hardware filtering): lib/shadow.glsl compares depths itself, so any program may read them.
