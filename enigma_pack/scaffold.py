@@ -111,6 +111,36 @@ profile.HIGH = VIGNETTE VIGNETTE_STRENGTH=0.35
 """
 
 
+_CHECK = """# enigma-check.yaml: what `enigma-pack check .` renders and compares with goldens/.
+# Write the goldens once with `enigma-pack check . --update-goldens` and commit them.
+scenes: [default, sunset]
+profiles: [LOW, HIGH]
+size: [160, 90]
+goldens: goldens
+tolerance: {mean: 1.5, pixel: 24, share: 0.01}
+"""
+
+_WORKFLOW = """# A CI gate for this pack: lint through Mesa's software GL driver, render the scenes of
+# enigma-check.yaml and compare them with goldens/ (commit those after `--update-goldens`).
+name: shaders
+on: [push, pull_request]
+jobs:
+  check:
+    runs-on: ubuntu-latest
+    steps:
+      - uses: actions/checkout@v4
+      - uses: actions/setup-python@v5
+        with: {python-version: "3.11"}
+      - run: sudo apt-get install -y libegl1 libgl1-mesa-dri
+      - run: pip install enigma-pack   # or the wheel / git URL you install it from
+      - run: enigma-pack lint . --all-profiles --format sarif > lint.sarif || true
+      - run: enigma-pack check . --format github
+      - if: always()
+        uses: actions/upload-artifact@v4
+        with: {name: check-report, path: check-report}
+"""
+
+
 def scaffold(dest: Path, name: str) -> list[Path]:
     """Write the scaffold into ``dest`` (which must not exist or be empty); return the files written."""
     if not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_. -]{0,63}", name):
@@ -125,7 +155,11 @@ def scaffold(dest: Path, name: str) -> list[Path]:
         "shaders/program/gbuffers_terrain.fsh": _FSH_TERRAIN,
         "shaders/program/deferred.fsh": _FSH_DEFERRED,
         "shaders/program/composite.fsh": _FSH_COMPOSITE,
-        "README.md": f"# {name}\n\nAn Enigma ShaderBundle. `enigma-pack lint .` checks it, `enigma-pack render .` previews it.\n",
+        "enigma-check.yaml": _CHECK,
+        ".github/workflows/shaders.yml": _WORKFLOW,
+        "README.md": f"# {name}\n\nAn Enigma ShaderBundle. `enigma-pack lint .` checks it, `enigma-pack render .` previews it,\n"
+                     "`enigma-pack check .` gates it against `goldens/` (run it once with `--update-goldens`;\n"
+                     "`.github/workflows/shaders.yml` runs it in CI).\n",
     }
     written = []
     for rel, text in files.items():

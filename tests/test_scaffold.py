@@ -34,3 +34,24 @@ def test_new_pack_lints_clean_and_renders(runner, tmp_path, monkeypatch):
     # darkened by the lighting (a depth texture sampled with comparison on would read 0 here).
     r_, g, b = im.getpixel((32, 2))
     assert b > 140 and b > r_, (r_, g, b)
+
+
+@pytest.mark.gl
+def test_new_pack_is_gated_by_check_from_the_start(runner, tmp_path, monkeypatch):
+    import yaml
+
+    monkeypatch.setenv("ENIGMA_PACK_CACHE", str(tmp_path / "cache"))
+    dest = tmp_path / "Gated"
+    assert runner.invoke(main, ["new", "Gated", "-o", str(dest)]).exit_code == 0
+    config = yaml.safe_load((dest / "enigma-check.yaml").read_text())
+    assert config["profiles"] == ["LOW", "HIGH"] and "default" in config["scenes"]
+    workflow = yaml.safe_load((dest / ".github" / "workflows" / "shaders.yml").read_text())
+    steps = [s.get("run", "") for s in workflow["jobs"]["check"]["steps"]]
+    assert any("enigma-pack check ." in s for s in steps) and any("libgl1-mesa-dri" in s for s in steps)
+    monkeypatch.chdir(dest)
+    # Small renders keep the test quick; the config's scenes and profiles still apply.
+    r = runner.invoke(main, ["check", ".", "--size", "48x27", "--update-goldens", "--format", "concise"])
+    assert r.exit_code == 0, r.output
+    assert len(list((dest / "goldens").rglob("*.png"))) == len(config["scenes"]) * len(config["profiles"])
+    r = runner.invoke(main, ["check", ".", "--size", "48x27", "--format", "concise"])
+    assert r.exit_code == 0 and r.output.count("PASS") == 4, r.output
