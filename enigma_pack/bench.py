@@ -45,15 +45,17 @@ class ImageError:
 
 
 def image_error(image: np.ndarray, reference: np.ndarray) -> ImageError:
-    """Compare two ``(H, W, ≥3)`` uint8 images of the same size."""
-    a = image[..., :3].astype(np.int64)
-    b = reference[..., :3].astype(np.int64)
-    if a.shape != b.shape:
-        raise ValueError(f"image sizes differ: {a.shape} vs {b.shape}")
-    worst = np.abs(a - b).max(axis=2)
-    mse = float(((a - b) ** 2).mean())
+    """Compare two ``(H, W, ≥3)`` uint8 images of the same size (the golden metric of
+    :func:`enigma_pack.check.compare`, plus the PSNR)."""
+    from .check import Tolerance, compare
+
+    if image[..., :3].shape != reference[..., :3].shape:
+        raise ValueError(f"image sizes differ: {image.shape} vs {reference.shape}")
+    c = compare(reference, image, Tolerance(pixel=PIXEL_TOL))
+    d = image[..., :3].astype(np.int64) - reference[..., :3].astype(np.int64)
+    mse = float((d * d).mean())
     psnr = math.inf if mse == 0.0 else 10.0 * math.log10(255.0 ** 2 / mse)
-    return ImageError(float(worst.mean()), float((worst > PIXEL_TOL).mean()), psnr)
+    return ImageError(c.mean, c.share, psnr)
 
 
 @dataclass(slots=True)
