@@ -716,7 +716,12 @@ def _rain_mesh(scene: Scene, world: World, camera: np.ndarray) -> Mesh:
     dx, dz = np.meshgrid(span, span, indexing="ij")
     keep = (dx * dx + dz * dz <= _RAIN_RADIUS * _RAIN_RADIUS) & ((dx != 0) | (dz != 0))
     # A fixed per-column lottery decides which columns rain at this strength.
-    lottery = np.random.default_rng(scene.world.seed + 97).random(dx.shape)
+    rng = np.random.default_rng(scene.world.seed + 97)
+    lottery = rng.random(dx.shape)
+    # Each column's streaks start at its own height and half the columns are mirrored, so the one
+    # rain tile repeated over a regular grid of columns does not line up into moiré diagonals.
+    phase = rng.random(dx.shape)[keep & (lottery < scene.rain)]
+    mirror = rng.random(dx.shape)[keep & (lottery < scene.rain)] < 0.5
     keep &= lottery < scene.rain
     x, z = (cx + dx)[keep], (cz + dz)[keep]
     blocks = world.blocks
@@ -735,7 +740,7 @@ def _rain_mesh(scene: Scene, world: World, camera: np.ndarray) -> Mesh:
     column = np.repeat(np.arange(len(x)), segments)
     first = np.cumsum(segments) - segments
     bottom = lo[column] + (np.arange(column.size) - first[column])
-    centre = np.stack([x[column] + 0.5, bottom + 0.5, z[column] + 0.5], axis=-1)
+    centre = np.stack([x[column] + 0.5, bottom + 0.5 + phase[column], z[column] + 0.5], axis=-1)
     # Each quad faces the camera horizontally (a cylindrical billboard, as the game draws rain).
     to_cam = camera[[0, 2]] - centre[:, [0, 2]]
     to_cam /= np.maximum(np.linalg.norm(to_cam, axis=1, keepdims=True), 1e-6)
@@ -747,7 +752,10 @@ def _rain_mesh(scene: Scene, world: World, camera: np.ndarray) -> Mesh:
     )
     colour = np.ones((len(corners), 4, 4))
     colour[..., 3] = 0.6 * scene.rain
-    uv, _ = _uv_in_tiles(np.full(len(corners), TILES["rain"]), _CUBE[0][1])
+    local = np.broadcast_to(_CUBE[0][1], (len(corners), 4, 2)).copy()
+    flip = mirror[column]
+    local[flip, :, 0] = 1.0 - local[flip, :, 0]
+    uv, _ = _uv_in_tiles(np.full(len(corners), TILES["rain"]), local)
     tangent = right / np.linalg.norm(right, axis=1, keepdims=True)
     return _plain_mesh(corners - camera, normal, tangent, uv, colour, origin=tuple(camera))
 

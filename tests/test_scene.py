@@ -757,3 +757,28 @@ def test_scene_side_never_imports_the_compiler():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     out = out.stdout.strip()
     assert out == ""
+
+
+def test_rain_columns_do_not_line_up_into_moire():
+    """Every rain column repeats one tile; each starts at its own height and about half are mirrored,
+    so the streaks of neighbouring columns do not align into diagonal lines across the view."""
+    s = load_scene("rain")
+    m = build_scene_meshes(s, lookup)["weather"]
+    pos = m.vertices["vaPosition"].reshape(-1, 4, 3) + np.asarray(m.origin, np.float32)
+    uv = m.vertices["vaUV0"].reshape(-1, 4, 2)
+    centre = pos.mean(axis=1)
+    columns = np.floor(centre[:, [0, 2]]).astype(int)
+    keys, inverse = np.unique(columns, axis=0, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    assert len(keys) > 20
+    # The vertical phase (bottom height modulo one block) is constant within a column ...
+    phase = np.mod(pos[:, :, 1].min(axis=1), 1.0)
+    per_column = [phase[inverse == k] for k in range(len(keys))]
+    assert all(np.ptp(p) < 1e-3 or np.ptp(np.mod(p + 0.5, 1.0)) < 1e-3 for p in per_column)
+    # ... and spread over the block between columns.
+    firsts = np.array([p[0] for p in per_column])
+    assert len(np.unique(np.round(firsts, 3))) > 0.8 * len(keys)
+    assert firsts.min() < 0.2 and firsts.max() > 0.8
+    # Mirrored quads run their texture right to left.
+    forwards = uv[:, 1, 0] > uv[:, 0, 0]
+    assert 0.3 < forwards.mean() < 0.7
