@@ -445,6 +445,10 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
         "blindness": 0.0,
         "darknessFactor": 0.0,
         "darknessLightFactor": 0.0,
+        # The End's sky flashes; the built-in world is the overworld, where they never happen.
+        "endFlashIntensity": 0.0,
+        "previousEndFlashIntensity": 0.0,
+        "endFlashPosition": (0.0, 0.0, 0.0),
         "nightVision": 0.0,
         "screenBrightness": 1.0,
         "playerMood": 0.0,

@@ -305,6 +305,7 @@ def test_users_of_a_broken_definition_are_dropped():
         ("int", "eyeBrightness.y"), ("float", "smooth(1, rainStrength, 2, 5)"), ("float", "if(a, 1, b, 2.5, 3)"),
         ("vec3", "if(hasCeiling, sunPosition, moonPosition)"), ("float", "max(1, 2, 3, viewWidth)"),
         ("bool", "in(worldTime, 1, 2, 3)"), ("bool", "between(sunAngle, 0.0, 0.5)"),
+        ("float", "min(endFlashIntensity, 0.5) * 2.0"), ("vec3", "endFlashPosition * previousEndFlashIntensity"),
     ],
     ids=lambda v: v,
 )
@@ -319,6 +320,18 @@ def test_iris_uniform_table_has_the_documented_types():
     assert IRIS_UNIFORMS["cameraPositionInt"] == "ivec3" and IRIS_UNIFORMS["eyeBrightnessSmooth"] == "ivec2"
     assert IRIS_UNIFORMS["is_sneaking"] == "bool" and IRIS_UNIFORMS["blendFunc"] == "ivec4"
     assert len(IRIS_UNIFORMS) > 120
+
+
+def test_runtime_gives_every_uniform_the_compiler_knows():
+    """A name custom uniforms may use must have a value when the runtime evaluates them (the
+    per-draw matrices are set per pass, the rest per frame)."""
+    from enigma_runtime.scene import load_scene
+    from enigma_runtime.uniforms import FrameState, frame_uniforms
+
+    frame = frame_uniforms(load_scene(None), {"settings": {}, "shadow": {}, "custom_uniforms": []}, (64, 36), FrameState())
+    per_pass = {"modelViewMatrix", "modelViewMatrixInverse", "normalMatrix", "projectionMatrix", "projectionMatrixInverse"}
+    assert set(IRIS_UNIFORMS) - per_pass <= set(frame.values), sorted(set(IRIS_UNIFORMS) - per_pass - set(frame.values))
+    assert frame.values["endFlashIntensity"] == 0.0  # the built-in world is the overworld
 
 
 def test_compiler_and_runtime_know_the_same_functions():

@@ -135,6 +135,10 @@ IRIS_UNIFORMS: dict[str, str] = {
     "blindness": "float",
     "darknessFactor": "float",
     "darknessLightFactor": "float",
+    # The End's sky flashes (Iris for Minecraft 1.21.9+); 0 elsewhere.
+    "endFlashIntensity": "float",
+    "previousEndFlashIntensity": "float",
+    "endFlashPosition": "vec3",
     "nightVision": "float",
     "screenBrightness": "float",
     "playerMood": "float",
