@@ -155,12 +155,15 @@ def test_a_compatibility_profile_pack_renders(make_pack, tmp_path, ctx):
     from enigma_runtime.scene import load_scene
 
     pack = make_pack({
-        "shaders/composite.vsh": "#version 120\nvarying vec2 uv;\nvoid main() {\n    gl_Position = ftransform();\n"
-                                 "    uv = (gl_TextureMatrix[0] * gl_MultiTexCoord0).xy;\n}\n",
-        "shaders/composite.fsh": "#version 120\nvarying vec2 uv;\nuniform sampler2D gcolor;\n"
+        "shaders/composite.vsh": "#version 120\nvarying vec2 uv;\nvarying vec2 lm;\nvarying vec4 tint;\nvoid main() {\n"
+                                 "    gl_Position = ftransform();\n"
+                                 "    uv = (gl_TextureMatrix[0] * gl_MultiTexCoord0).xy;\n"
+                                 "    lm = (gl_TextureMatrix[1] * gl_MultiTexCoord1).xy;\n"
+                                 "    tint = gl_Color * vec4(gl_NormalMatrix * gl_Normal, 1.0);\n}\n",
+        "shaders/composite.fsh": "#version 120\nvarying vec2 uv;\nvarying vec2 lm;\nvarying vec4 tint;\nuniform sampler2D gcolor;\n"
                                  "vec3 unusedHelper() { return vec3(notDeclaredAnywhere); }\n"
                                  "void main() {\n    vec4 c = texture2D(gcolor, uv);\n"
-                                 "/* DRAWBUFFERS:0 */\n    gl_FragData[0] = vec4(uv.x, 0.5, 0.25, 1.0) + c * 0.0;\n}\n",
+                                 "/* DRAWBUFFERS:0 */\n    gl_FragData[0] = vec4(uv.x, 0.5, 0.25, 1.0) + (c + vec4(lm, 0.0, 0.0) + tint) * 0.0;\n}\n",
     })
     out = tmp_path / "m"
     result = build_pack(pack, out)
