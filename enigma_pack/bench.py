@@ -102,6 +102,7 @@ class BenchResult:
         scenes: Scene names.
         cases: One per (profile, scene).
         reference: The profile the images are compared with.
+        failed: Profiles left out because their programs do not run on this driver.
         pass_kinds: Pass key -> kind (``geometry``, ``fullscreen``, …) over every profile.
     """
 
@@ -116,6 +117,7 @@ class BenchResult:
     cases: list[BenchCase] = field(default_factory=list)
     reference: str | None = None
     pass_kinds: dict[str, str] = field(default_factory=dict)
+    failed: list[str | None] = field(default_factory=list)
 
     def case(self, profile: str | None, scene: str) -> BenchCase:
         return next(c for c in self.cases if c.profile == profile and c.scene == scene)
@@ -160,6 +162,7 @@ class BenchResult:
             "frames": self.frames,
             "warmup": self.warmup,
             "reference": self.reference,
+            "failed": [profile_label(p) for p in self.failed],
             "metric": f"per pixel max |ΔRGB| (0..255): mean, share > {PIXEL_TOL}, PSNR over RGB",
             "profiles": [
                 {"profile": p, "frame_ms": self.profile_ms(p), "mean_error": self.profile_error(p)[0],
@@ -177,7 +180,8 @@ def profile_label(profile: str | None) -> str:
 def run_bench(pack: Path, profiles: list[str | None], scenes: list, size: tuple[int, int], diags, *,
               frames: int = 3, warmup: int = 1, method: str = "auto", reference: str | None = None,
               defines: dict | None = None, sub_bundle: str | None = None, fullscreen: str = "auto",
-              on_case: Callable[[str | None, str], None] | None = None) -> BenchResult | None:
+              on_case: Callable[[str | None, str], None] | None = None,
+              on_error: Callable[[str | None, Exception], None] | None = None) -> BenchResult | None:
     """Build every profile of ``pack`` and render every scene with per-pass timings.
 
     Args:
@@ -194,6 +198,9 @@ def run_bench(pack: Path, profiles: list[str | None], scenes: list, size: tuple[
         sub_bundle: Sub-bundle to build.
         fullscreen: How eligible fullscreen passes run (``auto``, ``fragment``, ``compute``).
         on_case: Called after each (profile, scene) case, for progress.
+        on_error: Called with (profile, PipelineError) for a profile whose programs do not compile
+            or link here; the profile is then left out (``result.failed``) and the run goes on.
+            Without it the error is raised.
 
     Returns:
         The result, or None when a profile failed to build (the errors are in ``diags``).
@@ -207,16 +214,16 @@ def run_bench(pack: Path, profiles: list[str | None], scenes: list, size: tuple[
     gl = create_context()
     try:
         return _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, reference, defines,
-                    sub_bundle, fullscreen, on_case)
+                    sub_bundle, fullscreen, on_case, on_error)
     finally:
         gl.release()
 
 
 def _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, reference, defines, sub_bundle,
-         fullscreen, on_case):
+         fullscreen, on_case, on_error):
     from enigma_runtime.debug import _pass_key
     from enigma_runtime.mesh import build_scene_meshes
-    from enigma_runtime.pipeline import Pipeline, material_lookup
+    from enigma_runtime.pipeline import Pipeline, PipelineError, material_lookup
 
     from .build import build_pack
     from .manifest.build import load
@@ -233,7 +240,18 @@ def _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, refere
             if not built.ok:
                 return None
             manifest = load(out)
-            pipe = Pipeline.from_manifest(manifest, out, gl, tuple(size), diagnostics=diags, fullscreen=fullscreen)
+            try:
+                pipe = Pipeline.from_manifest(manifest, out, gl, tuple(size), diagnostics=diags, fullscreen=fullscreen)
+            except PipelineError as exc:
+                # One profile that does not run on this driver must not hide the others' numbers.
+                if on_error is None:
+                    raise
+                on_error(profile, exc)
+                result.failed.append(profile)
+                for scene in scenes:
+                    if on_case is not None:
+                        on_case(profile, scene.name)
+                continue
             pipe.timing_method = method
             try:
                 for index, spec in enumerate(pipe.passes):
@@ -251,6 +269,11 @@ def _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, refere
                         on_case(profile, scene.name)
             finally:
                 pipe.release()
+    result.profiles = [p for p in result.profiles if p not in result.failed]
+    if not result.profiles:
+        return result
+    if reference in result.failed:
+        reference = None
     result.reference = reference if reference is not None else max(result.profiles, key=result.profile_ms)
     for case in result.cases:
         case.error = image_error(case.image, result.case(result.reference, case.scene).image)

@@ -40,7 +40,9 @@ def _pack_profiles(pack: Path, diags: Diagnostics) -> list[str | None] | None:
 @click.option("--size", "size", metavar="WxH", callback=_size_option, help="Frame size (default 320x180).")
 @click.option("--frames", type=click.IntRange(1, 100), default=3, show_default=True,
               help="Measured frames per profile and scene; pass times are their medians.")
-@click.option("--warmup", type=click.IntRange(0, 100), default=1, show_default=True, help="Untimed frames first.")
+@click.option("--warmup", type=click.IntRange(0, 100), default=1, show_default=True,
+              help="Untimed frames first (with 0, drivers that compile shaders at first draw, like llvmpipe, "
+                   "time the compilation too).")
 @click.option("--reference", metavar="NAME", help="Profile the images are compared with (default: the costliest).")
 @click.option("--method", type=click.Choice(["auto", "query", "sync"]), default="auto", show_default=True,
               help="query: GL timer queries; sync: finish each pass and take wall time; auto: sync on a CPU "
@@ -108,10 +110,14 @@ def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, refere
         def step(profile, scene):
             progress.update(task, advance=1, description=f"{profile_label(profile)} · {scene}")
 
+        def failed(profile, exc):
+            for d in _error_diagnostics(exc):
+                diags.emit(d.code, d.span, f"Profile `{profile_label(profile)}`: {d.message}", help=d.help, notes=d.notes)
+
         try:
             result = run_bench(pack, chosen, scenes, size, diags, frames=frames, warmup=warmup, method=method,
                                reference=reference, defines=_parse_defines(defines), fullscreen=fullscreen,
-                               on_case=step)
+                               on_case=step, on_error=failed)
         except ContextError as exc:
             diags.emit("EP430", None, str(exc), help="Install `libegl1` and `libgl1-mesa-dri`")
             _fail(diags, pack, fmt, "no OpenGL")
@@ -122,6 +128,9 @@ def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, refere
     report(diags.sorted(), pack, fmt)
     if result is None:
         console.stderr().print("[diag.error]bench failed[/]: a profile has errors")
+        sys.exit(1)
+    if not result.profiles:
+        console.stderr().print("[diag.error]bench failed[/]: no profile runs on this driver")
         sys.exit(1)
 
     out = console.stdout()
@@ -146,6 +155,10 @@ def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, refere
         _fail(diags, pack, fmt, "no output written")
     for path in written:
         out.print(f"[result.ok]wrote[/] [result.path]{path}[/]", highlight=False)
+    if result.failed:
+        names = ", ".join(f"`{profile_label(p)}`" for p in result.failed)
+        console.stderr().print(f"[diag.error]bench incomplete[/]: {names} did not run on this driver (see above)")
+        sys.exit(1)
 
 
 def _pass_table(result):

@@ -161,3 +161,19 @@ def test_bench_reports_pack_errors_with_their_code(make_pack, runner, tmp_path):
     assert r.exit_code == 1, r.output
     assert "EP431" in r.output and "composite.fsh:" in r.output and "Traceback" not in r.output
     assert not (tmp_path / "p.png").exists()
+
+
+@pytest.mark.gl
+def test_a_profile_that_does_not_compile_is_reported_and_the_others_measured(make_pack, runner, tmp_path):
+    broken = FSH.replace("v = 191.0 / 255.0 + acc * 1e-9;", "v = 191.0 / 255.0 + acc * undefinedThing;")
+    pack = make_pack({"shaders/composite.vsh": VSH, "shaders/composite.fsh": broken, "shaders/shaders.properties": PROPS})
+    js = tmp_path / "b.json"
+    r = runner.invoke(main, ["bench", str(pack), "--size", "16x9", "--frames", "1", "--warmup", "0",
+                             "--plot", str(tmp_path / "p.png"), "--json", str(js), "--format", "concise"])
+    assert r.exit_code == 1, r.output
+    assert "EP431" in r.output and "Profile `SLOW`" in r.output and "Traceback" not in r.output
+    assert "bench incomplete" in r.output
+    data = json.loads(js.read_text())
+    assert data["failed"] == ["SLOW"] and data["reference"] == "FAST"
+    assert [c["profile"] for c in data["cases"]] == ["FAST"]
+    assert (tmp_path / "p.png").is_file()
