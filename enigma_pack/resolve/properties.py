@@ -49,6 +49,44 @@ FEATURE_FLAGS = (
     "TESSELLATION_SHADERS TESSELATION_SHADERS ENTITY_TRANSLUCENT REVERSED_CULLING BLOCK_EMISSION_ATTRIBUTE SSBO"
 ).split()
 
+#: The Iris feature flags enigma-pack implements end to end (compiler and runtime): per-buffer
+#: blending, compute and tessellation programs, shadowcolor2-7, and the emission in `at_midBlock.w`.
+#: Custom images, SSBOs, separate hardware shadow samplers, entity translucency and reversed
+#: culling are not implemented, so packs see them as absent, as on an Iris without them.
+SUPPORTED_FEATURES = frozenset(
+    ("PER_BUFFER_BLENDING", "COMPUTE_SHADERS", "TESSELLATION_SHADERS", "TESSELATION_SHADERS", "HIGHER_SHADOWCOLOR",
+     "BLOCK_EMISSION_ATTRIBUTE")
+)
+
+
+def feature_macros(entries, diags) -> tuple[dict[str, str], dict[str, str]]:
+    """``iris.features.required``/``.optional`` of the original shaders.properties -> macros.
+
+    Returns:
+        ``(for shaders.properties, for GLSL and the other properties files)``: the first defines
+        ``IRIS_FEATURE_<FLAG>`` for every flag enigma-pack supports; the second only for the pack's
+        optional flags that it supports, spelled as the pack wrote them (IRIS-FORMAT.md §1.5). A
+        required flag it does not support gets EP248.
+    """
+    props = {f"IRIS_FEATURE_{f}": "1" for f in sorted(SUPPORTED_FEATURES)}
+    glsl: dict[str, str] = {}
+    for e in entries:
+        if e.key not in ("iris.features.required", "iris.features.optional"):
+            continue
+        for flag in e.value.split():
+            known = flag.upper() in FEATURE_FLAGS
+            supported = flag.upper() in SUPPORTED_FEATURES
+            if e.key.endswith("optional"):
+                if supported:
+                    glsl[f"IRIS_FEATURE_{flag}"] = "1"
+            elif not supported:
+                what = "is not an Iris feature flag" if not known else "is not implemented by enigma-pack's runtime"
+                diags.emit("EP248", e.value_span, f"Required feature `{flag}` {what}",
+                           help="Iris refuses a pack whose required feature it lacks; make it optional "
+                                "(`iris.features.optional`) and test `IRIS_FEATURE_" + flag + "` in the shaders")
+    return props, glsl
+
+
 TEXTURE_STAGES = ("setup", "begin", "shadowcomp", "prepare", "gbuffers", "deferred", "composite")
 
 ALPHA_FUNCS = ("NEVER", "LESS", "EQUAL", "LEQUAL", "GREATER", "NOTEQUAL", "GEQUAL", "ALWAYS")

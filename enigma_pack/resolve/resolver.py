@@ -295,12 +295,17 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     sel = resolve_selection(
         options, profiles, profile=selection.profile or persisted.get("profile"), overrides=overrides, diags=diags
     )
-    env = standard_macros()
+    from .properties import feature_macros
+
+    feature_props, feature_glsl = feature_macros(original_entries, diags)
+    env = {**standard_macros(), **feature_glsl}
     pdefines = {**env, **macro_defines(options, sel)}
     pdefines = {k: (v if v != "" else "1") for k, v in pdefines.items()}
 
-    # 4. Properties files.
-    entries, _ = _props_entries(reader, f"{ROOT}/shaders.properties", pdefines, diags)
+    # 4. Properties files (shaders.properties sees every supported feature flag, the others only
+    # the pack's optional ones, as in Iris).
+    sdefines = {**pdefines, **feature_props}
+    entries, _ = _props_entries(reader, f"{ROOT}/shaders.properties", sdefines, diags)
     props = interpret_properties(entries, diags)
 
     # 5. Disabled programs.

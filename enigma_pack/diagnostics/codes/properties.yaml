@@ -54,3 +54,11 @@ EP246:
   why: The binding is ignored.
   example: "texture.composit.colortex5 = textures/lut.png"
   fix: Use one of the stage names.
+EP248:
+  name: required-feature-unsupported
+  severity: warning
+  summary: "`iris.features.required` names a feature flag enigma-pack does not implement"
+  what: The pack requires an Iris feature (custom images, SSBOs, …) that the runtime does not provide, or a name that is not an Iris feature flag at all.
+  why: Iris refuses to load a pack whose required feature it lacks; here the pack builds, but the programs that rely on the feature will not render as intended.
+  example: iris.features.required = CUSTOM_IMAGES
+  fix: List the flag in `iris.features.optional` and guard the code with `#ifdef IRIS_FEATURE_<FLAG>`, or drop the requirement.
