@@ -162,3 +162,28 @@ class ImageCopy:
     def copy_2d(self, src_glo: int, dst_glo: int, width: int, height: int) -> None:
         t = self._GL_TEXTURE_2D
         self._copy(src_glo, t, 0, 0, 0, 0, dst_glo, t, 0, 0, 0, 0, width, height, 1)
+
+
+class LayeredImageBind:
+    """``glBindImageTexture`` with ``layered = GL_TRUE`` (GL 4.2) through ctypes.
+
+    moderngl binds a 3D texture to an image unit non-layered, which exposes only its first slice;
+    a ``image3D`` uniform needs every slice. ``available`` is False when the entry point is missing.
+    """
+
+    _READ_WRITE = 0x88BA
+
+    def __init__(self) -> None:
+        self.available = False
+        loader = _proc_address_loader()
+        if loader is None:
+            return
+        address = loader("glBindImageTexture")
+        if not address:
+            return
+        u, i, b = ctypes.c_uint, ctypes.c_int, ctypes.c_ubyte
+        self._bind = ctypes.CFUNCTYPE(None, u, u, i, b, i, u, u)(address)
+        self.available = True
+
+    def bind(self, unit: int, glo: int, gl_format: int, level: int = 0) -> None:
+        self._bind(unit, glo, level, 1, 0, self._READ_WRITE, gl_format)

@@ -35,7 +35,7 @@ from enigma_pack.diagnostics import Diagnostic, Diagnostics, Span
 from .capture import read_rgba8, read_texture
 from .compat import to_core
 from .unused import remove_unused_functions
-from .context import IndexedGL
+from .context import IndexedGL, LayeredImageBind
 from .lowering import FULLSCREEN_MODES, FullscreenLowering, LoweringEntry
 from .mipmaps import MipmapGenerator, image_format
 from .state_cache import StateCache, layout_for_geometry
@@ -458,6 +458,9 @@ class Pipeline:
         self.last_timings: dict[str, float] | None = None
         # Program key -> stages rewritten from the compatibility profile (runtime/compat.py).
         self.compat_programs: dict[str, list[str]] = {}
+        # Custom images (`image.<name>`): name -> (texture, layout, manifest record), made on first use.
+        self._images: dict[str, tuple] | None = None
+        self._layered = None  # context.LayeredImageBind, made when a 3D image is first bound
         # How `render(timings=True)` measures: "query" (GL timer queries), "sync" (finish + wall
         # time per pass) or "auto" (sync on a CPU rasteriser, where queries mislead).
         self.timing_method = "auto"
@@ -621,6 +624,7 @@ class Pipeline:
         self._frame = frame
         self._report_custom_errors()
         self.targets.fog_color = tuple(frame.values["fogColor"])
+        self._clear_images()
         self._latest = {}
         self._final_done = False
         self._center_read = False
@@ -687,6 +691,9 @@ class Pipeline:
         for obj in list(self._aux.values()) + [self._atlas, self._output_fbo, self._output, self._fullscreen_vbo]:
             if obj is not None:
                 obj.release()
+        for tex, _layout, _record in (self._images or {}).values():
+            tex.release()
+        self._images = None
         for ct in self._custom.values():
             if ct is not None:
                 ct.texture.release()
@@ -991,8 +998,10 @@ class Pipeline:
 
     def _bind(self, index: int, cp: CompiledProgram, spec: dict) -> None:
         unit = 0
+        images = self._custom_images()
+        by_sampler = {rec.get("sampler"): tex for tex, _lay, rec in images.values() if rec.get("sampler")}
         for name, member in cp.writer.samplers.items():
-            tex = self._sampler_texture(index, name, member.gl_type, spec, cp)
+            tex = by_sampler.get(name) or self._sampler_texture(index, name, member.gl_type, spec, cp)
             tex.use(location=unit)
             cp.writer.set_unit(name, unit)
             unit += 1
@@ -1003,6 +1012,22 @@ class Pipeline:
                 target = f"colortex{int(name[8:])}"
             elif name.startswith("shadowcolorimg") and name[14:].isdigit():
                 target = f"shadowcolor{int(name[14:])}"
+            if name in images:
+                tex, layout, _rec = images[name]
+                fmt = image_format(layout)
+                if len(getattr(tex, "size", ())) == 3 and fmt is not None:
+                    # Every slice of a 3D image must be reachable: bind it layered.
+                    if self._layered is None:
+                        self._layered = LayeredImageBind()
+                    if self._layered.available:
+                        self._layered.bind(image_unit, tex.glo, fmt.gl_enum)
+                    else:
+                        tex.bind_to_image(image_unit, read=True, write=True, format=fmt.gl_enum)
+                else:
+                    tex.bind_to_image(image_unit, read=True, write=True, format=fmt.gl_enum if fmt else 0)
+                cp.writer.set_unit(name, image_unit)
+                image_unit += 1
+                continue
             if target is None or not self.targets.has(target):
                 continue
             tex = self.targets.texture(target, self._side(target, spec))
@@ -1012,6 +1037,55 @@ class Pipeline:
             tex.bind_to_image(image_unit, read=True, write=True, format=fmt.gl_enum if fmt else 0)
             cp.writer.set_unit(name, image_unit)
             image_unit += 1
+
+    def _custom_images(self) -> dict[str, tuple]:
+        """The manifest's custom images as textures (created once; 2D or 3D, sized in texels or
+        relative to the frame). 1D images are reported and left out."""
+        if self._images is not None:
+            return self._images
+        from .formats import layout_for
+
+        self._images = {}
+        for rec in self.manifest.get("images") or []:
+            layout = layout_for(str(rec.get("format", "RGBA8")))
+            size = rec.get("size") or [1, 1]
+            if rec.get("relative"):
+                dims = (max(1, round(self.size[0] * float(size[0]))), max(1, round(self.size[1] * float(size[1]))))
+            else:
+                dims = tuple(int(x) for x in size)
+            span = Span(**rec["span"]) if rec.get("span") else None
+            if len(dims) == 1 or layout.depth or layout.padded:
+                why = "1D images" if len(dims) == 1 else f"format `{rec.get('format')}` as an image"
+                self._warn_once(("image", rec.get("name")), "EP435", span,
+                                f"Custom image `{rec.get('name')}`: the runtime does not support {why}; it is not created")
+                continue
+            if len(dims) == 3:
+                tex = self.ctx.texture3d(dims, layout.components, dtype=layout.dtype)
+            else:
+                tex = self.ctx.texture(dims, layout.components, dtype=layout.dtype, internal_format=layout.internal_format)
+            # Integer textures must be sampled nearest (linear filtering leaves them incomplete).
+            if layout.integer:
+                import moderngl
+
+                tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._images[str(rec["name"])] = (tex, layout, rec)
+            self._zero_image(tex, layout, dims)
+        return self._images
+
+    def _zero_image(self, tex, layout, dims) -> None:
+        itemsize = {"f1": 1, "u1": 1, "i1": 1, "f2": 2, "u2": 2, "i2": 2, "f4": 4, "u4": 4, "i4": 4}.get(
+            layout.dtype.lstrip("n"), 4)
+        count = layout.components * itemsize
+        for d in dims:
+            count *= d
+        tex.write(bytes(count))
+
+    def _clear_images(self) -> None:
+        """Iris clears the images declared with clear=true at the start of every frame."""
+        for tex, layout, rec in self._custom_images().values():
+            if rec.get("clear"):
+                size = tuple(tex.size) if hasattr(tex, "size") else ()
+                self._zero_image(tex, layout, size)
 
     def _uniforms(self, cp: CompiledProgram, frame, overlay: dict) -> None:
         values = dict(frame.values)

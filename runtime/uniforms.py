@@ -684,5 +684,28 @@ class UniformWriter:
         if member is not None:
             data = np.array([unit], np.int32).tobytes()
             if self._last.get(name) != data:
-                member.write(data)
+                setter = _program_uniform_1i() if name in self.images else None
+                glo = getattr(self.program, "glo", None)
+                if setter is not None and glo is not None:
+                    # moderngl 5.13 mis-writes some image uniform types (uimage3D read back as
+                    # garbage), so image units go through glProgramUniform1i itself.
+                    setter(glo, member.location, unit)
+                else:
+                    member.write(data)
                 self._last[name] = data
+
+
+_UNIFORM_1I: list = []
+
+
+def _program_uniform_1i():
+    """``glProgramUniform1i`` (GL 4.1) through ctypes, or None where it cannot be loaded."""
+    if not _UNIFORM_1I:
+        import ctypes
+
+        from .context import _proc_address_loader
+
+        loader = _proc_address_loader()
+        address = loader("glProgramUniform1i") if loader is not None else None
+        _UNIFORM_1I.append(ctypes.CFUNCTYPE(None, ctypes.c_uint, ctypes.c_int, ctypes.c_int)(address) if address else None)
+    return _UNIFORM_1I[0]

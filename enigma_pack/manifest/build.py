@@ -105,6 +105,9 @@ def build_manifest(resolved, read_bytes) -> Manifest:
             "edges": [list(e) for e in resolved.graph.edges()],
         },
     }
+    if getattr(resolved, "images", None):
+        # Only packs with custom images carry the key, so other manifests stay as they were.
+        data["images"] = resolved.images
     data = json.loads(json.dumps(data, default=_default))  # normalise tuples/sets
     # Keep list orders (passes are frame order); sort only mapping keys.
     data = _sort_deep(data)

@@ -707,3 +707,61 @@ def _line_of(text: str, key) -> int:
         if line.lstrip().startswith(str(key)) or f'"{key}"' in line:
             return i
     return 1
+
+
+# -- custom images (`image.<name>`, Iris CUSTOM_IMAGES) ---------------------------------------------
+
+MAX_IMAGES = 16
+
+
+def plan_images(props: ShaderProperties, diags: Diagnostics) -> list[dict]:
+    """``image.<name> = <sampler|none> <pixelFormat> <internalFormat> <pixelType> <clear> <relative> <size…>``
+    entries turned into manifest image records (IRIS-FORMAT.md §1.2): the image uniform `<name>`, the
+    sampler name that reads it (or none), its canonical format, whether it is cleared every frame, and
+    its size: `relative` gives two screen-size factors, otherwise 1 to 3 texel counts (1D, 2D, 3D)."""
+    from ..manifest.formats import canonical_format
+
+    out: list[dict] = []
+    for name, e in sorted(props.images.items()):
+        span = e.value_span
+        parts = e.value.split()
+        usage = "`image.<name>` takes `<sampler|none> <pixelFormat> <internalFormat> <pixelType> <clear> <relative> <size…>`"
+        if len(parts) < 7:
+            diags.emit("EP249", span, usage)
+            continue
+        sampler, _pixel_format, internal, _pixel_type, clear, relative, *size = parts
+        canon = canonical_format(internal)
+        if canon is None:
+            diags.emit("EP249", span, f"Unknown image format `{internal}` in `image.{name}`")
+            continue
+        flags = []
+        for word in (clear, relative):
+            if word.lower() not in ("true", "false"):
+                diags.emit("EP249", span, f"`{word}` in `image.{name}` is not `true` or `false`", help=usage)
+                break
+            flags.append(word.lower() == "true")
+        else:
+            try:
+                if flags[1]:
+                    if len(size) != 2:
+                        raise ValueError
+                    dims = [float(size[0]), float(size[1])]
+                    if not all(0 < d <= 16 for d in dims):
+                        raise ValueError
+                else:
+                    if not 1 <= len(size) <= 3:
+                        raise ValueError
+                    dims = [int(x) for x in size]
+                    if not all(1 <= d <= 16384 for d in dims):
+                        raise ValueError
+            except ValueError:
+                what = "two screen-size factors" if flags[1] else "1 to 3 sizes in texels (1 to 16384)"
+                diags.emit("EP249", span, f"`image.{name}` needs {what} after `relative`, got `{' '.join(size)}`")
+                continue
+            out.append({"name": name, "sampler": None if sampler.lower() == "none" else sampler, "format": canon,
+                        "clear": flags[0], "relative": flags[1], "size": dims, "span": span.to_json()})
+    if len(out) > MAX_IMAGES:
+        extra = out[MAX_IMAGES]
+        diags.emit("EP249", Span(**extra["span"]), f"At most {MAX_IMAGES} custom images; `{extra['name']}` and later ones are dropped")
+        out = out[:MAX_IMAGES]
+    return out

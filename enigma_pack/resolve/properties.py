@@ -50,12 +50,12 @@ FEATURE_FLAGS = (
 ).split()
 
 #: The Iris feature flags enigma-pack implements end to end (compiler and runtime): per-buffer
-#: blending, compute and tessellation programs, shadowcolor2-7, and the emission in `at_midBlock.w`.
-#: Custom images, SSBOs, separate hardware shadow samplers, entity translucency and reversed
-#: culling are not implemented, so packs see them as absent, as on an Iris without them.
+#: blending, compute and tessellation programs, shadowcolor2-7, the emission in `at_midBlock.w` and
+#: custom images (2D and 3D). SSBOs, separate hardware shadow samplers, entity translucency and
+#: reversed culling are not implemented, so packs see them as absent, as on an Iris without them.
 SUPPORTED_FEATURES = frozenset(
     ("PER_BUFFER_BLENDING", "COMPUTE_SHADERS", "TESSELLATION_SHADERS", "TESSELATION_SHADERS", "HIGHER_SHADOWCOLOR",
-     "BLOCK_EMISSION_ATTRIBUTE")
+     "BLOCK_EMISSION_ATTRIBUTE", "CUSTOM_IMAGES")
 )
 
 
@@ -149,7 +149,7 @@ class ShaderProperties:
     custom_uniform_entries: list[PropEntry] = field(default_factory=list)
     particles_ordering: str | None = None
     indirect: dict[str, tuple[int, int]] = field(default_factory=dict)
-    images: dict[str, str] = field(default_factory=dict)
+    images: dict[str, PropEntry] = field(default_factory=dict)  # image.<name> entries, planned in plan.py
     buffer_objects: dict[int, str] = field(default_factory=dict)
     mipmap_filters: dict[int, str] = field(default_factory=dict)
 
@@ -436,7 +436,7 @@ def _indirect(props, e, rest, diags):
 
 @REG.on("image.", prefix=True)
 def _image(props, e, rest, diags):
-    props.images[rest] = e.value.strip()
+    props.images[rest] = e
 
 
 @REG.on("bufferObject.", prefix=True)

@@ -30,3 +30,11 @@ EP282:
   why: The texture falls back to default sampling (linear, repeat, no mipmaps, RGBA8).
   example: "cloud-water.png.enigmeta: filter: bilinear"
   fix: "Use `filter: linear|nearest`, `wrap: repeat|clamp|mirror`, `mipmaps: true|false`, `format: <format name>`."
+EP249:
+  name: bad-custom-image
+  severity: error
+  summary: An `image.<name>` line of shaders.properties is malformed
+  what: A custom image needs `<sampler|none> <pixelFormat> <internalFormat> <pixelType> <clear> <relative>` and then two screen-size factors (relative) or 1 to 3 sizes in texels; the internal format must be a known one; at most 16 images.
+  why: The image is not created, so programs that store to it or sample it read nothing.
+  example: image.voxels = voxel_sampler red_integer r16ui unsigned_int true false 128 64
+  fix: Give every field, `true`/`false` for clear and relative, and a format such as `r16ui`, `rgba16f` or `r32f`.
