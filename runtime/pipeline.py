@@ -694,8 +694,10 @@ class Pipeline:
         for tex, _layout, _record in (self._images or {}).values():
             tex.release()
         self._images = None
+        shared = {id(t) for t in self._aux.values()} | {id(self._atlas)}
         for ct in self._custom.values():
-            if ct is not None:
+            # The lightmap and atlas resources are the runtime's own textures, released with them.
+            if ct is not None and id(ct.texture) not in shared:
                 ct.texture.release()
         self.programs.clear()
         self._aux.clear()
@@ -780,20 +782,22 @@ class Pipeline:
         ibo = self.ctx.buffer(np.ascontiguousarray(indices, dtype=np.uint32).tobytes())
         return GpuMesh(mesh, vbo, ibo, fields, stride, len(indices))
 
-    def _ensure_atlas(self, atlas: np.ndarray | None) -> None:
+    def _ensure_atlas(self, atlas: np.ndarray | None, force: bool = False) -> None:
         import moderngl
 
         if self._atlas is not None and atlas is None:
             return
         if atlas is None:
-            if not any("gtexture" in cp.writer.samplers or "texture" in cp.writer.samplers or "tex" in cp.writer.samplers
-                       for cp in self.programs.values()):
+            if not force and not any("gtexture" in cp.writer.samplers or "texture" in cp.writer.samplers
+                                     or "tex" in cp.writer.samplers for cp in self.programs.values()):
                 return
             from .atlas import block_atlas
 
             atlas = block_atlas()
         atlas = np.ascontiguousarray(atlas, dtype=np.uint8)
         if self._atlas is not None:
+            # A custom texture bound to the atlas resource must not keep the released texture.
+            self._custom = {k: v for k, v in self._custom.items() if v is None or v.texture is not self._atlas}
             self._atlas.release()
         h, w = atlas.shape[:2]
         # Row 0 of the atlas is uploaded first, so v = 0 is the atlas's top row, as in Minecraft.
@@ -861,6 +865,10 @@ class Pipeline:
         if kind == "resource":
             if entry.get("resource_kind") == "lightmap":
                 return CustomTexture(name, self._aux_texture("lightmap"), 2, is_colortex)
+            if entry.get("resource_kind") == "atlas":
+                if self._atlas is None:
+                    self._ensure_atlas(None, force=True)
+                return CustomTexture(name, self._atlas, 2, is_colortex)
             self._warn_once(("resource", entry.get("resource")), "EP436", span,
                             f"Resource texture `{entry.get('resource')}` is not available in the runtime; `{name}` reads black")
             return None

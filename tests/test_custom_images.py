@@ -129,3 +129,39 @@ def test_compute_writes_images_and_a_later_pass_samples_them(pack, tmp_path, gl)
     assert set(np.unique(rows)) <= {0, 64, 128, 191}
     # The counter image is never cleared: frame 1 reads 1, frame 3 reads 3.
     assert [int(round(f[0, 0, 2] / 255 * 8)) for f in frames] == [1, 2, 3]
+
+
+@pytest.mark.gl
+def test_block_atlas_resource_texture_reads_the_runtime_atlas(make_pack, tmp_path, gl):
+    """`texture.composite.name = minecraft:textures/atlas/blocks.png` binds the block atlas the
+    terrain is textured from (packs read block textures through it)."""
+    from enigma_runtime.atlas import block_atlas
+    from enigma_runtime.pipeline import Pipeline
+    from enigma_runtime.scene import load_scene
+
+    fsh = """#version 330 core
+in vec2 texcoord;
+uniform sampler2D blocks;
+/* RENDERTARGETS: 0 */
+layout(location = 0) out vec4 outColor;
+void main() {
+    outColor = texelFetch(blocks, ivec2(gl_FragCoord.xy) * 8 + ivec2(3, 5), 0);
+}
+"""
+    pack = make_pack({"shaders/composite.vsh": VSH, "shaders/composite.fsh": fsh,
+                      "shaders/shaders.properties": "texture.composite.blocks = minecraft:textures/atlas/blocks.png\n"})
+    out = tmp_path / "m"
+    r, manifest = _build(pack, out)
+    assert not [d for d in r.diagnostics if d.code == "EP436"]
+    assert manifest["textures"][0]["resource_kind"] == "atlas"
+    pipe = Pipeline.from_manifest(manifest, out, gl, (16, 8))
+    try:
+        image = pipe.render(load_scene(None), meshes={})
+        assert not [d for d in pipe.diagnostics.sorted() if d.code == "EP436"]
+    finally:
+        pipe.release()
+    atlas = block_atlas()
+    # Output row 0 is the top of the frame, gl_FragCoord.y = 7.5 there; atlas row 0 is v = 0.
+    ys, xs = np.mgrid[0:8, 0:16]
+    want = atlas[(7 - ys) * 8 + 5, xs * 8 + 3]
+    np.testing.assert_array_equal(image[..., :3], want[..., :3])  # the screen's alpha is opaque

@@ -577,6 +577,8 @@ def _pack_settings(state, defaults: dict, props: ShaderProperties) -> dict:
 _RESOURCE_KINDS = {
     "minecraft:dynamic/lightmap_1": "lightmap",
     "minecraft:dynamic/light_map_1": "lightmap",
+    # The block atlas the terrain is textured from (the runtime's generated one).
+    "minecraft:textures/atlas/blocks.png": "atlas",
 }
 
 
