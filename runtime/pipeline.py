@@ -461,6 +461,8 @@ class Pipeline:
         # Custom images (`image.<name>`): name -> (texture, layout, manifest record), made on first use.
         self._images: dict[str, tuple] | None = None
         self._layered = None  # context.LayeredImageBind, made when a 3D image is first bound
+        # Shader storage buffers (`bufferObject.<index>`): index -> buffer, made and zeroed once.
+        self._buffers: dict[int, object] | None = None
         # How `render(timings=True)` measures: "query" (GL timer queries), "sync" (finish + wall
         # time per pass) or "auto" (sync on a CPU rasteriser, where queries mislead).
         self.timing_method = "auto"
@@ -625,6 +627,7 @@ class Pipeline:
         self._report_custom_errors()
         self.targets.fog_color = tuple(frame.values["fogColor"])
         self._clear_images()
+        self._bind_buffers()
         self._latest = {}
         self._final_done = False
         self._center_read = False
@@ -694,6 +697,9 @@ class Pipeline:
         for tex, _layout, _record in (self._images or {}).values():
             tex.release()
         self._images = None
+        for buf in (self._buffers or {}).values():
+            buf.release()
+        self._buffers = None
         shared = {id(t) for t in self._aux.values()} | {id(self._atlas)}
         for ct in self._custom.values():
             # The lightmap and atlas resources are the runtime's own textures, released with them.
@@ -1087,6 +1093,27 @@ class Pipeline:
         for d in dims:
             count *= d
         tex.write(bytes(count))
+
+    def _bind_buffers(self) -> None:
+        """Create the manifest's storage buffers once (zeroed; their contents persist across
+        frames, as in Iris) and bind each at its index for every program of the frame."""
+        if self._buffers is None:
+            self._buffers = {}
+            for rec in self.manifest.get("buffers") or []:
+                size = int(rec.get("size", 0))
+                if rec.get("relative"):
+                    sx, sy = (float(v) for v in (rec.get("scale") or [1.0, 1.0]))
+                    size *= max(1, math.ceil(self.size[0] * sx)) * max(1, math.ceil(self.size[1] * sy))
+                if not 1 <= size <= (1 << 30):
+                    span = Span(**rec["span"]) if rec.get("span") else None
+                    self._warn_once(("buffer", rec.get("index")), "EP435", span,
+                                    f"Storage buffer {rec.get('index')} would be {size} bytes at this size; it is not created")
+                    continue
+                buf = self.ctx.buffer(reserve=size)
+                buf.clear()
+                self._buffers[int(rec["index"])] = buf
+        for index, buf in self._buffers.items():
+            buf.bind_to_storage_buffer(binding=index)
 
     def _clear_images(self) -> None:
         """Iris clears the images declared with clear=true at the start of every frame."""

@@ -165,3 +165,63 @@ void main() {
     ys, xs = np.mgrid[0:8, 0:16]
     want = atlas[(7 - ys) * 8 + 5, xs * 8 + 3]
     np.testing.assert_array_equal(image[..., :3], want[..., :3])  # the screen's alpha is opaque
+
+
+# -- shader storage buffers ----------------------------------------------------------------------
+
+SSBO_CSH = """#version 430 core
+layout(local_size_x = 4) in;
+const ivec3 workGroups = ivec3(1, 1, 1);
+layout(std430, binding = 2) buffer Counter { uint frames; uint lanes[4]; };
+void main() {
+    uint lane = gl_LocalInvocationID.x;
+    lanes[lane] = lane * 10u;
+    if (lane == 0u) {
+        frames += 1u;  // never cleared: frame N sees N
+    }
+}
+"""
+
+SSBO_FSH = """#version 430 core
+in vec2 texcoord;
+layout(std430, binding = 2) buffer Counter { uint frames; uint lanes[4]; };
+/* RENDERTARGETS: 0 */
+layout(location = 0) out vec4 outColor;
+void main() {
+    outColor = vec4(float(frames) / 8.0, float(lanes[3]) / 255.0, 0.0, 1.0);
+}
+"""
+
+
+def test_buffer_objects_reach_the_manifest_and_bad_ones_are_reported(make_pack, tmp_path):
+    props = ("bufferObject.2 = 64\nbufferObject.3 = 16 true 0.5 0.5\nbufferObject.4 = 0\n"
+             "bufferObject.5 = 64 data.bin\nbufferObject.6 = lots\nbufferObject.7 = 99999999999\n")
+    p = make_pack({"shaders/composite.vsh": VSH, "shaders/composite.fsh": FSH.replace("rampSampler", "a").replace("countSampler", "b"),
+                   "shaders/shaders.properties": props})
+    r = build_pack(p, tmp_path / "m", Selection(use_selection_file=False))
+    m = json.loads((tmp_path / "m" / "manifest.json").read_text())
+    got = {b["index"]: b for b in m["buffers"]}
+    assert got[2]["size"] == 64 and not got[2]["relative"]
+    assert got[3]["relative"] and got[3]["scale"] == [0.5, 0.5]
+    assert 4 not in got and 5 in got and 6 not in got and 7 not in got  # size 0 declares none
+    lines = sorted(d.span.line for d in r.diagnostics if d.code == "EP250")
+    assert lines == [4, 5, 6]
+
+
+@pytest.mark.gl
+def test_storage_buffer_persists_across_frames_and_passes(make_pack, tmp_path, gl):
+    from enigma_runtime.pipeline import Pipeline
+    from enigma_runtime.scene import load_scene
+
+    p = make_pack({"shaders/composite.vsh": VSH, "shaders/composite.fsh": SSBO_FSH, "shaders/composite_a.csh": SSBO_CSH,
+                   "shaders/shaders.properties": "iris.features.required = SSBO\nbufferObject.2 = 20\n"})
+    out = tmp_path / "m"
+    r, manifest = _build(p, out)
+    assert not [d for d in r.diagnostics if d.code == "EP248"]
+    pipe = Pipeline.from_manifest(manifest, out, gl, (8, 4))
+    try:
+        frames = [pipe.render(load_scene(None), meshes={}, atlas=np.full((4, 4, 4), 255, np.uint8)) for _ in range(3)]
+    finally:
+        pipe.release()
+    assert [int(round(f[0, 0, 0] / 255 * 8)) for f in frames] == [1, 2, 3]
+    assert all(int(f[0, 0, 1]) == 30 for f in frames)

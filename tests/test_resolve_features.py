@@ -237,8 +237,8 @@ void main() {
 #ifdef IRIS_FEATURE_BLOCK_EMISSION_ATTRIBUTE
     c.r = 1.0; // MARK_EMISSION
 #endif
-#ifdef IRIS_FEATURE_SSBO
-    c.g = 1.0; // MARK_SSBO
+#ifdef IRIS_FEATURE_SEPARATE_HARDWARE_SAMPLERS
+    c.g = 1.0; // MARK_HW_SAMPLERS
 #endif
 #ifdef IRIS_FEATURE_compute_shaders
     c.b = 1.0; // MARK_COMPUTE_AS_WRITTEN
@@ -253,21 +253,21 @@ void main() {
 def test_optional_feature_flags_become_glsl_macros_only_when_supported(make_pack, tmp_path):
     pack = make_pack({
         "shaders/composite.fsh": FEATURE_FSH,
-        "shaders/shaders.properties": "iris.features.optional = SSBO BLOCK_EMISSION_ATTRIBUTE compute_shaders\n"
+        "shaders/shaders.properties": "iris.features.optional = SEPARATE_HARDWARE_SAMPLERS BLOCK_EMISSION_ATTRIBUTE compute_shaders\n"
                                       "#ifdef IRIS_FEATURE_COMPUTE_SHADERS\nprogram.composite1.enabled = false\n#endif\n"
-                                      "#ifdef IRIS_FEATURE_SSBO\nprogram.composite.enabled = false\n#endif\n",
+                                      "#ifdef IRIS_FEATURE_SEPARATE_HARDWARE_SAMPLERS\nprogram.composite.enabled = false\n#endif\n",
         "shaders/composite1.fsh": FSH,
     })
     r, m = _build(pack, tmp_path / "a")
     text = (tmp_path / "a" / m["programs"]["composite"]["stages"]["fragment"]["path"]).read_text()
     active = [ln for ln in text.splitlines() if "MARK_" in ln]
-    # Supported and optional: defined, spelled as the pack wrote it; SSBOs are not implemented, so a
-    # pack sees them absent; a flag the pack did not list is not defined in GLSL.
+    # Supported and optional: defined, spelled as the pack wrote it; separate hardware samplers are not
+    # implemented, so a pack sees them absent; a flag the pack did not list is not defined in GLSL.
     assert any("MARK_EMISSION" in ln for ln in active)
     assert any("MARK_COMPUTE_AS_WRITTEN" in ln for ln in active)
-    assert not any("MARK_SSBO" in ln for ln in active)
+    assert not any("MARK_HW_SAMPLERS" in ln for ln in active)
     assert not any("MARK_NOT_OPTIONAL" in ln for ln in active)
-    # shaders.properties sees every supported flag by its enum name, listed or not (SSBO is not).
+    # shaders.properties sees every supported flag by its enum name, listed or not (not the others).
     assert "composite1" not in _ids(m) and "composite" in _ids(m)
     assert not [d for d in r.diagnostics if d.code == "EP248"]
 
@@ -275,10 +275,10 @@ def test_optional_feature_flags_become_glsl_macros_only_when_supported(make_pack
 def test_required_feature_that_is_not_implemented_is_reported(make_pack, tmp_path):
     pack = make_pack({
         "shaders/composite.fsh": FSH,
-        "shaders/shaders.properties": "# needs\niris.features.required = COMPUTE_SHADERS SSBO CUSTOM_IMAGES WARP_DRIVE\n",
+        "shaders/shaders.properties": "# needs\niris.features.required = COMPUTE_SHADERS SSBO REVERSED_CULLING CUSTOM_IMAGES WARP_DRIVE\n",
     })
     r, _ = _build(pack, tmp_path / "a")
     found = sorted((d.span.line, d.message) for d in r.diagnostics if d.code == "EP248")
     assert [line for line, _ in found] == [2, 2]
-    assert "`SSBO` is not implemented" in found[0][1] + found[1][1]
+    assert "`REVERSED_CULLING` is not implemented" in found[0][1] + found[1][1]
     assert "`WARP_DRIVE` is not an Iris feature flag" in found[0][1] + found[1][1]

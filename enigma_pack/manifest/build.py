@@ -108,6 +108,8 @@ def build_manifest(resolved, read_bytes) -> Manifest:
     if getattr(resolved, "images", None):
         # Only packs with custom images carry the key, so other manifests stay as they were.
         data["images"] = resolved.images
+    if getattr(resolved, "buffers", None):
+        data["buffers"] = resolved.buffers
     data = json.loads(json.dumps(data, default=_default))  # normalise tuples/sets
     # Keep list orders (passes are frame order); sort only mapping keys.
     data = _sort_deep(data)

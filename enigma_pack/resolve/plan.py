@@ -767,3 +767,52 @@ def plan_images(props: ShaderProperties, diags: Diagnostics) -> list[dict]:
         diags.emit("EP249", Span(**extra["span"]), f"At most {MAX_IMAGES} custom images; `{extra['name']}` and later ones are dropped")
         out = out[:MAX_IMAGES]
     return out
+
+
+# -- shader storage buffers (`bufferObject.<index>`, Iris SSBO) -------------------------------------
+
+#: Largest buffer a pack may ask for: a hostile pack must not take the machine's memory.
+MAX_BUFFER_BYTES = 1 << 30
+
+
+def plan_buffers(props: ShaderProperties, diags: Diagnostics) -> list[dict]:
+    """``bufferObject.<index> = <size>`` (bytes) or ``<size> <relative> <scaleX> <scaleY>`` (bytes per
+    pixel of the scaled screen) turned into manifest buffer records bound at ``binding = index``
+    (IRIS-FORMAT.md §1.2). A size below 1 declares no buffer; the ``<size> <file>`` form's initial
+    contents are not loaded (EP250 warning; the buffer starts zeroed like every other)."""
+    out: list[dict] = []
+    for index, e in sorted(props.buffer_objects.items()):
+        span = e.value_span
+        parts = e.value.split()
+        usage = "`bufferObject.<index>` takes `<size>`, `<size> <file>` or `<size> <relative> <scaleX> <scaleY>`"
+        try:
+            size = int(parts[0]) if parts else 0
+        except ValueError:
+            diags.emit("EP250", span, f"Buffer size `{parts[0]}` is not a whole number of bytes", help=usage)
+            continue
+        if size < 1:
+            continue
+        record = {"index": index, "size": size, "relative": False, "scale": [1.0, 1.0], "span": span.to_json()}
+        if len(parts) == 2:
+            diags.emit("EP250", span, f"`bufferObject.{index}` starts zeroed: initial contents from `{parts[1]}` are "
+                                      "not loaded by enigma-pack")
+        elif len(parts) == 4:
+            if parts[1].lower() not in ("true", "false"):
+                diags.emit("EP250", span, f"`{parts[1]}` in `bufferObject.{index}` is not `true` or `false`", help=usage)
+                continue
+            try:
+                scale = [float(parts[2]), float(parts[3])]
+            except ValueError:
+                diags.emit("EP250", span, f"`bufferObject.{index}` scales must be numbers", help=usage)
+                continue
+            record["relative"] = parts[1].lower() == "true"
+            record["scale"] = scale
+        elif len(parts) != 1:
+            diags.emit("EP250", span, usage)
+            continue
+        if not record["relative"] and size > MAX_BUFFER_BYTES:
+            diags.emit("EP250", span, f"`bufferObject.{index}` asks for {size} bytes; enigma-pack allows at most "
+                                      f"{MAX_BUFFER_BYTES} (1 GiB)")
+            continue
+        out.append(record)
+    return out

@@ -51,11 +51,12 @@ FEATURE_FLAGS = (
 
 #: The Iris feature flags enigma-pack implements end to end (compiler and runtime): per-buffer
 #: blending, compute and tessellation programs, shadowcolor2-7, the emission in `at_midBlock.w` and
-#: custom images (2D and 3D). SSBOs, separate hardware shadow samplers, entity translucency and
-#: reversed culling are not implemented, so packs see them as absent, as on an Iris without them.
+#: custom images (2D and 3D) and shader storage buffers. Separate hardware shadow samplers, entity
+#: translucency and reversed culling are not implemented, so packs see them as absent, as on an
+#: Iris without them.
 SUPPORTED_FEATURES = frozenset(
     ("PER_BUFFER_BLENDING", "COMPUTE_SHADERS", "TESSELLATION_SHADERS", "TESSELATION_SHADERS", "HIGHER_SHADOWCOLOR",
-     "BLOCK_EMISSION_ATTRIBUTE", "CUSTOM_IMAGES")
+     "BLOCK_EMISSION_ATTRIBUTE", "CUSTOM_IMAGES", "SSBO")
 )
 
 
@@ -150,7 +151,7 @@ class ShaderProperties:
     particles_ordering: str | None = None
     indirect: dict[str, tuple[int, int]] = field(default_factory=dict)
     images: dict[str, PropEntry] = field(default_factory=dict)  # image.<name> entries, planned in plan.py
-    buffer_objects: dict[int, str] = field(default_factory=dict)
+    buffer_objects: dict[int, PropEntry] = field(default_factory=dict)  # planned in plan.plan_buffers
     mipmap_filters: dict[int, str] = field(default_factory=dict)
 
     def to_json(self) -> dict:
@@ -444,7 +445,7 @@ def _buffer_object(props, e, rest, diags):
     if not rest.isdigit() or int(rest) > 8:
         diags.emit("EP243", e.key_span, f"`{e.key}`: buffer object index must be 0 … 8")
         return
-    props.buffer_objects[int(rest)] = e.value.strip()
+    props.buffer_objects[int(rest)] = e
 
 
 MIPMAP_FILTERS = ("box", "alpha", "srgb", "alpha_srgb")

@@ -82,6 +82,7 @@ class ResolvedPack:
     program_files: dict[str, list[str]]  # program key -> every file its flattening used
     diagnostics: list = field(default_factory=list)
     images: list[dict] = field(default_factory=list)  # `image.<name>` custom images (plan.plan_images)
+    buffers: list[dict] = field(default_factory=list)  # `bufferObject.<index>` SSBOs (plan.plan_buffers)
     option_set: object | None = None  # resolve.options.OptionSet (for lint rules)
     layout_obj: PackLayout | None = None
     fallback_rules: FallbackRules | None = None
@@ -433,6 +434,7 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     custom = resolve_custom_uniforms(props.custom_uniform_entries, diags)
     textures, texture_files = planner.plan_textures(props, plan, reader, layout, diags)
     images = planner.plan_images(props, diags)
+    buffers = planner.plan_buffers(props, diags)
 
     program_files = {k: sorted({f for fs in pb.stages.values() for f in fs.included}) for k, pb in programs.items()}
     selection_json = {
@@ -464,6 +466,7 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
         custom_uniforms=[c.to_json() for c in custom],
         textures=textures,
         images=images,
+        buffers=buffers,
         texture_files=texture_files,
         graph=graph,
         program_files=program_files,

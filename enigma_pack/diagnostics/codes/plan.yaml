@@ -38,3 +38,11 @@ EP249:
   why: The image is not created, so programs that store to it or sample it read nothing.
   example: image.voxels = voxel_sampler red_integer r16ui unsigned_int true false 128 64
   fix: Give every field, `true`/`false` for clear and relative, and a format such as `r16ui`, `rgba16f` or `r32f`.
+EP250:
+  name: bad-buffer-object
+  severity: warning
+  summary: A `bufferObject.<index>` line is malformed, too large, or asks for initial contents
+  what: A shader storage buffer takes `<size>` (bytes), `<size> <file>`, or `<size> <relative> <scaleX> <scaleY>` (bytes per pixel of the scaled screen); enigma-pack allows at most 1 GiB and does not load initial contents from a file.
+  why: A malformed or oversized buffer is not created, so the programs that use it read zeros; a buffer with a file starts zeroed instead.
+  example: bufferObject.0 = 64MB
+  fix: Write the size in bytes as a whole number, and the relative form with `true`/`false` and two scales.
