@@ -170,6 +170,29 @@ def build(pack: Path, out: Path) -> dict:
     return load(out)
 
 
+def sample_frames(pipe, scene, frames: int, warmup: int, own_queries: bool):
+    """Render ``warmup + frames`` frames; return ``(ms per pass key per measured frame, frame sums,
+    render() wall times)``. ``own_queries``: the runtime times passes itself (``timings=True``),
+    else ``pipe`` is a :func:`timed_pipeline_class` pipeline."""
+    per_pass: dict[str, list[float]] = {}
+    frame_ms, wall_ms = [], []
+    for i in range(warmup + frames):
+        start = time.perf_counter()
+        if own_queries:
+            pipe.render(scene, timings=True)
+        else:
+            pipe.render(scene)
+        elapsed = (time.perf_counter() - start) * 1e3
+        times = dict(pipe.last_timings or {}) if own_queries else pipe.pass_times()
+        if i < warmup:
+            continue
+        for key, ms in times.items():
+            per_pass.setdefault(key, []).append(ms)
+        frame_ms.append(sum(times.values()))
+        wall_ms.append(elapsed)
+    return per_pass, frame_ms, wall_ms
+
+
 def measure_pack(ctx, manifest: dict, root: Path, scene, size, mode: str | None, frames: int, warmup: int,
                  method: str):
     """Per-pass median ms keyed by pass key, frame totals, and the lowering report of one run.
@@ -184,22 +207,7 @@ def measure_pack(ctx, manifest: dict, root: Path, scene, size, mode: str | None,
     kwargs = {"fullscreen": mode} if mode is not None else {}
     pipe = cls.from_manifest(manifest, root, ctx, size, **kwargs)
     try:
-        per_pass: dict[str, list[float]] = {}
-        gpu_sum, wall = [], []
-        for i in range(warmup + frames):
-            start = time.perf_counter()
-            if own_queries:
-                pipe.render(scene, timings=True)
-            else:
-                pipe.render(scene)
-            elapsed = (time.perf_counter() - start) * 1e3
-            times = dict(pipe.last_timings or {}) if own_queries else pipe.pass_times()
-            if i < warmup:
-                continue
-            for key, ms in times.items():
-                per_pass.setdefault(key, []).append(ms)
-            gpu_sum.append(sum(times.values()))
-            wall.append(elapsed)
+        per_pass, gpu_sum, wall = sample_frames(pipe, scene, frames, warmup, own_queries)
         rows = {key: statistics.median(v) for key, v in per_pass.items()}
         totals = {"gpu": statistics.median(gpu_sum), "wall": statistics.median(wall)}
         report = getattr(pipe, "lowering_report", lambda: [])()

@@ -51,6 +51,7 @@ from bench_render import (  # noqa: E402
     _import_paths,
     pass_key,
     pick_method,
+    sample_frames,
     supports_fullscreen_option,
     supports_render_timings,
     timed_pipeline_class,
@@ -112,22 +113,7 @@ def measure(ctx, manifest: dict, root: Path, scene, size, frames: int, warmup: i
     started_at = time.time()
     pipe = cls.from_manifest(manifest, root, ctx, size, diags, **kwargs)
     try:
-        per_pass: dict[str, list[float]] = {}
-        frame_ms, wall_ms = [], []
-        for i in range(warmup + frames):
-            start = time.perf_counter()
-            if own_queries:
-                pipe.render(scene, timings=True)
-            else:
-                pipe.render(scene)
-            elapsed = (time.perf_counter() - start) * 1e3
-            times = dict(pipe.last_timings or {}) if own_queries else pipe.pass_times()
-            if i < warmup:
-                continue
-            for key, ms in times.items():
-                per_pass.setdefault(key, []).append(ms)
-            frame_ms.append(sum(times.values()))
-            wall_ms.append(elapsed)
+        per_pass, frame_ms, wall_ms = sample_frames(pipe, scene, frames, warmup, own_queries)
         lowering = [{"pass": e.pass_id, "mode": e.mode, "reason": e.reason}
                     for e in getattr(pipe, "lowering_report", lambda: [])()]
         return {"passes": per_pass, "frame_ms": frame_ms, "wall_ms": wall_ms, "lowering": lowering,

@@ -115,15 +115,8 @@ def test_extension_inside_a_conditional_stays_in_place():
 
 
 @pytest.fixture(scope="module")
-def ctx():
-    from enigma_runtime.context import ContextError, create_context
-
-    try:
-        c = create_context()
-    except ContextError as exc:
-        pytest.skip(str(exc))
-    yield c
-    c.release()
+def ctx(gl):
+    return gl  # the shared runtime context of conftest
 
 
 @pytest.mark.gl
