@@ -14,7 +14,6 @@ Three kinds of checks:
 from __future__ import annotations
 
 import math
-import shutil
 from dataclasses import replace
 from pathlib import Path
 
@@ -24,6 +23,8 @@ import pytest
 from enigma_pack.build import build_pack
 from enigma_pack.manifest.build import load
 from enigma_pack.resolve.resolver import Selection
+
+from probe import build_probe
 
 REPO = Path(__file__).resolve().parent.parent
 PACK = REPO / "packs" / "EnigmaDefault"
@@ -291,46 +292,6 @@ MODES = {"distort": 0, "texel": 1, "srgb": 2, "specular": 3, "vogel": 4, "noise"
          "mask": 8, "sun": 9, "phase": 10}
 
 
-class Probe:
-    """The compiled probe and the option values it was built with."""
-
-    def __init__(self, ctx, text: str, values: dict[str, str]):
-        from enigma_runtime.pipeline import prepare_source
-
-        self.ctx = ctx
-        self.program = ctx.compute_shader(prepare_source(text))
-        self.values = values
-
-    def number(self, name: str) -> float:
-        return float(self.values[name])
-
-    def set(self, **uniforms) -> None:
-        for name, value in uniforms.items():
-            if name in self.program:
-                arr = np.asarray(value, dtype=np.float32)
-                self.program[name].write(arr.T.tobytes() if arr.ndim == 2 else arr.tobytes())
-
-    def run(self, mode: str, inputs) -> np.ndarray:
-        data = np.asarray(inputs, dtype=np.float32)
-        if data.ndim == 1:
-            data = np.stack([data, data, data, data], axis=1)
-        data = np.ascontiguousarray(data.reshape(-1, 4))
-        n = len(data)
-        src = self.ctx.buffer(data.tobytes())
-        dst = self.ctx.buffer(reserve=max(n, 1) * 16)
-        try:
-            src.bind_to_storage_buffer(0)
-            dst.bind_to_storage_buffer(1)
-            self.program["probeMode"] = MODES[mode]
-            self.program["probeCount"] = n
-            self.program.run((n + 63) // 64)
-            self.ctx.memory_barrier()
-            return np.frombuffer(dst.read(), dtype=np.float32).reshape(n, 4).astype(np.float64)
-        finally:
-            src.release()
-            dst.release()
-
-
 SHADOW_HALF = 128.0
 
 
@@ -344,19 +305,7 @@ def _ortho(half: float, near: float = 0.05, far: float = 256.0) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def probe(gl, tmp_path_factory):
-    root = tmp_path_factory.mktemp("h14_probe")
-    shaders = root / "shaders"
-    for sub in ("lib", "include"):
-        shutil.copytree(PACK / "shaders" / sub, shaders / sub)
-    shutil.copy(PACK / "shaders" / "bundle.json", shaders / "bundle.json")
-    (shaders / "program").mkdir()
-    (shaders / "program" / "composite.csh").write_text(PROBE, encoding="utf-8")
-    out = root / "out"
-    result = build_pack(root, out, Selection(use_selection_file=False))
-    assert result.ok, [d.concise() for d in result.errors]
-    manifest = load(out)
-    record = manifest["programs"]["composite_compute"]["stages"]["compute"]
-    p = Probe(gl, (out / record["path"]).read_text(encoding="utf-8"), manifest["options"]["values"])
+    p = build_probe(gl, tmp_path_factory.mktemp("h14_probe"), PROBE, MODES)
     p.set(shadowProjection=_ortho(SHADOW_HALF), upPosition=(0.0, 100.0, 0.0), rainStrength=0.0, moonPhase=0)
     return p
 

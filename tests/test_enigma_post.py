@@ -9,7 +9,6 @@ float64 model of the same formula. On CI the "GPU" is Mesa's llvmpipe; the probe
 from __future__ import annotations
 
 import re
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +17,8 @@ import pytest
 from enigma_pack.build import build_pack
 from enigma_pack.manifest.build import load
 from enigma_pack.resolve.resolver import Selection
+
+from probe import LibraryProbe, build_probe
 
 REPO = Path(__file__).resolve().parent.parent
 PACK = REPO / "packs" / "EnigmaDefault"
@@ -94,70 +95,16 @@ MODES = {"lottes": 0, "tonemap": 1, "srgb": 2, "fresnel": 3, "fresnel_angle": 4,
          "tile_rect": 6, "glint": 7, "underwater": 8, "distort": 9, "rainbow": 10, "vl_phase": 11}
 
 
-class Probe:
-    """The compiled probe for one option selection, plus the option values it was built with."""
-
-    def __init__(self, ctx, text: str, values: dict[str, str]):
-        from enigma_runtime.pipeline import prepare_source
-
-        self.ctx = ctx
-        self.program = ctx.compute_shader(prepare_source(text))
-        self.values = values
-
-    def number(self, name: str) -> float:
-        return float(self.values[name])
-
-    def run(self, mode: str, inputs, uniforms: dict | None = None) -> np.ndarray:
-        """Evaluate ``mode`` over ``inputs`` (N x 4, or N scalars put in x) and return N x 4 float32.
-
-        ``uniforms`` sets the engine uniforms a function reads (``sunPosition``, ``rainStrength``, ...).
-        """
-        data = np.asarray(inputs, dtype=np.float32)
-        if data.ndim == 1:
-            data = np.stack([data, data, data, data], axis=1)
-        data = np.ascontiguousarray(data.reshape(-1, 4))
-        n = len(data)
-        src = self.ctx.buffer(data.tobytes())
-        dst = self.ctx.buffer(reserve=max(n, 1) * 16)
-        try:
-            src.bind_to_storage_buffer(0)
-            dst.bind_to_storage_buffer(1)
-            for name, value in (uniforms or {}).items():
-                if name in self.program:
-                    self.program[name] = value
-            self.program["probeMode"] = MODES[mode]
-            self.program["probeCount"] = n
-            self.program.run((n + 63) // 64)
-            self.ctx.memory_barrier()
-            return np.frombuffer(dst.read(), dtype=np.float32).reshape(n, 4).copy()
-        finally:
-            src.release()
-            dst.release()
-
-
 @pytest.fixture(scope="module")
 def probe_factory(gl, tmp_path_factory):
     """``probe(**defines)``: the probe built against the pack's libraries with those option values."""
     base = tmp_path_factory.mktemp("post_probe")
-    cache: dict[tuple, Probe] = {}
+    cache: dict[tuple, LibraryProbe] = {}
 
-    def make(**defines: str) -> Probe:
+    def make(**defines: str) -> LibraryProbe:
         key = tuple(sorted(defines.items()))
         if key not in cache:
-            root = base / f"pack{len(cache)}"
-            shaders = root / "shaders"
-            for sub in ("lib", "include"):
-                shutil.copytree(PACK / "shaders" / sub, shaders / sub)
-            shutil.copy(PACK / "shaders" / "bundle.json", shaders / "bundle.json")
-            (shaders / "program").mkdir()
-            (shaders / "program" / "composite.csh").write_text(PROBE, encoding="utf-8")
-            out = root / "out"
-            result = build_pack(root, out, Selection(defines=dict(defines), use_selection_file=False))
-            assert result.ok, [d.concise() for d in result.errors]
-            manifest = load(out)
-            record = manifest["programs"]["composite_compute"]["stages"]["compute"]
-            text = (out / record["path"]).read_text(encoding="utf-8")
-            cache[key] = Probe(gl, text, manifest["options"]["values"])
+            cache[key] = build_probe(gl, base / f"pack{len(cache)}", PROBE, MODES, defines, dtype=np.float32)
         return cache[key]
 
     return make
@@ -179,7 +126,7 @@ def lottes_coefficients(a, d, hdr_max, mid_in, mid_out):
     return b, c
 
 
-def lottes_reference(x, probe: Probe) -> np.ndarray:
+def lottes_reference(x, probe: LibraryProbe) -> np.ndarray:
     a, d = probe.number("TONEMAP_CONTRAST"), probe.number("TONEMAP_SHOULDER")
     b, c = lottes_coefficients(a, d, probe.number("TONEMAP_HDR_MAX"), probe.number("TONEMAP_MID_IN"),
                                probe.number("TONEMAP_MID_OUT"))
