@@ -50,17 +50,16 @@ def read_texture(texture) -> np.ndarray:
     return out[::-1].copy()
 
 
-def write_png(image: np.ndarray, path: str | os.PathLike) -> Path:
-    """Write an ``(H, W, 3|4)`` uint8 array to ``path`` atomically (a temp file, then a rename)."""
-    from PIL import Image
-
+def write_atomic(path: str | os.PathLike, write) -> Path:
+    """Create ``path`` whole or not at all: ``write(tmp_path)`` fills a temp file beside it, which
+    then replaces ``path`` by a rename (an interrupted write never leaves half a file)."""
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".png", dir=target.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix or ".tmp", dir=target.parent)
     os.close(fd)
     try:
-        Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8)).save(tmp, format="PNG")
-        # mkstemp creates the file 0600; a rendered image is an ordinary file (0666 & ~umask).
+        write(tmp)
+        # mkstemp creates the file 0600; an output is an ordinary file (0666 & ~umask).
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
@@ -69,3 +68,10 @@ def write_png(image: np.ndarray, path: str | os.PathLike) -> Path:
         Path(tmp).unlink(missing_ok=True)
         raise
     return target
+
+
+def write_png(image: np.ndarray, path: str | os.PathLike) -> Path:
+    """Write an ``(H, W, 3|4)`` uint8 array to ``path`` atomically (a temp file, then a rename)."""
+    from PIL import Image
+
+    return write_atomic(path, lambda tmp: Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8)).save(tmp, format="PNG"))
