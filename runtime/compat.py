@@ -23,6 +23,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _VERSION = re.compile(r"^[ \t]*#[ \t]*version[ \t]+(\d+)(?:[ \t]+(\w+))?[ \t]*$", re.M)
 _EXTENSION = re.compile(r"^[ \t]*#[ \t]*extension\b.*$")
 _IF = re.compile(r"^[ \t]*#[ \t]*(if|ifdef|ifndef)\b")
@@ -84,8 +85,29 @@ class CoreText:
     rewrites: list[str] = field(default_factory=list)
 
 
-def _word(name: str) -> re.Pattern:
-    return re.compile(r"(?<![A-Za-z0-9_.])" + re.escape(name) + r"(?![A-Za-z0-9_])")
+def _words(text: str, name: str):
+    """Matches of identifier ``name`` in ``text`` (not part of a longer name, not a member after `.`).
+
+    The literal comes first in the pattern and the preceding character is checked by hand: a
+    leading look-behind keeps the regex engine from scanning for the literal, ~40 times slower on
+    the 200 KB stages real packs flatten to.
+    """
+    for m in re.finditer(re.escape(name) + r"(?![A-Za-z0-9_])", text):
+        before = text[m.start() - 1] if m.start() else " "
+        if not (before.isalnum() or before in "_."):
+            yield m
+
+
+def _replace_words(text: str, name: str, replacement: str) -> tuple[str, int]:
+    """``text`` with every identifier ``name`` replaced, and how many there were."""
+    out, pos, count = [], 0, 0
+    for m in _words(text, name):
+        out.append(text[pos:m.start()])
+        out.append(replacement)
+        pos = m.end()
+        count += 1
+    out.append(text[pos:])
+    return "".join(out), count
 
 
 def needs_core_rewrite(text: str) -> bool:
@@ -103,9 +125,8 @@ def _declared(text: str, name: str) -> bool:
 
 def _wrap_calls(text: str, name: str, inner: str, rewrites: list[str]) -> str:
     """``name(args)`` -> ``vec4(inner(args))``, with the argument parentheses matched."""
-    pattern = _word(name)
     out, pos = [], 0
-    for m in pattern.finditer(text):
+    for m in _words(text, name):
         j = m.end()
         while j < len(text) and text[j] in " \t":
             j += 1
@@ -171,24 +192,31 @@ def to_core(text: str, stage: str) -> CoreText:
     body = "\n".join(lines)
 
     needed: list[str] = []
+    # Every identifier of the text, found in one pass: a rewrite runs only when its name occurs.
+    # (Searching a large flattened stage once per legacy name, with a look-behind that defeats
+    # the regex engine's literal scan, took ~0.1 s a stage on real packs.)
+    present = set(_IDENT.findall(body))
 
     def need(decls) -> None:
         for d in decls:
             name = d.rstrip(";").split()[-1]
-            if d not in needed and not _declared(body, name):
+            # A name the pack never wrote cannot be declared by it (and the declaration search
+            # is the slow regex here).
+            if d not in needed and not (name in present and _declared(body, name)):
                 needed.append(d)
 
     def sub(name: str, replacement: str, decls=()) -> None:
         nonlocal body
-        pattern = _word(name)
-        if pattern.search(body):
-            body = pattern.sub(replacement, body)
+        if name not in present:
+            return
+        body, count = _replace_words(body, name, replacement)
+        if count:
             need(decls)
             rewrites.append(f"{name} -> {replacement}")
 
     # A sampler called `texture` (common in 1.20 packs) would hide the core function of that name.
     texture_var = re.compile(r"(?<![A-Za-z0-9_.])texture(?![A-Za-z0-9_])(?!\s*\()")
-    if re.search(r"\buniform\s+sampler\w*\s+texture\s*;", body):
+    if "texture" in present and re.search(r"\buniform\s+sampler\w*\s+texture\s*;", body):
         body = texture_var.sub("gtexture", body)
         rewrites.append("sampler `texture` -> gtexture")
 
@@ -203,39 +231,39 @@ def to_core(text: str, stage: str) -> CoreText:
     if stage == "vertex":
         for name, (rep, decls) in _VERTEX_INPUTS.items():
             sub(name, rep, decls)
-        if re.search(r"\bftransform\s*\(\s*\)", body):
+        if "ftransform" in present and re.search(r"\bftransform\s*\(\s*\)", body):
             body = re.sub(r"\bftransform\s*\(\s*\)", "(projectionMatrix * modelViewMatrix * vec4(vaPosition + chunkOffset, 1.0))", body)
             need(("uniform mat4 projectionMatrix;", "uniform mat4 modelViewMatrix;", "in vec3 vaPosition;",
                   "uniform vec3 chunkOffset;"))
             rewrites.append("ftransform() -> projectionMatrix * modelViewMatrix * position")
         sub("gl_FrontColor", "iris_FrontColor", ("out vec4 iris_FrontColor;",))
         sub("gl_FogFragCoord", "iris_FogFragCoord", ("out float iris_FogFragCoord;",))
-        for k in sorted({int(x) for x in re.findall(r"\bgl_TexCoord\s*\[\s*(\d+)\s*\]", body)}):
+        for k in sorted({int(x) for x in (re.findall(r"\bgl_TexCoord\s*\[\s*(\d+)\s*\]", body) if "gl_TexCoord" in present else ())}):
             body = re.sub(r"\bgl_TexCoord\s*\[\s*" + str(k) + r"\s*\]", f"iris_TexCoord{k}", body)
             need((f"out vec4 iris_TexCoord{k};",))
             rewrites.append(f"gl_TexCoord[{k}] -> iris_TexCoord{k}")
     elif stage == "fragment":
         sub("gl_Color", "iris_FrontColor", ("in vec4 iris_FrontColor;",))
         sub("gl_FogFragCoord", "iris_FogFragCoord", ("in float iris_FogFragCoord;",))
-        for k in sorted({int(x) for x in re.findall(r"\bgl_TexCoord\s*\[\s*(\d+)\s*\]", body)}):
+        for k in sorted({int(x) for x in (re.findall(r"\bgl_TexCoord\s*\[\s*(\d+)\s*\]", body) if "gl_TexCoord" in present else ())}):
             body = re.sub(r"\bgl_TexCoord\s*\[\s*" + str(k) + r"\s*\]", f"iris_TexCoord{k}", body)
             need((f"in vec4 iris_TexCoord{k};",))
             rewrites.append(f"gl_TexCoord[{k}] -> iris_TexCoord{k}")
         # Legacy outputs: each constant index becomes an output at that location.
-        slots = sorted({int(x) for x in re.findall(r"\bgl_FragData\s*\[\s*(\d+)\s*\]", body)})
+        slots = sorted({int(x) for x in (re.findall(r"\bgl_FragData\s*\[\s*(\d+)\s*\]", body) if "gl_FragData" in present else ())})
         for k in slots:
             body = re.sub(r"\bgl_FragData\s*\[\s*" + str(k) + r"\s*\]", f"iris_FragData{k}", body)
             need((f"layout(location = {k}) out vec4 iris_FragData{k};",))
             rewrites.append(f"gl_FragData[{k}] -> iris_FragData{k}")
-        if _word("gl_FragColor").search(body):
-            body = _word("gl_FragColor").sub("iris_FragData0", body)
+        if "gl_FragColor" in present:
+            body, _ = _replace_words(body, "gl_FragColor", "iris_FragData0")
             need(("layout(location = 0) out vec4 iris_FragData0;",))
             rewrites.append("gl_FragColor -> iris_FragData0")
 
     # Matrices, in every stage.
     for name, (rep, decls) in _MATRICES.items():
         sub(name, rep, decls)
-    for k in sorted({int(x) for x in re.findall(r"\bgl_TextureMatrix\s*\[\s*(\d+)\s*\]", body)}):
+    for k in sorted({int(x) for x in (re.findall(r"\bgl_TextureMatrix\s*\[\s*(\d+)\s*\]", body) if "gl_TextureMatrix" in present else ())}):
         pattern = r"\bgl_TextureMatrix\s*\[\s*" + str(k) + r"\s*\]"
         if k == 0:
             body = re.sub(pattern, "textureMatrix", body)
@@ -244,14 +272,14 @@ def to_core(text: str, stage: str) -> CoreText:
             body = re.sub(pattern, _LIGHTMAP_MATRIX, body)
         rewrites.append(f"gl_TextureMatrix[{k}] -> {'textureMatrix' if k == 0 else 'the lightmap matrix'}")
     for name, (rep, decls) in _FOG.items():
-        if name in body:
+        if "gl_Fog" in present and name in body:
             body = body.replace(name, rep)
             need(decls)
             rewrites.append(f"{name} -> {rep}")
 
     # Texture functions.
     for name, inner in _SHADOW_FUNCTIONS.items():
-        if _word(name).search(body):
+        if name in present:
             body = _wrap_calls(body, name, inner, rewrites)
     for name, rep in _FUNCTIONS.items():
         sub(name, rep)
