@@ -461,6 +461,7 @@ class Pipeline:
         # Custom images (`image.<name>`): name -> (texture, layout, manifest record), made on first use.
         self._images: dict[str, tuple] | None = None
         self._layered = None  # context.LayeredImageBind, made when a 3D image is first bound
+        self._image_samplers: dict[str, object] = {}
         # Shader storage buffers (`bufferObject.<index>`): index -> buffer, made and zeroed once.
         self._buffers: dict[int, object] | None = None
         # How `render(timings=True)` measures: "query" (GL timer queries), "sync" (finish + wall
@@ -697,6 +698,7 @@ class Pipeline:
         for tex, _layout, _record in (self._images or {}).values():
             tex.release()
         self._images = None
+        self._image_samplers = {}
         for buf in (self._buffers or {}).values():
             buf.release()
         self._buffers = None
@@ -1013,7 +1015,7 @@ class Pipeline:
     def _bind(self, index: int, cp: CompiledProgram, spec: dict) -> None:
         unit = 0
         images = self._custom_images()
-        by_sampler = {rec.get("sampler"): tex for tex, _lay, rec in images.values() if rec.get("sampler")}
+        by_sampler = self._image_samplers
         for name, member in cp.writer.samplers.items():
             tex = by_sampler.get(name) or self._sampler_texture(index, name, member.gl_type, spec, cp)
             tex.use(location=unit)
@@ -1060,6 +1062,7 @@ class Pipeline:
         from .formats import layout_for
 
         self._images = {}
+        self._image_samplers = {}  # sampler name -> texture, looked up for every pass
         for rec in self.manifest.get("images") or []:
             layout = layout_for(str(rec.get("format", "RGBA8")))
             size = rec.get("size") or [1, 1]
@@ -1083,6 +1086,8 @@ class Pipeline:
 
                 tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
             self._images[str(rec["name"])] = (tex, layout, rec)
+            if rec.get("sampler"):
+                self._image_samplers[str(rec["sampler"])] = tex
             self._zero_image(tex, layout, dims)
         return self._images
 
