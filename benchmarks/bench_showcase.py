@@ -103,7 +103,7 @@ def measure(ctx, manifest: dict, root: Path, scene, size, frames: int, warmup: i
         ``{"passes": {pass key: [ms per measured frame]}, "frame_ms": [...], "wall_ms": [...],
         "lowering": [...], "warnings": [...], "started_at": t0, "ended_at": t1}``.
     """
-    from enigma_pack.diagnostics import Diagnostics
+    from enigma_pack.core.diagnostics import Diagnostics
     from enigma_runtime.pipeline import Pipeline
 
     own_queries = method == "query" and supports_render_timings()

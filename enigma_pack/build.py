@@ -10,7 +10,7 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .diagnostics import Diagnostic, Diagnostics, Span
+from .core.diagnostics import Diagnostic, Diagnostics, Span
 from .pack import PackPathError, PackSource, open_pack
 
 

@@ -35,7 +35,7 @@ import numpy as np
 import yaml
 
 from . import __version__
-from .diagnostics import Diagnostic, Diagnostics, Severity, Span
+from .core.diagnostics import Diagnostic, Diagnostics, Severity, Span
 from .pack import DirSource, PackPathError, PackSource, normalize, open_pack
 
 __all__ = [

@@ -73,7 +73,7 @@ def _line_reader(pack: Path):
 
 def report(diags, pack: Path, fmt: str, max_errors: int | None = None) -> None:
     from . import console
-    from .diagnostics.render import RENDERERS
+    from .report.render import RENDERERS
 
     err = console.stderr()
     items = list(diags)
@@ -257,7 +257,7 @@ def explain(code: str | None) -> None:
     from rich.markdown import Markdown
 
     from . import console
-    from .diagnostics.codes import registry
+    from .core.codes import registry
 
     reg = registry()
     out = console.stdout()
@@ -349,7 +349,7 @@ def _preview(w, render_to: Path, size, pack: Path, fmt: str) -> None:
 
     from . import console
     from .cli_render import _load_scene, _render_manifest
-    from .diagnostics import Diagnostics
+    from .core.diagnostics import Diagnostics
     from .manifest.build import build_manifest, dump
     from .pack import open_pack
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import click
 
 from .cli_render import _error_diagnostics, _fail, _load_scene, _size_option, default_pack
-from .diagnostics import Diagnostics, Span
+from .core.diagnostics import Diagnostics, Span
 
 DEFAULT_SIZE = (320, 180)
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import click
 
-from .diagnostics import Diagnostics, Span
+from .core.diagnostics import Diagnostics, Span
 
 __all__ = ["render", "default_pack", "parse_size"]
 
@@ -241,44 +241,9 @@ def _render_manifest(root: Path, scene, size: tuple[int, int], pack: Path, fmt: 
     return image, diags
 
 
-_COMPAT_HELP = ("The runtime compiles core-profile GLSL; port the program to `#version 330 core` or newer "
-                "(compatibility-profile programs are not supported yet)")
-
-
 def _error_diagnostics(exc) -> list:
-    """Diagnostics of a runtime failure (every failing program); driver logs go through lint's
-    parser and its column fix-up."""
+    """Diagnostics of a runtime failure (every failing program, each through the one log path)."""
     out = []
     for one in [exc, *getattr(exc, "more", [])]:
-        out.extend(_one_error(one))
+        out.extend(one.diagnostics())
     return out
-
-
-def _one_error(exc) -> list:
-    from enigma_runtime.pipeline import ProgramError
-
-    if not isinstance(exc, ProgramError) or not exc.stage:
-        return exc.diagnostics()
-    try:
-        from .lint.driver import DriverInfo, map_entry, source_column
-        from .lint.logs import parse_log
-    except ImportError:  # pragma: no cover - lint ships with the package
-        return exc.diagnostics()
-    d = exc.driver
-    family = DriverInfo(d.get("vendor", ""), d.get("renderer", ""), d.get("version", ""), d.get("glsl", "")).family
-    record = exc.stages.get(exc.stage, {})
-    source_map = record.get("source_map")
-    text = exc.texts.get(exc.stage, "")
-    diags = Diagnostics()
-    for entry in parse_log(exc.log, family if family != "other" else None):
-        if entry.severity != "error":
-            continue
-        where = map_entry(entry, source_map) if source_map and entry.line is not None else None
-        if where is None or where[0].startswith("<"):
-            span = Span(record["entry"], 1, 1) if record.get("entry") else None
-        else:
-            span = Span(where[0], where[1], source_column(entry, text, family) or 1)
-        diags.emit("EP431", span, f"{exc.stage} shader of `{exc.program}`: {entry.message}",
-                   notes=[f"{d.get('renderer') or 'driver'}: `{entry.raw.strip()}`"],
-                   help=_COMPAT_HELP if "compatibility profile" in entry.message else None)
-    return diags.sorted() or exc.diagnostics()

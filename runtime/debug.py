@@ -40,7 +40,7 @@ from typing import Iterable, Iterator
 
 import numpy as np
 
-from enigma_pack.diagnostics import Span
+from enigma_pack.core.diagnostics import Span
 
 from .capture import read_rgba8, read_texture
 

@@ -1,7 +1,7 @@
 """Turn manifest render-target format names into moderngl texture layouts (components, dtype).
 
 The manifest spells formats with Iris's internal-format names (``RGBA16F``, ``R11F_G11F_B10F``,
-``DEPTH_COMPONENT24``); :data:`enigma_pack.manifest.formats.FORMATS` says how each texel is stored.
+``DEPTH_COMPONENT24``); :data:`enigma_pack.core.formats.FORMATS` says how each texel is stored.
 This module maps that onto what moderngl can create: a component count, a moderngl dtype string and,
 for packed formats, an explicit GL internal format. Formats a driver cannot render to are padded to a
 renderable one once per context (see :func:`renderable_layout`), and the substitution is reported.
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from enigma_pack.manifest.formats import FORMATS, canonical_format
+from enigma_pack.core.formats import FORMATS, canonical_format
 
 __all__ = ["TextureLayout", "layout_for", "renderable_layout", "GL_INTERNAL"]
 

@@ -30,12 +30,14 @@ from pathlib import Path
 
 import numpy as np
 
-from enigma_pack.diagnostics import Diagnostic, Diagnostics, Span
+from enigma_pack.core.diagnostics import Diagnostic, Diagnostics, Span
+from enigma_pack.core.driverlog import DriverInfo, log_diagnostics, parse_log
+from enigma_pack.core.glsl.prepare import prepare_stage
+from enigma_pack.core.vocabulary import BUFFER_ALIASES
 
 from .capture import read_rgba8, read_texture
-from .compat import to_core
-from .unused import remove_unused_functions
 from .context import IndexedGL, LayeredImageBind
+from .mesh import VERTEX_DTYPE
 from .lowering import FULLSCREEN_MODES, FullscreenLowering, LoweringEntry
 from .mipmaps import MipmapGenerator, image_format
 from .state_cache import StateCache, layout_for_geometry
@@ -47,26 +49,7 @@ __all__ = [
     "PipelineError",
     "ProgramError",
     "RenderError",
-    "VERTEX_DTYPE",
-    "prepare_source",
-    "map_generated_line",
 ]
-
-#: The engine's vertex layout (``packs/engine/shaders/include/core.glsl``); scene meshes use these
-#: field names, and the fullscreen triangle is built with it.
-VERTEX_DTYPE = np.dtype(
-    [
-        ("vaPosition", "<f4", 3),
-        ("vaColor", "<f4", 4),
-        ("vaUV0", "<f4", 2),
-        ("vaUV2", "<i4", 2),
-        ("vaNormal", "<f4", 3),
-        ("mc_Entity", "<f4", 4),
-        ("mc_midTexCoord", "<f4", 2),
-        ("at_tangent", "<f4", 4),
-        ("at_midBlock", "<f4", 4),
-    ]
-)
 
 _STAGE_ARGS = {
     "vertex": "vertex_shader",
@@ -83,9 +66,6 @@ _MGL_STAGE = {
     "tess_evaluation_shader": "tess_eval",
     "compute_shader": "compute",
 }
-
-_COLORTEX_ALIASES = {"gcolor": 0, "gdepth": 1, "gnormal": 2, "composite": 3, "gaux1": 4, "gaux2": 5,
-                     "gaux3": 6, "gaux4": 7}
 
 # GL sampler-type enums that need a non-2D dummy texture.
 _SAMPLER_3D = {0x8B5F, 0x8DCB, 0x8DD3}
@@ -121,7 +101,8 @@ class ProgramError(PipelineError):
         stage: ``vertex``/``fragment``/... of the failing stage, or None for a link failure.
         log: The driver's log, verbatim.
         stages: The manifest's stage records (``source_map`` and ``entry`` per stage).
-        texts: The stage texts exactly as compiled (:func:`prepare_source`), for column fixes.
+        texts: The stage texts as compiled, numbered as the driver counts lines
+            (:meth:`~enigma_pack.core.glsl.prepare.PreparedStage.numbered`), for column fixes.
         driver: ``vendor``, ``renderer``, ``version``, ``glsl`` of the context (log dialect).
         more: The other programs of the same manifest that failed (raised once, for all).
     """
@@ -143,116 +124,32 @@ class ProgramError(PipelineError):
 
     def diagnostics(self) -> list[Diagnostic]:
         """One diagnostic per driver error line, at the pack file and line it came from."""
-        diags = Diagnostics()
         record = self.stages.get(self.stage or "", {}) if self.stage else {}
         entry = record.get("entry") or next((r.get("entry") for r in self.stages.values() if r.get("entry")), None)
         fallback = Span(entry, 1, 1) if entry else None
         code = "EP431" if self.stage else "EP432"
-        emitted = False
-        for raw in self.log.splitlines():
-            parsed = _parse_log_line(raw)
-            if parsed is None:
-                continue
-            line, column, severity, message = parsed
-            if severity != "error":
-                continue
-            where = map_generated_line(record.get("source_map"), line) if record else None
-            span = Span(where[0], where[1], column or 1) if where else fallback
-            subject = f"{self.stage} shader of `{self.program}`" if self.stage else f"Linking `{self.program}`"
-            diags.emit(code, span, f"{subject}: {message}", notes=[f"driver: `{raw.strip()}`"])
-            emitted = True
-        if not emitted:
-            # Errors without a position (link limits such as "Too much shared memory used") still
-            # say what went wrong: use them as the message rather than the bare "Linker failed".
-            bare = [m.group(1).strip() for m in (_BARE_ERROR.match(ln) for ln in self.log.splitlines()) if m]
-            subject = f"{self.stage} shader of `{self.program}`" if self.stage else f"Linking `{self.program}`"
-            message = f"{subject}: {'; '.join(bare)}" if bare else str(self)
-            diags.emit(code, fallback, message, notes=[f"driver: `{ln.strip()}`" for ln in self.log.splitlines() if ln.strip()][:8])
+        d = self.driver
+        family = DriverInfo(d.get("vendor", ""), d.get("renderer", ""), d.get("version", ""), d.get("glsl", "")).family
+        entries = parse_log(self.log, family if family != "other" else None)
+        subject = f"{self.stage} shader of `{self.program}`" if self.stage else f"Linking `{self.program}`"
+        found = log_diagnostics(
+            entries, subject=subject, error_code=code, source_map=record.get("source_map"),
+            text=self.texts.get(self.stage or "", ""), family=family, fallback=fallback,
+            renderer=d.get("renderer") or "driver",
+            help_for=lambda e: _COMPAT_HELP if "compatibility profile" in e.message else None)
+        if found:
+            return sorted(found, key=Diagnostic.sort_key)
+        # Errors without a position (link limits such as "Too much shared memory used") still say
+        # what went wrong: use them as the message rather than the bare "Linker failed".
+        bare = [e.message for e in entries if e.severity == "error"]
+        diags = Diagnostics()
+        diags.emit(code, fallback, f"{subject}: {'; '.join(bare)}" if bare else str(self),
+                   notes=[f"driver: `{ln.strip()}`" for ln in self.log.splitlines() if ln.strip()][:8])
         return diags.sorted()
 
 
-# Driver log shapes: Mesa `0:12(5): error: msg`, NVIDIA `0(12) : error C1008: msg`,
-# AMD/others `ERROR: 0:12: msg`.
-_LOG_PATTERNS = (
-    re.compile(r"^\s*(?P<file>\d+):(?P<line>\d+)\((?P<col>\d+)\):\s*(?P<sev>error|warning)\s*(?:\w+)?:?\s*(?P<msg>.*)$", re.I),
-    re.compile(r"^\s*(?P<file>\d+)\((?P<line>\d+)\)\s*:\s*(?P<sev>error|warning)\s*(?:[A-Z]\d+)?\s*:?\s*(?P<msg>.*)$", re.I),
-    re.compile(r"^\s*(?P<sev>ERROR|WARNING):\s*(?P<file>\d+):(?P<line>\d+):\s*(?P<msg>.*)$", re.I),
-)
-
-
-_BARE_ERROR = re.compile(r"^\s*(?:error|ERROR)\s*(?:[A-Z]\d+)?\s*:\s*(.+)$")
-
-
-def _parse_log_line(raw: str) -> tuple[int, int | None, str, str] | None:
-    for pattern in _LOG_PATTERNS:
-        m = pattern.match(raw)
-        if m:
-            col = m.groupdict().get("col")
-            return int(m["line"]), int(col) if col else None, m["sev"].lower(), m["msg"].strip()
-    return None
-
-
-def map_generated_line(source_map: dict | None, line: int) -> tuple[str, int] | None:
-    """Map a 1-based line of a flattened program to (pack path, line) through its source map.
-
-    Examples:
-        >>> sm = {"files": ["<generated>", "shaders/a.fsh"], "segments": [[1, 1, 1], [3, 1, 7]]}
-        >>> map_generated_line(sm, 2), map_generated_line(sm, 4), map_generated_line(None, 4)
-        (('shaders/a.fsh', 2), ('shaders/a.fsh', 8), None)
-    """
-    if not source_map:
-        return None
-    best = None
-    for seg in source_map.get("segments", []):
-        if seg[0] <= line:
-            best = seg
-        else:
-            break
-    if best is None:
-        return None
-    generated, file_id, source_line = best
-    files = source_map.get("files", [])
-    if not 0 <= file_id < len(files):
-        return None
-    return files[file_id], source_line + (line - generated)
-
-
-_LINE_DIRECTIVE = re.compile(r"^[ \t]*#[ \t]*line\b.*$", re.M)
-_INCLUDE_WORD = re.compile(r"#(\s*)include")
-
-
-def prepare_source(text: str) -> str:
-    """The flattened text as the runtime compiles it, with the same lines and columns.
-
-    * ``#include`` inside comments is defused (moderngl expands an include directive anywhere in a
-      source, comments included, and fails on names it does not know);
-    * ``#line`` directives outside comments are blanked, so every driver reports lines of the
-      flattened file, which the manifest's source map turns into pack lines whatever the GLSL
-      version's numbering (the same preparation ``enigma-pack lint`` compiles).
-
-    Examples:
-        >>> prepare_source('// see #include "x"\\n#line 4 1\\nvoid main() {}\\n')
-        '// see %include "x"\\n\\nvoid main() {}\\n'
-        >>> prepare_source('/* a\\n#line 3 */ int x;')
-        '/* a\\n#line 3 */ int x;'
-    """
-    out: list[str] = []
-    i, n = 0, len(text)
-    while i < n:
-        if text.startswith("//", i):
-            j = text.find("\n", i)
-            j = n if j < 0 else j
-            out.append(_INCLUDE_WORD.sub(r"%\1include", text[i:j]))
-        elif text.startswith("/*", i):
-            j = text.find("*/", i + 2)
-            j = n if j < 0 else j + 2
-            out.append(_INCLUDE_WORD.sub(r"%\1include", text[i:j]))
-        else:
-            starts = [k for k in (text.find("//", i), text.find("/*", i)) if k >= 0]
-            j = min(starts) if starts else n
-            out.append(_LINE_DIRECTIVE.sub("", text[i:j]))
-        i = j
-    return "".join(out)
+_COMPAT_HELP = ("The runtime compiles core-profile GLSL; port the program to `#version 330 core` or newer "
+                "(compatibility-profile programs are not supported yet)")
 
 
 def _split_moderngl_error(message: str) -> tuple[str | None, str]:
@@ -545,7 +442,7 @@ class Pipeline:
     def _read_stage(self, record: dict) -> str:
         path = self.root / str(record.get("path", ""))
         try:
-            return prepare_source(path.read_text(encoding="utf-8"))
+            return path.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:
             raise PipelineError(f"Program text `{record.get('path')}` of the manifest cannot be read: {exc}") from None
 
@@ -553,17 +450,12 @@ class Pipeline:
         import moderngl
 
         stages = record.get("stages") or {}
-        texts = {stage: self._read_stage(rec) for stage, rec in stages.items()}
-        # As Iris does before compiling: functions `main` cannot reach are removed (real packs keep
-        # helpers naming uniforms a program never declares), then compatibility-profile stages are
-        # rewritten for the core context. Both keep every line where it was.
-        rewritten = []
-        for stage, text in texts.items():
-            text = texts[stage] = remove_unused_functions(text)[0]
-            core = to_core(text, stage)
-            if core.changed:
-                texts[stage] = core.text
-                rewritten.append(stage)
+        # The one source preparation lint compiles too (unused functions removed as Iris does,
+        # compatibility-profile stages rewritten for the core context), every line kept.
+        prepared = {stage: prepare_stage(self._read_stage(rec), stage) for stage, rec in stages.items()}
+        texts = {stage: p.text for stage, p in prepared.items()}
+        numbered = {stage: p.numbered() for stage, p in prepared.items()}
+        rewritten = [stage for stage, p in prepared.items() if p.rewritten]
         if rewritten:
             self.compat_programs[key] = rewritten
         try:
@@ -578,7 +470,7 @@ class Pipeline:
             program = self.ctx.program(fragment_outputs=outputs or None, **kwargs)
         except moderngl.Error as exc:
             stage, log = _split_moderngl_error(str(exc))
-            raise ProgramError(key, stage, log, stages, texts, self._driver_info()) from None
+            raise ProgramError(key, stage, log, stages, numbered, self._driver_info()) from None
         except KeyError as exc:
             # moderngl's include expansion found an active `#include` the flattener left behind.
             raise ProgramError(key, None, f"moderngl: {exc.args[0] if exc.args else exc}", stages, texts,
@@ -868,7 +760,7 @@ class Pipeline:
 
         span = Span(**entry["span"]) if isinstance(entry.get("span"), dict) else None
         name = entry["name"]
-        is_colortex = name.startswith("colortex") or name in _COLORTEX_ALIASES
+        is_colortex = name.startswith("colortex") or name in BUFFER_ALIASES
         kind = entry.get("kind")
         if kind == "resource":
             if entry.get("resource_kind") == "lightmap":
@@ -930,7 +822,7 @@ class Pipeline:
                        "RED_INTEGER": 1, "RG_INTEGER": 2, "RGB_INTEGER": 3, "RGBA_INTEGER": 4}
 
     def _raw_texture(self, entry: dict, data: bytes):
-        from enigma_pack.manifest.formats import FORMATS, canonical_format
+        from enigma_pack.core.formats import FORMATS, canonical_format
 
         raw = [str(x).upper() for x in entry.get("raw") or []]
         if len(raw) < 5:
@@ -971,8 +863,8 @@ class Pipeline:
     def _target_for(self, name: str, spec: dict, program: CompiledProgram) -> str | None:
         """The target a sampler name reads, after Iris's aliases."""
         fullscreen = spec.get("kind") in ("fullscreen", "compute")
-        if name in _COLORTEX_ALIASES:
-            return f"colortex{_COLORTEX_ALIASES[name]}"
+        if name in BUFFER_ALIASES:
+            return f"colortex{BUFFER_ALIASES[name]}"
         if name == "gdepthtex":
             return "depthtex0"
         if name == "shadow":

@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from enigma_pack.core.vocabulary import RENDER_STAGES
+
 __all__ = [
     "RENDER_STAGES",
     "FrameState",
@@ -37,14 +39,6 @@ __all__ = [
     "shadow_matrices",
     "perspective_planes",
 ]
-
-#: ``renderStage`` values: the ordinal of each stage, the same list as the compiler's
-#: ``MC_RENDER_STAGE_*`` macros (copied, since the runtime never imports the resolver).
-RENDER_STAGES = (
-    "NONE SKY SUNSET CUSTOM_SKY SUN MOON STARS VOID TERRAIN_SOLID TERRAIN_CUTOUT_MIPPED TERRAIN_CUTOUT "
-    "ENTITIES BLOCK_ENTITIES DESTROY OUTLINE DEBUG HAND_SOLID TERRAIN_TRANSLUCENT TRIPWIRE PARTICLES "
-    "CLOUDS RAIN_SNOW WORLD_BORDER HAND_TRANSLUCENT"
-).split()
 
 _GL_LINEAR, _GL_EXP, _GL_EXP2 = 9729, 2048, 2049
 _FRAME_TIME = 1.0 / 60.0

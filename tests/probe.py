@@ -20,10 +20,10 @@ class LibraryProbe:
     """The compiled probe, its mode table and the option values it was built with."""
 
     def __init__(self, ctx, text: str, values: dict[str, str], modes: dict[str, int], dtype=np.float64):
-        from enigma_runtime.pipeline import prepare_source
+        from enigma_pack.core.glsl.prepare import prepare_text
 
         self.ctx = ctx
-        self.program = ctx.compute_shader(prepare_source(text))
+        self.program = ctx.compute_shader(prepare_text(text))
         self.values = values
         self.modes = modes
         self.dtype = dtype

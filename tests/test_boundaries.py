@@ -15,8 +15,8 @@ RUNTIME_MODULES = [
     "enigma_runtime.pipeline", "enigma_runtime.targets", "enigma_runtime.uniforms", "enigma_runtime.scene",
     "enigma_runtime.world", "enigma_runtime.mesh", "enigma_runtime.atlas", "enigma_runtime.expr",
     "enigma_runtime.mipmaps", "enigma_runtime.lowering", "enigma_runtime.debug", "enigma_runtime.state_cache",
-    "enigma_runtime.context", "enigma_runtime.capture", "enigma_runtime.formats", "enigma_runtime.compat",
-    "enigma_runtime.unused",
+    "enigma_runtime.context", "enigma_runtime.capture", "enigma_runtime.formats", "enigma_pack.core.glsl.compat",
+    "enigma_pack.core.glsl.unused",
 ]
 
 

@@ -179,7 +179,7 @@ def test_manifest_validates_against_shipped_schema(tmp_path):
 
 
 def test_source_map_maps_every_body_line(tmp_path):
-    from enigma_pack.resolve.flatten import map_line
+    from enigma_pack.core.sourcemap import map_line
 
     out = tmp_path / "out"
     _build(TESTS / "packs" / "enigma_once", out)

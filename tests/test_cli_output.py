@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from enigma_pack.cli import main
-from enigma_pack.diagnostics.codes import registry
+from enigma_pack.core.codes import registry
 
 BROKEN = Path(__file__).resolve().parent / "broken"
 

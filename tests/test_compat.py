@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from enigma_runtime.compat import needs_core_rewrite, to_core
-from enigma_runtime.unused import remove_unused_functions
+from enigma_pack.core.glsl.compat import needs_core_rewrite, to_core
+from enigma_pack.core.glsl.unused import remove_unused_functions
 
 # -- which texts are rewritten --------------------------------------------------------------------
 

@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from enigma_pack.diagnostics import Diagnostics, Span
-from enigma_pack.diagnostics.codes import registry
-from enigma_pack.manifest.formats import ALIASES, FORMATS, canonical_format
+from enigma_pack.core.diagnostics import Diagnostics, Span
+from enigma_pack.core.codes import registry
+from enigma_pack.core.formats import ALIASES, FORMATS, canonical_format
 from enigma_pack.parse.ast import SourceLine
 from enigma_pack.resolve.directives import (
     DirectiveState,
@@ -611,7 +611,7 @@ def test_table_is_consistent():
 
 def test_formats_module_stays_plain_data():
     code = (
-        "import sys, enigma_pack.manifest.formats; "
+        "import sys, enigma_pack.core.formats; "
         "bad = {'lark', 'networkx', 'enigma_pack.parse', 'enigma_pack.resolve'} & set(sys.modules); "
         "assert not bad, bad"
     )
@@ -623,7 +623,7 @@ def test_formats_module_stays_plain_data():
 
 
 def test_codes_are_registered_in_our_band():
-    from enigma_pack.diagnostics import codes
+    from enigma_pack.core import codes
 
     path = Path(codes.__file__).with_name("directives.yaml")
     data = yaml.safe_load(path.read_text(encoding="utf-8"))

@@ -11,7 +11,9 @@ from pathlib import Path
 import pytest
 
 from enigma_pack.lint import driver as driver_mod
-from enigma_pack.lint.driver import Driver, DriverUnavailable, map_entry, prepare_source, source_column
+from enigma_pack.core.driverlog import map_entry, source_column
+from enigma_pack.core.glsl.prepare import prepare_text
+from enigma_pack.lint.driver import Driver, DriverUnavailable
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -57,7 +59,7 @@ PROGRAMS = {
 
 
 def _prepared(out: Path, stage: dict) -> str:
-    return prepare_source((out / stage["path"]).read_text(encoding="utf-8"))
+    return prepare_text((out / stage["path"]).read_text(encoding="utf-8"))
 
 
 def _build(make_pack, tmp_path, version: str) -> tuple[dict, Path]:
@@ -278,7 +280,7 @@ def test_driver_unavailable_when_the_child_cannot_start(monkeypatch, tmp_path):
 
 
 def test_importing_the_driver_module_loads_no_gl():
-    code = "import sys, enigma_pack.lint.driver, enigma_pack.lint.logs; print('moderngl' in sys.modules)"
+    code = "import sys, enigma_pack.lint.driver, enigma_pack.core.driverlog; print('moderngl' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=REPO)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "False"

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import sys
-import types
 from pathlib import Path
 
 import pytest
 
-from enigma_pack.lint.driver import DriverInfo, map_entry, prepare_source, source_column
-from enigma_pack.lint.logs import LogEntry, parse_log
+from enigma_pack.core.driverlog import DriverInfo, map_entry, source_column
+from enigma_pack.core.glsl.prepare import prepare_stage, prepare_text
+from enigma_pack.core.driverlog import LogEntry, parse_log
 
 FIXTURES = Path(__file__).resolve().parent / "fixtures" / "driver_logs"
 
@@ -98,7 +97,7 @@ def test_vendor_restricts_dialect():
 
 
 # ---------------------------------------------------------------------------------------------------
-# prepare_source
+# the one source preparation (enigma_pack.core.glsl.prepare)
 
 
 FLAT = (
@@ -114,8 +113,8 @@ FLAT = (
 )
 
 
-def test_prepare_source_blanks_line_directives_and_keeps_line_count():
-    out = prepare_source(FLAT)
+def test_prepare_text_blanks_line_directives_and_keeps_line_count():
+    out = prepare_text(FLAT)
     lines = out.split("\n")
     assert len(lines) == len(FLAT.split("\n"))
     assert lines[1] == "" and lines[3] == "" and lines[7] == ""
@@ -123,49 +122,41 @@ def test_prepare_source_blanks_line_directives_and_keeps_line_count():
     assert lines[0] == "#version 330 core" and lines[8] == "void main() {}"
 
 
-def test_prepare_source_defuses_include_text_keeping_columns():
-    out = prepare_source(FLAT).split("\n")
+def test_prepare_text_defuses_include_text_keeping_columns():
+    out = prepare_text(FLAT).split("\n")
     assert "#include" not in "\n".join(out)
     assert out[2] == '// see #_nclude "lib/a.glsl" for details'
     assert len(out[2]) == len(FLAT.split("\n")[2])
     assert out[6].index("float") == FLAT.split("\n")[6].index("float")
 
 
-def test_prepare_source_can_keep_line_directives():
-    out = prepare_source(FLAT, drop_line_directives=False)
-    assert out.split("\n")[1] == "#line 2 1"
-    assert "#include" not in out
-
-
-def test_prepare_source_remove_unused_calls_the_transform(monkeypatch):
-    calls = []
-
-    def fake(text):
-        calls.append(text)
-        return text.replace("float unused() { return 1.0; }", ""), ["unused"]
-
-    fake_module = types.SimpleNamespace(remove_unused_functions=fake)
-    monkeypatch.setitem(sys.modules, "enigma_pack.lint.unused", fake_module)
+def test_prepare_stage_removes_unused_functions_only_when_asked():
     src = "#version 330\n#line 2 1\nfloat unused() { return 1.0; }\nvoid main() {}\n"
-    out = prepare_source(src, remove_unused=True)
-    assert out == "#version 330\n\n\nvoid main() {}\n"
-    assert calls == ["#version 330\n\nfloat unused() { return 1.0; }\nvoid main() {}\n"]
-    assert prepare_source(src) == "#version 330\n\nfloat unused() { return 1.0; }\nvoid main() {}\n"
+    kept = prepare_stage(src, "fragment", remove_unused=False)
+    assert kept.text == "#version 330\n\nfloat unused() { return 1.0; }\nvoid main() {}\n" and kept.removed == ()
+    removed = prepare_stage(src, "fragment")
+    assert removed.text == "#version 330\n\n\nvoid main() {}\n"
+    assert removed.removed == ("unused",)
 
 
-def test_prepare_source_rejects_a_transform_that_moves_lines(monkeypatch):
-    bad = types.SimpleNamespace(remove_unused_functions=lambda text: (text.replace("a\n", ""), ["a"]))
-    monkeypatch.setitem(sys.modules, "enigma_pack.lint.unused", bad)
+def test_prepare_stage_rejects_a_transform_that_moves_lines(monkeypatch):
+    import enigma_pack.core.glsl.prepare as prepare
+
+    monkeypatch.setattr(prepare, "remove_unused_functions", lambda text: (text.replace("a\n", ""), ["a"]))
     with pytest.raises(RuntimeError, match="line count"):
-        prepare_source("a\nb\n", remove_unused=True)
+        prepare.prepare_stage("a\nb\n", "fragment")
 
 
-def test_prepare_source_with_the_real_unused_transform():
-    pytest.importorskip("enigma_pack.lint.unused")
+def test_prepare_stage_rewrites_compatibility_profile_keeping_numbers():
     src = "#version 120\nfloat helper(float x) {\n    return x;\n}\nvoid main() { gl_FragColor = vec4(0); }\n"
-    out = prepare_source(src, remove_unused=True)
-    assert "helper" not in out
-    assert out.count("\n") == src.count("\n")
+    out = prepare_stage(src, "fragment")
+    assert "helper" not in out.text and out.removed == ("helper",)
+    assert out.rewritten and "gl_FragColor" not in out.text
+    # line i of numbered() is what the driver calls line i (the rewrite's header lines dropped)
+    assert out.numbered().split("\n")[4].startswith("void main()")
+    as_written = prepare_stage(src, "fragment", core=False)
+    assert not as_written.rewritten and "gl_FragColor" in as_written.text
+    assert as_written.text.count("\n") == src.count("\n")
 
 
 # ---------------------------------------------------------------------------------------------------

@@ -40,7 +40,7 @@ SMALL_SHADOWS = {"shadowMapResolution": "512"}
 def built(tmp_path_factory):
     """``built(profile=None, sub=None, **defines) -> (manifest, root)``, each selection built once."""
     from enigma_pack.build import open_source
-    from enigma_pack.diagnostics import Diagnostics
+    from enigma_pack.core.diagnostics import Diagnostics
     from enigma_pack.resolve.cache import BuildCache
 
     base = tmp_path_factory.mktemp("enigma_default")

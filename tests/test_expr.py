@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from enigma_pack.diagnostics import Diagnostics, Severity, Span
+from enigma_pack.core.diagnostics import Diagnostics, Severity, Span
 from enigma_pack.parse.ast import PropEntry
 from enigma_pack.parse.expr import parse_expr
 from enigma_pack.resolve.custom_uniforms import FUNCTIONS, IRIS_UNIFORMS, resolve_custom_uniforms

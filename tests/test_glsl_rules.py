@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from enigma_pack.diagnostics import Diagnostics, Severity, Span
-from enigma_pack.diagnostics.codes import lookup
+from enigma_pack.core.diagnostics import Diagnostics, Severity, Span
+from enigma_pack.core.codes import lookup
 from enigma_pack.lint.glsl_rules import RESERVED, check_file_layout, check_glsl
 from enigma_pack.parse.ast import SourceLine
 

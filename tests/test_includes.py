@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from enigma_pack.diagnostics import Diagnostics
+from enigma_pack.core.diagnostics import Diagnostics
 from enigma_pack.pack import PackPathError, normalize
 from enigma_pack.resolve.includes import IncludeGraph, parse_include_line, resolve_target
 

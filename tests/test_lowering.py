@@ -209,7 +209,7 @@ class _Floor:
     """One quad below the camera, so geometry passes leave something for the composites to read."""
 
     def __init__(self, camera):
-        from enigma_runtime.pipeline import VERTEX_DTYPE
+        from enigma_runtime.mesh import VERTEX_DTYPE
 
         corners = [(-50, -1, 0.2), (-50, -1, 60), (50, -1, 60), (50, -1, 0.2)]
         v = np.zeros(4, VERTEX_DTYPE)
@@ -366,9 +366,9 @@ def test_fragment_and_auto_modes_lower_nothing_on_llvmpipe(gl, built):
 
 
 def _stage_text(root: Path, record: dict) -> str:
-    from enigma_runtime.pipeline import prepare_source
+    from enigma_pack.core.glsl.prepare import prepare_text
 
-    return prepare_source((root / record["path"]).read_text(encoding="utf-8"))
+    return prepare_text((root / record["path"]).read_text(encoding="utf-8"))
 
 
 @pytest.mark.gl
@@ -405,11 +405,10 @@ def test_driver_errors_keep_their_line(gl):
     source = explain_source(broken)
     with pytest.raises(moderngl.Error) as info:
         gl.compute_shader(source)
-    from enigma_runtime.pipeline import _parse_log_line
+    from enigma_pack.core.driverlog import parse_log
 
     # Mesa writes `0:7(23): error: ...`, NVIDIA `0(7) : error C7011: ...`.
-    parsed = [_parse_log_line(raw) for raw in str(info.value).splitlines()]
-    lines = {p[0] for p in parsed if p is not None and p[2] == "error"}
+    lines = {e.line for e in parse_log(str(info.value)) if e.severity == "error"}
     assert line in lines, str(info.value)
 
 

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from enigma_pack.diagnostics import Diagnostics, Severity, Span
+from enigma_pack.core.diagnostics import Diagnostics, Severity, Span
 from enigma_pack.parse.ast import PropEntry
 from enigma_pack.resolve.materials import (
     LEGACY_BLOCK_IDS,

@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from enigma_pack.diagnostics import Diagnostics, Severity, Span
-from enigma_pack.diagnostics.codes import registry
+from enigma_pack.core.diagnostics import Diagnostics, Severity, Span
+from enigma_pack.core.codes import registry
 from enigma_pack.parse.ast import PropEntry
 from enigma_pack.resolve.options import (
     CHANGED_MARKER,

@@ -6,8 +6,8 @@ import random
 
 import pytest
 
-from enigma_pack.diagnostics import Diagnostics, Severity, Span
-from enigma_pack.diagnostics.codes import registry
+from enigma_pack.core.diagnostics import Diagnostics, Severity, Span
+from enigma_pack.core.codes import registry
 from enigma_pack.parse.properties import parse_properties
 from enigma_pack.resolve.properties_pp import preprocess_properties, read_properties
 

@@ -17,8 +17,8 @@ SIZE = (64, 36)
 # -- pure helpers (no GL) ------------------------------------------------------------------------
 
 PREPARE_CASES = [
-    ("include-in-line-comment", '// see #include "a.glsl"\nvoid main() {}\n', '// see %include "a.glsl"\nvoid main() {}\n'),
-    ("include-in-block-comment", '/* x\n  #include "b" */\nint y;', '/* x\n  %include "b" */\nint y;'),
+    ("include-in-line-comment", '// see #include "a.glsl"\nvoid main() {}\n', '// see #_nclude "a.glsl"\nvoid main() {}\n'),
+    ("include-in-block-comment", '/* x\n  #include "b" */\nint y;', '/* x\n  #_nclude "b" */\nint y;'),
     ("line-directive-blanked", "#version 330\n#line 1 0\n#line 5 2\nint x;\n", "#version 330\n\n\nint x;\n"),
     ("line-inside-comment-kept", "/*\n#line 3 1 */ int x;", "/*\n#line 3 1 */ int x;"),
     ("active-code-untouched", "int include = 1; // ok\n", "int include = 1; // ok\n"),
@@ -26,10 +26,10 @@ PREPARE_CASES = [
 
 
 @pytest.mark.parametrize("text, expected", [c[1:] for c in PREPARE_CASES], ids=[c[0] for c in PREPARE_CASES])
-def test_prepare_source_defuses_includes_and_keeps_lines(text, expected):
-    from enigma_runtime.pipeline import prepare_source
+def test_prepare_text_defuses_includes_and_keeps_lines(text, expected):
+    from enigma_pack.core.glsl.prepare import prepare_text
 
-    out = prepare_source(text)
+    out = prepare_text(text)
     assert out == expected
     assert out.count("\n") == text.count("\n")
 
@@ -98,13 +98,6 @@ def test_shadow_projection_covers_shadow_distance():
     inside = proj @ view @ np.array([90.0, 0.0, 0.0, 1.0])
     outside = proj @ view @ np.array([100.0, 0.0, 0.0, 1.0])
     assert max(abs(inside[0]), abs(inside[1])) < 1.0 < max(abs(outside[0]), abs(outside[1]))
-
-
-def test_render_stages_match_the_compiler():
-    from enigma_pack.resolve.macros import RENDER_STAGES as COMPILER
-    from enigma_runtime.uniforms import RENDER_STAGES
-
-    assert tuple(RENDER_STAGES) == tuple(COMPILER)
 
 
 BLOCK_IDS = [
@@ -303,7 +296,7 @@ class _Mesh:
     """A stand-in mesh: one quad in player space (origin = the camera)."""
 
     def __init__(self, corners, color, origin):
-        from enigma_runtime.pipeline import VERTEX_DTYPE
+        from enigma_runtime.mesh import VERTEX_DTYPE
 
         v = np.zeros(4, VERTEX_DTYPE)
         v["vaPosition"] = corners

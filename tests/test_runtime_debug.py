@@ -329,7 +329,7 @@ def world_meshes(scene):
 
 
 def _pipeline(gl, built, name, size=SIZE, manifest=None):
-    from enigma_pack.diagnostics import Diagnostics
+    from enigma_pack.core.diagnostics import Diagnostics
     from enigma_runtime.pipeline import Pipeline
 
     m, root = built(name)
@@ -345,7 +345,7 @@ class _Quad:
 
     def __init__(self, y, camera):
         from enigma_runtime.mesh import Region
-        from enigma_runtime.pipeline import VERTEX_DTYPE
+        from enigma_runtime.mesh import VERTEX_DTYPE
 
         corners = np.array([(-50, y, 0.2), (-50, y, 60), (50, y, 60), (50, y, 0.2)], np.float32)
         v = np.zeros(4, VERTEX_DTYPE)

@@ -12,10 +12,10 @@ import pytest
 from rich.console import Console
 
 from enigma_pack.build import build_pack
-from enigma_pack.diagnostics import Diagnostic, Severity, Span
-from enigma_pack.diagnostics.codes import registry
-from enigma_pack.diagnostics.render import RENDERERS
-from enigma_pack.diagnostics.sarif import SARIF_SCHEMA, render_sarif, to_sarif
+from enigma_pack.core.diagnostics import Diagnostic, Severity, Span
+from enigma_pack.core.codes import registry
+from enigma_pack.report.render import RENDERERS
+from enigma_pack.report.sarif import SARIF_SCHEMA, render_sarif, to_sarif
 
 BROKEN = Path(__file__).resolve().parent / "broken"
 

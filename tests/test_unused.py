@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from enigma_pack.lint.unused import mask_source, remove_unused_functions
+from enigma_pack.core.glsl.unused import mask_source, remove_unused_functions
 
 REPO = Path(__file__).resolve().parent.parent
 

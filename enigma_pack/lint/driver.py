@@ -18,7 +18,6 @@ import contextlib
 import ctypes
 import json
 import os
-import re
 import subprocess
 import sys
 import tempfile
@@ -29,7 +28,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterator, Mapping
 
-from .logs import LogEntry, parse_log
+from ..core.driverlog import DriverInfo, LogEntry, parse_log
+from ..core.glsl.prepare import prepare_stage
 
 __all__ = [
     "Driver",
@@ -37,9 +37,6 @@ __all__ = [
     "DriverUnavailable",
     "ProgramResult",
     "StageResult",
-    "map_entry",
-    "prepare_source",
-    "source_column",
 ]
 
 INSTALL_FIX = (
@@ -77,62 +74,6 @@ class DriverUnavailable(Exception):
 
 
 @dataclass(frozen=True, slots=True)
-class DriverInfo:
-    """What the driver says it is (``glGetString``)."""
-
-    vendor: str
-    renderer: str
-    version: str
-    glsl: str
-
-    def identity(self) -> str:
-        """A stable string naming this driver build, for cache keys.
-
-        Examples:
-            >>> DriverInfo("Mesa", "llvmpipe (LLVM 15.0.6, 256 bits)",
-            ...            "4.6 (Compatibility Profile) Mesa 22.3.6", "4.60").identity()
-            'Mesa|llvmpipe (LLVM 15.0.6, 256 bits)|4.6 (Compatibility Profile) Mesa 22.3.6|4.60'
-        """
-        return "|".join((self.vendor, self.renderer, self.version, self.glsl))
-
-    @property
-    def family(self) -> str:
-        """The log dialect: ``"mesa"``, ``"nvidia"``, ``"amd"`` or ``"other"``.
-
-        Mesa is checked first: radeonsi says vendor ``AMD`` but speaks Mesa's log format.
-
-        Examples:
-            >>> DriverInfo("AMD", "AMD Radeon RX 6600 (radeonsi, navi23)",
-            ...            "4.6 (Compatibility Profile) Mesa 23.1", "4.60").family
-            'mesa'
-            >>> DriverInfo("NVIDIA Corporation", "NVIDIA GeForce RTX 3070/PCIe/SSE2",
-            ...            "4.6.0 NVIDIA 535", "4.60").family
-            'nvidia'
-        """
-        text = " ".join((self.vendor, self.renderer, self.version))
-        if "Mesa" in text or "llvmpipe" in text or "softpipe" in text:
-            return "mesa"
-        if "NVIDIA" in self.vendor:
-            return "nvidia"
-        if self.vendor.startswith(("ATI", "AMD", "Advanced Micro Devices")):
-            return "amd"
-        return "other"
-
-    @property
-    def compat_profile(self) -> bool:
-        """Whether the context is a compatibility-profile context (desktop GL < 3.2 counts as one)."""
-        if "Compatibility" in self.version:
-            return True
-        if "Core" in self.version:
-            return False
-        m = re.match(r"(\d+)\.(\d+)", self.version)
-        return bool(m) and (int(m.group(1)), int(m.group(2))) < (3, 2)
-
-    def to_json(self) -> dict:
-        return {"vendor": self.vendor, "renderer": self.renderer, "version": self.version, "glsl": self.glsl}
-
-
-@dataclass(frozen=True, slots=True)
 class StageResult:
     """One stage's compile: status, the driver's log as returned, and its parsed entries."""
 
@@ -154,185 +95,6 @@ class ProgramResult:
     stages: tuple[StageResult, ...]
     link_log: str
     link_entries: tuple[LogEntry, ...]
-
-
-# --------------------------------------------------------------------------------------------------
-# Source preparation and mapping (pure Python)
-
-_LINE_DIRECTIVE = re.compile(r"^[ \t]*#[ \t]*line\b")
-_INCLUDE_WORD = re.compile(r"#([ \t]*)include\b")
-
-
-_COMMENT_TOKEN = re.compile(r"//|/\*")
-
-
-def _block_comment_starts(lines: list[str]) -> list[bool]:
-    """For each line, whether it begins inside a ``/* … */`` comment (``//`` comments end at the line)."""
-    inside = False
-    out = []
-    for line in lines:
-        out.append(inside)
-        if not inside and "/" not in line:
-            continue
-        i = 0
-        while True:
-            if inside:
-                j = line.find("*/", i)
-                if j < 0:
-                    break
-                inside, i = False, j + 2
-            else:
-                m = _COMMENT_TOKEN.search(line, i)
-                if m is None or m.group() == "//":
-                    break
-                inside, i = True, m.end()
-    return out
-
-
-def prepare_source(text: str, *, drop_line_directives: bool = True, remove_unused: bool = False) -> str:
-    """Make a flattened stage safe to hand to any driver, keeping its line count.
-
-    Args:
-        text: A flattened stage as written by ``enigma-pack build``.
-        drop_line_directives: Blank every ``#line`` line that is not inside a block comment. Driver
-            line numbers then equal lines of the flattened file on every driver (Mesa, for one, prints
-            source number 0 for semantic errors after ``#line N S``), and the source map maps them.
-        remove_unused: Remove functions nothing calls, as Iris does before compiling (its
-            CompatibilityTransformer logs "Removing unused function …"). Needs ``lint/unused.py``;
-            without it this is a no-op.
-
-    Returns:
-        The prepared text. Every ``#include`` word is written ``#_nclude`` (same length, so columns
-        hold): flattening has resolved all real includes, and moderngl would try to expand the text of
-        one even inside a comment.
-
-    Examples:
-        >>> prepare_source("#version 330\\n#line 2 1\\n// see #include \\"a.glsl\\"\\nvoid main(){}\\n")
-        '#version 330\\n\\n// see #_nclude "a.glsl"\\nvoid main(){}\\n'
-    """
-    lines = text.split("\n")
-    if drop_line_directives:
-        in_comment = _block_comment_starts(lines)
-        lines = ["" if not in_comment[i] and _LINE_DIRECTIVE.match(ln) else ln for i, ln in enumerate(lines)]
-    out = _INCLUDE_WORD.sub(lambda m: f"#{m.group(1)}_nclude", "\n".join(lines))
-    if remove_unused:
-        out = _remove_unused(out)
-    return out
-
-
-def _remove_unused(text: str) -> str:
-    try:
-        from .unused import remove_unused_functions
-    except ImportError:
-        return text
-    stripped, _names = remove_unused_functions(text)
-    if stripped.count("\n") != text.count("\n"):
-        # The source map counts lines of the flattened file; a transform that moves lines would make
-        # every mapped diagnostic wrong, which is a bug in the transform, not in the pack.
-        raise RuntimeError("remove_unused_functions changed the line count of the source")
-    return stripped
-
-
-def map_entry(entry: LogEntry, source_map: Mapping, *, prepared: bool = True) -> tuple[str, int] | None:
-    """Map a log entry of one stage back to (pack path, line).
-
-    Args:
-        entry: A parsed log entry of that stage.
-        source_map: The stage's source map from the manifest (``files`` + ``segments``).
-        prepared: Whether the stage was compiled through :func:`prepare_source` (``#line`` lines
-            blanked): then the driver's line is the flattened file's line, mapped through the source
-            map. Otherwise the driver's own numbers are taken: source ``S`` names ``files[S]`` — which
-            is only right on drivers that honour ``#line N S`` for every message.
-
-    Returns:
-        ``(path, line)``, where ``path`` is ``"<generated>"`` for lines the compiler wrote itself
-        (``#version``, injected macros); ``None`` when the entry has no line or falls outside the map.
-
-    Examples:
-        >>> sm = {"files": ["<generated>", "shaders/a.fsh", "shaders/lib/b.glsl"],
-        ...       "segments": [[1, 1, 1], [3, 2, 1], [9, 1, 2]]}
-        >>> map_entry(LogEntry("error", 0, 5, 3, None, "x", "x"), sm)
-        ('shaders/lib/b.glsl', 3)
-        >>> map_entry(LogEntry("error", 2, 5, 3, None, "x", "x"), sm, prepared=False)
-        ('shaders/lib/b.glsl', 5)
-    """
-    if entry.line is None:
-        return None
-    if prepared:
-        from ..resolve.flatten import map_line
-
-        return map_line(source_map, entry.line)
-    files = source_map["files"]
-    if entry.source is None or not 0 <= entry.source < len(files):
-        return None
-    return files[entry.source], entry.line
-
-
-def _collapsed_origins(line: str, starts_in_comment: bool) -> list[int]:
-    """For each character of ``line`` as Mesa's preprocessor re-prints it, its index in ``line``.
-
-    Mesa's glcpp turns every run of blanks and comments into one space before the compiler counts
-    columns (measured on llvmpipe 22.3: ``    c = vec4(x)`` reports ``x`` at 11, not 14).
-    """
-    origins: list[int] = []
-    i, n = 0, len(line)
-    gap_start = 0 if starts_in_comment else None
-    in_comment = starts_in_comment
-    while i < n:
-        if in_comment:
-            end = line.find("*/", i)
-            if end < 0:
-                i = n
-                break
-            in_comment, i = False, end + 2
-        elif line[i] in " \t\f\v":
-            gap_start = i if gap_start is None else gap_start
-            i += 1
-        elif line.startswith("//", i):
-            gap_start = i if gap_start is None else gap_start
-            i = n
-        elif line.startswith("/*", i):
-            gap_start = i if gap_start is None else gap_start
-            in_comment, i = True, i + 2
-        else:
-            if gap_start is not None:
-                origins.append(gap_start)
-                gap_start = None
-            origins.append(i)
-            i += 1
-    return origins
-
-
-def source_column(entry: LogEntry, text: str, family: str) -> int | None:
-    """The column of ``entry`` in the compiled ``text``, undoing the driver's re-spacing of the line.
-
-    Mesa reports columns of its preprocessed line, where indentation and every run of blanks or
-    comments is one space; this maps such a column back onto the source line. Other dialects'
-    columns are returned as they are. Macro expansions before the token on the same line still shift
-    Mesa's column (the flattened file keeps macros for the driver to expand), so that case stays
-    approximate.
-
-    Args:
-        entry: A log entry of the stage compiled from ``text``.
-        text: The stage text exactly as compiled (after :func:`prepare_source`), which has the same
-            lines as the flattened file.
-        family: :attr:`DriverInfo.family` of the driver that wrote the log.
-
-    Examples:
-        >>> e = LogEntry("error", 0, 2, 11, None, "`x' undeclared", "")
-        >>> source_column(e, "void main() {\\n    c = vec4(x);\\n}", "mesa")
-        14
-    """
-    if entry.column is None or entry.line is None or family != "mesa":
-        return entry.column
-    lines = text.split("\n")
-    if not 1 <= entry.line <= len(lines):
-        return entry.column
-    starts = _block_comment_starts(lines[: entry.line])
-    origins = _collapsed_origins(lines[entry.line - 1], starts[entry.line - 1])
-    if not 1 <= entry.column <= len(origins):
-        return entry.column
-    return origins[entry.column - 1] + 1
 
 
 # --------------------------------------------------------------------------------------------------
@@ -628,7 +390,8 @@ def _worker_main() -> None:
             if prep is not None:
                 # Preparing here (not in the parent) lets the parent go on preprocessing the next
                 # program while this process prepares and compiles: two cores, one pipeline.
-                stages = [(st, prepare_source(text, remove_unused=bool(prep.get("remove_unused")))) for st, text in stages]
+                stages = [(st, prepare_stage(text, st, remove_unused=bool(prep.get("remove_unused"))).text)
+                          for st, text in stages]
             send(backend.run(stages))
     backend.close()
 
@@ -686,7 +449,8 @@ class Driver:
 
         Args:
             stages: Stage name (``vertex``, ``tess_control``, ``tess_eval``, ``geometry``,
-                ``fragment``, ``compute``) -> GLSL text, as prepared by :func:`prepare_source`.
+                ``fragment``, ``compute``) -> GLSL text, as prepared by
+                :func:`~enigma_pack.core.glsl.prepare.prepare_stage`.
 
         Returns:
             Per-stage status and logs (in pipeline order) and the link log, parsed in this driver's
@@ -725,7 +489,7 @@ class Driver:
     def submit(self, stages: Mapping[str, str], *, prepare: bool = False, remove_unused: bool = False) -> Future:
         """Like :meth:`compile_program` but returns at once with a future of the
         :class:`ProgramResult`. With a child-process driver the caller keeps working while the child
-        prepares (``prepare=True``: :func:`prepare_source` there) and compiles; in process it runs now.
+        prepares (``prepare=True``: :func:`~enigma_pack.core.glsl.prepare.prepare_stage` there) and compiles; in process it runs now.
         """
         if self._backend is None:
             raise DriverUnavailable("the driver was closed")
@@ -743,7 +507,7 @@ class Driver:
             inner.add_done_callback(done)
             return outer
         if prepare:
-            named = [(st, prepare_source(text, remove_unused=remove_unused)) for st, text in named]
+            named = [(st, prepare_stage(text, st, remove_unused=remove_unused).text) for st, text in named]
         outer.set_result(self._result(self._backend.run(named)))
         return outer
 

@@ -19,9 +19,9 @@ import re
 from dataclasses import dataclass
 from typing import Sequence
 
-from ..diagnostics import Diagnostics, Span
+from ..core.diagnostics import Diagnostics, Span
 from ..parse.ast import SourceLine
-from .unused import mask_line, mask_source
+from ..core.glsl.unused import mask_line, mask_source
 
 __all__ = ["RESERVED", "ReservedWord", "check_file_layout", "check_glsl"]
 

@@ -12,7 +12,7 @@ import difflib
 import re
 from typing import Callable
 
-from ..diagnostics import Diagnostics, Span
+from ..core.diagnostics import Diagnostics, Span
 from ..parse.layout import ARRAY_GROUPS, array_slot
 
 _IDENT_RE = re.compile(r"[A-Za-z_]\w*")

@@ -2,33 +2,29 @@
 resolved program through the real GL driver, for one selection or many (profiles, option combinations).
 
 Driver line numbers are never trusted on their own: sources are compiled with their ``#line`` lines
-blanked (``driver.prepare_source``), so every driver reports lines of the flattened file, which the
+blanked (:func:`enigma_pack.core.glsl.prepare.prepare_stage`, the same preparation the runtime compiles), so every driver reports lines of the flattened file, which the
 manifest's source map turns into pack file:line — the same on Mesa, NVIDIA and AMD.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import re
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
 from ..build import open_source
-from ..diagnostics import Diagnostic, Diagnostics, Severity, Span
+from ..core.diagnostics import Diagnostic, Diagnostics, Severity, Span
+from ..core.driverlog import log_diagnostics, parse_log
+from ..core.glsl.prepare import prepare_stage
 from ..resolve.resolver import Selection, resolve_pack
 from .cache import DriverCache
+from .combos import changed_from_default, combinations, describe
+from .driver import Driver, DriverUnavailable, ProgramResult, StageResult
 from .rules import run_rules
 
 #: Diagnostic codes of driver results (registered in ``codes/gl.yaml``).
-#: Driver messages about resource limits of the lint machine (a software rasteriser has smaller
-#: limits than the GPUs packs target): reported as EP405 warnings, not as pack errors.
-LIMIT_MESSAGES = re.compile(
-    r"too much shared memory|too many (?:uniform|sampler|varying|input|output|texture|image)|"
-    r"exceeds? (?:the )?(?:maximum|limit)|not enough (?:registers|memory)",
-    re.I,
-)
-
 GL_CODES = {
     "compile_error": "EP401",
     "compile_warning": "EP402",
@@ -65,8 +61,6 @@ class LintResult:
 
 
 def _variants(base_resolved, opts: LintOptions) -> list[tuple[str, Selection]]:
-    from .combos import changed_from_default, combinations, describe
-
     out: list[tuple[str, Selection]] = [("default", opts.selection)]
     if opts.all_profiles:
         for prof in base_resolved.options["profiles"]:
@@ -91,39 +85,21 @@ def _variants(base_resolved, opts: LintOptions) -> list[tuple[str, Selection]]:
 
 
 def _driver_diagnostics(program_key: str, pb, result, prepared: dict, family: str, diags: Diagnostics, renderer: str) -> None:
-    from .driver import map_entry, source_column
-
+    entry = next(iter(pb.entry_files.values()), None)
+    program_span = Span(entry, 1, 1) if entry else None
     for st in result.stages:
         fs = pb.stages.get(st.stage)
-        sm = fs.source_map() if fs is not None else None
-        for e in st.entries:
-            where = map_entry(e, sm) if sm is not None and e.line is not None else None
-            col = source_column(e, prepared.get(st.stage, ""), family) if where else None
-            span = Span(where[0], where[1], col or e.column or 1) if where else (Span(pb.entry_files.get(st.stage) or "<pack>", 1, 1))
-            code = GL_CODES["compile_error"] if e.severity == "error" else GL_CODES["compile_warning"]
-            if e.severity == "info":
-                continue
-            if LIMIT_MESSAGES.search(e.message):
-                code = "EP405"
-            diags.emit(
-                code,
-                span,
-                f"{st.stage} shader of `{program_key}`: {e.message}",
-                notes=[f"{renderer}: `{e.raw.strip()}`"],
-            )
-    for e in result.link_entries:
-        code = GL_CODES["link_error"] if e.severity == "error" else GL_CODES["link_warning"]
-        if e.severity == "info":
-            continue
-        if LIMIT_MESSAGES.search(e.message):
-            code = "EP405"
-        entry = next(iter(pb.entry_files.values()), None)
-        diags.emit(code, Span(entry, 1, 1) if entry else None, f"Linking `{program_key}`: {e.message}",
-                   notes=[f"{renderer}: `{e.raw.strip()}`"])
+        stage_entry = pb.entry_files.get(st.stage)
+        diags.extend(log_diagnostics(
+            st.entries, subject=f"{st.stage} shader of `{program_key}`",
+            error_code=GL_CODES["compile_error"], warning_code=GL_CODES["compile_warning"], limit_code="EP405",
+            source_map=fs.source_map() if fs is not None else None, text=prepared.get(st.stage, ""),
+            family=family, fallback=Span(stage_entry, 1, 1) if stage_entry else program_span, renderer=renderer))
+    diags.extend(log_diagnostics(
+        result.link_entries, subject=f"Linking `{program_key}`", error_code=GL_CODES["link_error"],
+        warning_code=GL_CODES["link_warning"], limit_code="EP405", fallback=program_span, renderer=renderer))
     if not result.ok and not any(True for st in result.stages for _ in st.entries) and not result.link_entries:
-        entry = next(iter(pb.entry_files.values()), None)
-        diags.emit(GL_CODES["link_error"], Span(entry, 1, 1) if entry else None,
-                   f"`{program_key}` failed to compile or link without a log")
+        diags.emit(GL_CODES["link_error"], program_span, f"`{program_key}` failed to compile or link without a log")
 
 
 class _Compiler:
@@ -140,8 +116,6 @@ class _Compiler:
         self._jobs: dict[str, tuple[str, object]] = {}  # cache key -> ("hit", data) | ("future", Future)
 
     def start(self) -> bool:
-        from .driver import Driver, DriverUnavailable
-
         try:
             self.driver = Driver(compat=True, isolated=True)
         except DriverUnavailable as exc:
@@ -151,7 +125,7 @@ class _Compiler:
 
     def _key(self, pb) -> str:
         raw = {stage: fs.text for stage, fs in pb.stages.items()}
-        return DriverCache.key(self.driver.info.identity(), raw, f"prepared;unused={self.opts.iris_unused}")
+        return DriverCache.key(self.driver.info.identity(), raw, f"prepared-core;unused={self.opts.iris_unused}")
 
     def submit(self, pb) -> None:
         """Start compiling ``pb`` (or find it in the cache) without waiting."""
@@ -172,9 +146,6 @@ class _Compiler:
 
     def result(self, pb):
         """(ProgramResult, texts to read columns from) for ``pb``, waiting for the driver if needed."""
-        from .driver import ProgramResult, StageResult, prepare_source
-        from .logs import parse_log
-
         self.submit(pb)
         key = self._key(pb)
         kind, value = self._jobs[key]
@@ -198,10 +169,9 @@ class _Compiler:
                 link_log=data["link_log"],
                 link_entries=tuple(parse_log(data["link_log"], fam)),
             )
-        # Columns are read from the line as compiled; unused-function removal only blanks whole
-        # functions, so the reported lines are the same with or without it.
-        texts = {stage: prepare_source(fs.text) for stage, fs in pb.stages.items()} if not result.ok or any(
-            st.entries for st in result.stages) else {}
+        # Columns are read from the line exactly as compiled (the same preparation the driver ran).
+        texts = {stage: prepare_stage(fs.text, stage, remove_unused=self.opts.iris_unused).numbered()
+                 for stage, fs in pb.stages.items()} if not result.ok or any(st.entries for st in result.stages) else {}
         return texts, result
 
     def close(self) -> None:
@@ -211,8 +181,6 @@ class _Compiler:
 
 def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, int, int], None] | None = None) -> LintResult:
     """Lint ``pack`` (path or PackSource). Never raises for problems in the pack."""
-    import time
-
     opts = opts or LintOptions()
     diags = Diagnostics()
     # driver: waiting for compile results after the front end (the compiles overlap the front end)

@@ -17,7 +17,7 @@ import re
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedInput
 
-from ..diagnostics import Diagnostics, Span
+from ..core.diagnostics import Diagnostics, Span
 from .ast import PropEntry
 from .grammars import open_grammar
 

@@ -12,7 +12,7 @@ import os
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-from ..diagnostics import Diagnostic, Diagnostics
+from ..core.diagnostics import Diagnostic, Diagnostics
 
 
 @dataclass

@@ -39,7 +39,7 @@ from typing import Callable, Mapping, Sequence
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
-from ..diagnostics import Diagnostics, Span
+from ..core.diagnostics import Diagnostics, Span
 from ..parse.ast import SourceLine
 from ..parse.grammars import open_grammar
 

@@ -24,7 +24,7 @@ from typing import Callable, Sequence
 
 import networkx as nx
 
-from ..diagnostics import Diagnostics, Span
+from ..core.diagnostics import Diagnostics, Span
 from ..parse.ast import PropEntry
 from ..parse.expr import ParsedExpr, parse_expr_located
 

@@ -28,8 +28,9 @@ from typing import Sequence
 from lark import Lark, Tree
 from lark.exceptions import UnexpectedInput
 
-from ..diagnostics import Diagnostics, Span
-from ..manifest.formats import FORMATS, canonical_format, format_names
+from ..core.diagnostics import Diagnostics, Span
+from ..core.vocabulary import LEGACY_COLOR_NAMES
+from ..core.formats import FORMATS, canonical_format, format_names
 from ..parse.ast import SourceLine
 from ..parse.grammars import open_grammar
 
@@ -40,7 +41,6 @@ DEPTH_TESTS = ("NEVER", "LESS", "EQUAL", "LEQUAL", "GREATER", "NOTEQUAL", "GEQUA
 CULL_FACES = ("BACK", "FRONT", "NONE")
 BLEND_OPS = ("ADD", "SUBTRACT", "REVERSE_SUBTRACT", "MIN", "MAX")
 
-LEGACY_COLOR_NAMES = ("gcolor", "gdepth", "gnormal", "composite", "gaux1", "gaux2", "gaux3", "gaux4")
 """Pre-colortex names of colortex0 … colortex7, still accepted in directive names."""
 
 _GRAMMAR_STARTS = ("render_targets", "draw_buffers", "word", "const_value")

@@ -20,7 +20,7 @@ from typing import Mapping
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
-from ..diagnostics import Diagnostics, Span
+from ..core.diagnostics import Diagnostics, Span
 from ..parse.expr import MAX_DEPTH, span_in_value, tree_depth
 from ..parse.grammars import open_grammar
 

@@ -14,7 +14,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
-from ..diagnostics import Diagnostics
+from ..core.diagnostics import Diagnostics
 from ..parse.ast import SourceLine
 from .cpp import Preprocessor
 from .includes import MAX_FLAT_LINES, IncludeGraph
@@ -196,21 +196,3 @@ def _strip_line_comment(text: str) -> str:
     cut = [k for k in (i, j) if k >= 0]
     return text[: min(cut)] if cut else text
 
-
-def map_line(source_map: Mapping, generated_line: int) -> tuple[str, int] | None:
-    """Map a 1-based line of a flattened file back to (pack path, line) through its source map.
-
-    Examples:
-        >>> sm = {"files": ["<generated>", "shaders/a.fsh"], "segments": [[1, 1, 1], [3, 1, 7]]}
-        >>> map_line(sm, 2), map_line(sm, 4)
-        (('shaders/a.fsh', 2), ('shaders/a.fsh', 8))
-    """
-    import bisect
-
-    segs = source_map["segments"]
-    starts = [s[0] for s in segs]
-    i = bisect.bisect_right(starts, generated_line) - 1
-    if i < 0:
-        return None
-    g, f, line = segs[i]
-    return source_map["files"][f], line + (generated_line - g)

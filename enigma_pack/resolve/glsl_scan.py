@@ -10,6 +10,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+from ..core.vocabulary import SAMPLER_ALIASES
+
 _COMMENT_RE = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
 _UNIFORM_RE = re.compile(
     r"\buniform\s+(?:(?:lowp|mediump|highp|layout\s*\([^)]*\))\s+)*"
@@ -24,12 +26,7 @@ _TARGET_RE = re.compile(
     r"gcolor|gdepth|gnormal|composite|gaux[1-4]|gdepthtex|noisetex|colorimg(?:1[0-5]|[0-9])|shadowcolorimg[0-7])$"
 )
 
-ALIASES = {
-    "gcolor": "colortex0", "gdepth": "colortex1", "gnormal": "colortex2", "composite": "colortex3",
-    "gaux1": "colortex4", "gaux2": "colortex5", "gaux3": "colortex6", "gaux4": "colortex7",
-    "gdepthtex": "depthtex0", "shadowcolor": "shadowcolor0", "shadowtex0HW": "shadowtex0",
-    "shadowtex1HW": "shadowtex1",
-}
+ALIASES = SAMPLER_ALIASES
 
 
 def strip_comments(text: str) -> str:

@@ -15,7 +15,7 @@ from typing import Callable, Iterable
 
 import networkx as nx
 
-from ..diagnostics import Diagnostics, Span
+from ..core.diagnostics import Diagnostics, Span
 from ..pack import PackPathError, normalize
 
 ROOT = "shaders"

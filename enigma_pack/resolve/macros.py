@@ -6,12 +6,7 @@ flattened program only receives the macros it mentions.
 
 from __future__ import annotations
 
-#: Iris ``WorldRenderingPhase`` order, exposed as ``MC_RENDER_STAGE_<NAME>`` and the `renderStage` uniform.
-RENDER_STAGES = (
-    "NONE SKY SUNSET CUSTOM_SKY SUN MOON STARS VOID TERRAIN_SOLID TERRAIN_CUTOUT_MIPPED TERRAIN_CUTOUT "
-    "ENTITIES BLOCK_ENTITIES DESTROY OUTLINE DEBUG HAND_SOLID TERRAIN_TRANSLUCENT TRIPWIRE PARTICLES "
-    "CLOUDS RAIN_SNOW WORLD_BORDER HAND_TRANSLUCENT"
-).split()
+from ..core.vocabulary import RENDER_STAGES
 
 STAGE_MACROS = {
     "vertex": "ENIGMA_STAGE_VERTEX",

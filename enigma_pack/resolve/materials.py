@@ -42,7 +42,7 @@ from typing import Iterable, Mapping, Sequence
 from lark import Lark
 from lark.exceptions import UnexpectedInput
 
-from ..diagnostics import Diagnostics, Span
+from ..core.diagnostics import Diagnostics, Span
 from ..parse.ast import PropEntry
 from ..parse.expr import span_in_value
 from ..parse.grammars import open_grammar

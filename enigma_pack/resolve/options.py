@@ -27,7 +27,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Iterable, Mapping, Sequence
 
-from ..diagnostics import Diagnostics, Span
+from ..core.diagnostics import Diagnostics, Span
 from ..parse.ast import PropEntry
 
 __all__ = [

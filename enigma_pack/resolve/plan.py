@@ -16,7 +16,7 @@ from typing import Callable
 import yaml
 
 from .._paths import pack_path
-from ..diagnostics import Diagnostics, Span
+from ..core.diagnostics import Diagnostics, Span
 from ..parse.layout import PackLayout, ProgramSet
 from .glsl_scan import scan
 from .programs import FallbackRules
@@ -679,7 +679,7 @@ def _sidecar(rel: str, reader, layout: PackLayout, diags: Diagnostics) -> dict:
             elif key == "mipmaps":
                 out["mipmaps"] = bool(value)
             elif key == "format":
-                from ..manifest.formats import canonical_format
+                from ..core.formats import canonical_format
 
                 canon = canonical_format(str(value))
                 if canon is None:
@@ -721,7 +721,7 @@ def plan_images(props: ShaderProperties, diags: Diagnostics) -> list[dict]:
     entries turned into manifest image records (IRIS-FORMAT.md §1.2): the image uniform `<name>`, the
     sampler name that reads it (or none), its canonical format, whether it is cleared every frame, and
     its size: `relative` gives two screen-size factors, otherwise 1 to 3 texel counts (1D, 2D, 3D)."""
-    from ..manifest.formats import canonical_format
+    from ..core.formats import canonical_format
 
     out: list[dict] = []
     for name, e in sorted(props.images.items()):

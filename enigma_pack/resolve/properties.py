@@ -13,18 +13,14 @@ import re
 from dataclasses import dataclass, field
 from typing import Callable
 
-from ..diagnostics import Diagnostics, Span
+from ..core.diagnostics import Diagnostics, Span
+from ..core.vocabulary import BUFFER_ALIASES
 from ..parse.ast import PropEntry
 
 BLEND_FACTORS = (
     "ZERO ONE SRC_COLOR ONE_MINUS_SRC_COLOR DST_COLOR ONE_MINUS_DST_COLOR SRC_ALPHA "
     "ONE_MINUS_SRC_ALPHA DST_ALPHA ONE_MINUS_DST_ALPHA SRC_ALPHA_SATURATE"
 ).split()
-
-BUFFER_ALIASES = {
-    "gcolor": 0, "gdepth": 1, "gnormal": 2, "composite": 3,
-    "gaux1": 4, "gaux2": 5, "gaux3": 6, "gaux4": 7,
-}
 
 BOOLEAN_KEYS = (
     "oldHandLight dynamicHandLight oldLighting shadowTerrain shadowTranslucent shadowEntities "

@@ -16,7 +16,7 @@ from __future__ import annotations
 import re
 from typing import Mapping
 
-from ..diagnostics import Diagnostics, Span
+from ..core.diagnostics import Diagnostics, Span
 from ..parse.ast import PropEntry, SourceLine
 from ..parse.properties import parse_properties
 from .cpp import Preprocessor

@@ -23,7 +23,7 @@ from typing import Mapping
 import yaml
 
 from .._paths import pack_path
-from ..diagnostics import Diagnostics, Span
+from ..core.diagnostics import Diagnostics, Span
 from ..pack import DirSource, PackPathError, PackSource
 from ..parse.ast import PropEntry
 from ..parse.layout import PackLayout, ProgramSet, discover_layout

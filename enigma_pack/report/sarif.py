@@ -18,7 +18,7 @@ from urllib.parse import quote, urlsplit
 from rich.console import Console
 from rich.text import Text
 
-from . import Diagnostic, Severity
+from ..core.diagnostics import Diagnostic, Severity
 
 PathFn = Callable[[str], str]
 LineReader = Callable[[str, int], "str | None"]
@@ -162,7 +162,7 @@ def information_uri() -> str:
 
 
 def _rule(code: str) -> dict:
-    from .codes import registry
+    from ..core.codes import registry
 
     info = registry().get(code)
     if info is None:

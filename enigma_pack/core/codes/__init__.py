@@ -14,7 +14,7 @@ from importlib import resources
 
 import yaml
 
-from .. import Severity
+from ..severity import Severity
 
 
 @dataclass(frozen=True, slots=True)

@@ -9,7 +9,7 @@ from typing import Callable, Iterable
 from rich.console import Console
 from rich.text import Text
 
-from . import Diagnostic, Severity
+from ..core.diagnostics import Diagnostic, Severity
 from .sarif import render_sarif
 
 PathFn = Callable[[str], str]

@@ -7,19 +7,11 @@ severity, a message and a :class:`Span` pointing into the pack. Stages append to
 
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass, field, replace
 from typing import Iterable, Iterator
 
-
-class Severity(str, enum.Enum):
-    ERROR = "error"
-    WARNING = "warning"
-    INFO = "info"
-
-    @property
-    def rank(self) -> int:
-        return {"error": 0, "warning": 1, "info": 2}[self.value]
+from .codes import lookup
+from .severity import Severity
 
 
 @dataclass(frozen=True, slots=True)
@@ -116,8 +108,6 @@ class Diagnostics:
         notes: Iterable[str] = (),
         severity: Severity | None = None,
     ) -> Diagnostic:
-        from .codes import lookup
-
         info = lookup(code)
         sev = severity or info.severity
         diag = Diagnostic(code, sev, message, span, help, tuple(notes))

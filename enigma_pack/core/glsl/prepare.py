@@ -1,0 +1,139 @@
+"""Turn a flattened program stage into the exact text a driver compiles: the one source preparation.
+
+``enigma-pack lint`` (its "will it render" verdict) and the runtime both call :func:`prepare_stage`,
+so on one driver and one selection the text lint compiles is byte-for-byte the text render compiles.
+Every step keeps the line count, so driver line numbers stay lines of the flattened file, which the
+manifest's source map (:mod:`enigma_pack.core.sourcemap`) turns into pack lines:
+
+1. ``#line`` lines outside block comments are blanked: drivers then report lines of the flattened
+   file whatever the GLSL version's ``#line`` numbering (Mesa, for one, prints source number 0 for
+   semantic errors after ``#line N S``);
+2. every ``#include`` word becomes ``#_nclude`` (same length, so columns hold): flattening resolved all
+   real includes, and moderngl expands the text of one anywhere, comments included;
+3. functions ``main`` cannot reach are removed, as Iris does before compiling ("Removing unused
+   function …"); real packs keep helpers naming uniforms a program never declares
+   (:mod:`.unused`);
+4. compatibility-profile stages (``#version 120``, ``#version 400 compatibility``) are rewritten for
+   the core context the runtime renders with (:mod:`.compat`).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from .compat import to_core
+from .unused import remove_unused_functions
+
+__all__ = ["PreparedStage", "prepare_stage", "prepare_text"]
+
+_LINE_DIRECTIVE = re.compile(r"^[ \t]*#[ \t]*line\b")
+_INCLUDE_WORD = re.compile(r"#([ \t]*)include\b")
+_COMMENT_TOKEN = re.compile(r"//|/\*")
+_LINE_RESET = re.compile(r"^[ \t]*#[ \t]*line[ \t]+(\d+)[ \t]*$")
+
+
+@dataclass(frozen=True, slots=True)
+class PreparedStage:
+    """One stage as compiled.
+
+    Attributes:
+        text: The text handed to the driver (same line count as the flattened stage).
+        removed: Names of the unused functions that were removed, sorted.
+        rewritten: Whether the stage was rewritten from the compatibility profile.
+        rewrites: What that rewrite changed, one short phrase each.
+    """
+
+    text: str
+    removed: tuple[str, ...] = ()
+    rewritten: bool = False
+    rewrites: tuple[str, ...] = ()
+
+    def numbered(self) -> str:
+        """The text with line ``i`` being what the driver calls line ``i``.
+
+        The compat rewrite inserts its declarations after ``#version`` and puts the rest back on its
+        numbers with ``#line N``; this drops the inserted lines, so a driver column can be read off
+        the line it names (Mesa's column fix-up).
+
+        Examples:
+            >>> PreparedStage("#version 330 core\\nout vec4 o;\\n#line 2\\nvoid main() {}", rewritten=True).numbered()
+            '#version 330 core\\nvoid main() {}'
+        """
+        if not self.rewritten:
+            return self.text
+        lines = self.text.split("\n")
+        for k, line in enumerate(lines):
+            m = _LINE_RESET.match(line)
+            if m:
+                return "\n".join(lines[: int(m.group(1)) - 1] + lines[k + 1:])
+        return self.text
+
+
+def block_comment_starts(lines: list[str]) -> list[bool]:
+    """For each line, whether it begins inside a ``/* … */`` comment (``//`` comments end at the line)."""
+    inside = False
+    out = []
+    for line in lines:
+        out.append(inside)
+        if not inside and "/" not in line:
+            continue
+        i = 0
+        while True:
+            if inside:
+                j = line.find("*/", i)
+                if j < 0:
+                    break
+                inside, i = False, j + 2
+            else:
+                m = _COMMENT_TOKEN.search(line, i)
+                if m is None or m.group() == "//":
+                    break
+                inside, i = True, m.end()
+    return out
+
+
+def prepare_text(text: str) -> str:
+    """Steps 1 and 2 only: ``#line`` lines blanked and ``#include`` words defused, lines and columns kept.
+
+    Examples:
+        >>> prepare_text("#version 330\\n#line 2 1\\n// see #include \\"a.glsl\\"\\nvoid main(){}\\n")
+        '#version 330\\n\\n// see #_nclude "a.glsl"\\nvoid main(){}\\n'
+        >>> prepare_text("/* a\\n#line 3 */ int x;")
+        '/* a\\n#line 3 */ int x;'
+    """
+    lines = text.split("\n")
+    in_comment = block_comment_starts(lines)
+    lines = ["" if not in_comment[i] and _LINE_DIRECTIVE.match(ln) else ln for i, ln in enumerate(lines)]
+    return _INCLUDE_WORD.sub(lambda m: f"#{m.group(1)}_nclude", "\n".join(lines))
+
+
+def prepare_stage(text: str, stage: str, *, remove_unused: bool = True, core: bool = True) -> PreparedStage:
+    """Prepare one flattened ``stage`` (``vertex``, ``fragment``, ``compute``, …) for compiling.
+
+    Args:
+        text: The stage as ``enigma-pack build`` flattened it.
+        stage: Its stage name (the compat rewrite declares stage-specific inputs and outputs).
+        remove_unused: Remove functions ``main`` cannot reach (Iris does; ``lint --keep-unused`` not).
+        core: Rewrite compatibility-profile GLSL for a core context (the runtime's context).
+
+    Examples:
+        >>> p = prepare_stage("#version 330 core\\n#line 2 1\\nfloat f() { return 1.0; }\\nvoid main() {}\\n",
+        ...                   "fragment")
+        >>> p.text, p.removed, p.rewritten
+        ('#version 330 core\\n\\n\\nvoid main() {}\\n', ('f',), False)
+    """
+    out = prepare_text(text)
+    removed: list[str] = []
+    if remove_unused:
+        stripped, removed = remove_unused_functions(out)
+        if stripped.count("\n") != out.count("\n"):
+            # The source map counts lines of the flattened file; a transform that moves lines would
+            # make every mapped diagnostic wrong: a bug in the transform, not in the pack.
+            raise RuntimeError("remove_unused_functions changed the line count of the source")
+        out = stripped
+    if core:
+        result = to_core(out, stage)
+        if result.changed:
+            return PreparedStage(result.text, tuple(sorted(removed)), True, tuple(result.rewrites))
+    return PreparedStage(out, tuple(sorted(removed)))
