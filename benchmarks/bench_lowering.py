@@ -12,7 +12,6 @@ there the table is empty (compare wall-clock frame times instead, printed below 
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
 import tempfile
 import time
@@ -25,8 +24,8 @@ from rich.table import Table
 
 def main(argv: list[str] | None = None) -> None:
     from enigma_pack.build import build_pack
-    from enigma_pack.cli_render import default_pack, parse_size
-    from enigma_pack.manifest.build import load
+    from enigma_pack.app.options import default_pack, parse_size
+    from enigma_pack.core.manifest import load
     from enigma_runtime.context import create_context
     from enigma_runtime.debug import render_frames
     from enigma_runtime.pipeline import Pipeline

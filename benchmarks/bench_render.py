@@ -162,7 +162,7 @@ def resolve_pack(spec: str) -> Path:
 
 def build(pack: Path, out: Path) -> dict:
     from enigma_pack.build import build_pack
-    from enigma_pack.manifest.build import load
+    from enigma_pack.core.manifest import load
 
     result = build_pack(pack, out)
     if not result.ok:
@@ -295,7 +295,7 @@ def _size_label(size) -> str:
                    "rasteriser (llvmpipe), query on a GPU.")
 def main(sizes, fullscreen, packs, scene_spec, frames, warmup, method) -> None:
     """Print per-pass GPU times and copy bandwidth for each pack, size and fullscreen mode."""
-    from enigma_pack.cli_render import parse_size
+    from enigma_pack.app.options import parse_size
     from enigma_runtime.context import ContextError, create_context
     from enigma_runtime.scene import SceneError, load_scene
 

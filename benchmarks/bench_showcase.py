@@ -85,7 +85,7 @@ def short(scene: str) -> str:
 def build_profile(pack: Path, profile: str, out: Path) -> tuple[dict | None, list[str], str | None]:
     """Build EnigmaDefault with one profile: ``(manifest, warnings, error)``; no manifest on failure."""
     from enigma_pack.build import build_pack
-    from enigma_pack.manifest.build import load
+    from enigma_pack.core.manifest import load
     from enigma_pack.resolve.resolver import Selection
 
     result = build_pack(pack, out, Selection(profile=profile))
@@ -184,7 +184,7 @@ def costliest(results: dict[str, dict], scenes: list[str], count: int = TOP_PASS
               help="Also write the raw samples as JSON.")
 def main(size_text, profiles, scene_names, frames, warmup, method, fullscreen, pack, json_out) -> None:
     """Print per-pass GPU ms for EnigmaDefault's profiles over the showcase scenes."""
-    from enigma_pack.cli_render import parse_size
+    from enigma_pack.app.options import parse_size
     from enigma_runtime.context import ContextError, create_context
     from enigma_runtime.pipeline import PipelineError, ProgramError
     from enigma_runtime.scene import SceneError, load_scene

@@ -7,12 +7,13 @@ and nowhere else.
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["read_rgba8", "read_texture", "write_png"]
+from enigma_pack.core.atomic import write_atomic
+
+__all__ = ["read_rgba8", "read_texture", "write_atomic", "write_png"]
 
 _DTYPES = {
     "f1": np.uint8, "f2": np.float16, "f4": np.float32, "u1": np.uint8, "u2": np.uint16, "u4": np.uint32,
@@ -48,26 +49,6 @@ def read_texture(texture) -> np.ndarray:
     elif dtype in ("ni1", "ni2", "ni4"):
         out = np.maximum(out / float(np.iinfo(np_type).max), -1.0)
     return out[::-1].copy()
-
-
-def write_atomic(path: str | os.PathLike, write) -> Path:
-    """Create ``path`` whole or not at all: ``write(tmp_path)`` fills a temp file beside it, which
-    then replaces ``path`` by a rename (an interrupted write never leaves half a file)."""
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix or ".tmp", dir=target.parent)
-    os.close(fd)
-    try:
-        write(tmp)
-        # mkstemp creates the file 0600; an output is an ordinary file (0666 & ~umask).
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return target
 
 
 def write_png(image: np.ndarray, path: str | os.PathLike) -> Path:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 
-__all__ = ["ContextError", "create_context", "IndexedGL", "REQUIRED_GL"]
+__all__ = ["ContextError", "create_context", "IndexedGL", "REQUIRED_GL", "proc_address_loader"]
 
 #: OpenGL version the runtime needs, as moderngl's ``version_code``.
 REQUIRED_GL = 430
@@ -39,7 +39,7 @@ def create_context(require: int = REQUIRED_GL, backend: str = "egl"):
         ContextError: The context cannot be created; the message says what to install.
     """
     try:
-        import moderngl
+        import moderngl  # reason: a missing moderngl becomes a ContextError, and ContextError imports without GL
     except ImportError as exc:  # pragma: no cover - moderngl is a hard dependency
         raise ContextError(f"moderngl is not importable ({exc}); reinstall enigma-pack") from None
     major, minor = divmod(require, 100)
@@ -62,7 +62,7 @@ def create_context(require: int = REQUIRED_GL, backend: str = "egl"):
     return ctx
 
 
-def _proc_address_loader():
+def proc_address_loader():
     """Return ``name -> address`` for GL entry points of the current context, or None."""
     for lib, fn in (("EGL", "eglGetProcAddress"), ("GL", "glXGetProcAddressARB")):
         path = ctypes.util.find_library(lib)
@@ -109,7 +109,7 @@ class IndexedGL:
 
     def __init__(self) -> None:
         self.available = False
-        loader = _proc_address_loader()
+        loader = proc_address_loader()
         if loader is None:
             return
         two = ctypes.CFUNCTYPE(None, ctypes.c_uint, ctypes.c_uint)
@@ -149,7 +149,7 @@ class ImageCopy:
 
     def __init__(self) -> None:
         self.available = False
-        loader = _proc_address_loader()
+        loader = proc_address_loader()
         if loader is None:
             return
         address = loader("glCopyImageSubData")
@@ -175,7 +175,7 @@ class LayeredImageBind:
 
     def __init__(self) -> None:
         self.available = False
-        loader = _proc_address_loader()
+        loader = proc_address_loader()
         if loader is None:
             return
         address = loader("glBindImageTexture")

@@ -1,4 +1,4 @@
-"""Turn a running pipeline into debug output: target dumps, pass timings, a NaN/Inf tracer, region overlays.
+"""Turn a running pipeline into debug output: target dumps, a NaN/Inf tracer (timings and region overlays re-exported).
 
 The pipeline calls *observers* after every pass and once at the end of a frame
 (``Pipeline.observers``; each has ``after_pass(pipeline, index, spec)`` and ``after_frame(pipeline)``):
@@ -8,11 +8,9 @@ The pipeline calls *observers* after every pass and once at the end of a frame
 * :class:`FiniteChecker` reads back the float targets a pass wrote and reports the first pass and
   target holding NaN or Inf (EP444, ``--check-finite``).
 
-:class:`PassTimer` wraps each pass in a GL timer query (``Pipeline.render(..., timings=True)``);
-:func:`render_frames` renders a warm-up frame and N measured ones and keeps the per-pass median
-(``--timings --frames N``). :func:`terrain_boxes`, :func:`cull_stats` and :func:`region_overlay` show
-the terrain culling regions, green where the culling camera sees them and red where it culls them
-(``--debug regions``, ``--cull-camera``).
+Pass timings (:class:`PassTimer`, :func:`render_frames`, :func:`timings_table`) live in
+:mod:`enigma_runtime.timing` and the terrain culling regions (:func:`terrain_boxes`,
+:func:`cull_stats`, :func:`region_overlay`) in :mod:`enigma_runtime.regions`; both are re-exported here.
 
 How targets are shown (the PNGs are for eyes, not for numbers):
 
@@ -32,17 +30,27 @@ from __future__ import annotations
 
 import math
 import re
-import statistics
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Iterator
 
 import numpy as np
+from PIL import Image, ImageDraw, ImageFont
 
 from enigma_pack.core.diagnostics import Span
 
-from .capture import read_rgba8, read_texture
+from .capture import read_rgba8, read_texture, write_png
+from .formats import layout_for
+from .regions import (
+    CullStats,
+    RegionBox,
+    box_visibility,
+    camera_world_to_clip,
+    cull_stats,
+    overlay_regions,
+    region_overlay,
+    terrain_boxes,
+)
+from .timing import PassTimer, render_frames, timing_method_for, timings_table
 
 __all__ = [
     "CONTACT_CELL",
@@ -63,6 +71,7 @@ __all__ = [
     "region_overlay",
     "render_frames",
     "terrain_boxes",
+    "timing_method_for",
     "timings_table",
     "view_kind",
     "viewable",
@@ -196,8 +205,8 @@ def written_targets(pipeline, spec: dict) -> list[tuple[str, str]]:
                 out.append((name, targets.side_of(name, a.get("side", "main"))))
 
     if kind == "geometry":
-        scene = getattr(pipeline, "_scene_cache", None)
-        gpu = scene[2] if scene else {}
+        scene = pipeline.scene_meshes
+        gpu = scene.gpu if scene else {}
         if cp is None or gpu.get(spec.get("geometry", "")) is None:
             return []
         colour_attachments()
@@ -219,7 +228,7 @@ def written_targets(pipeline, spec: dict) -> list[tuple[str, str]]:
                 continue
             name = ("colortex" if m.group(1) == "colorimg" else "shadowcolor") + str(int(m.group(2)))
             if targets.has(name):
-                side = (spec.get("reads") or {}).get(name) or pipeline._latest.get(name, "main")
+                side = (spec.get("reads") or {}).get(name) or pipeline.progress.latest.get(name, "main")
                 out.append((name, targets.side_of(name, side)))
     elif kind == "copy":
         copy = spec.get("copy")
@@ -233,7 +242,7 @@ def written_targets(pipeline, spec: dict) -> list[tuple[str, str]]:
 
 def _read(pipeline, name: str, side: str) -> np.ndarray:
     if name == OUTPUT:
-        return read_rgba8(pipeline._output_texture()).astype(np.float32) / 255.0
+        return read_rgba8(pipeline.output.ensure()).astype(np.float32) / 255.0
     return read_texture(pipeline.targets.texture(name, side))
 
 
@@ -273,8 +282,6 @@ def contact_sheet_size(count: int, columns: int = CONTACT_COLUMNS,
 
 
 def _font():
-    from PIL import ImageFont
-
     try:
         return ImageFont.load_default(size=11)
     except (TypeError, OSError):  # Pillow without FreeType: the fixed bitmap font
@@ -288,8 +295,6 @@ def contact_sheet(images: list[tuple[str, np.ndarray]], columns: int = CONTACT_C
     Each cell holds the image scaled to fit ``cell`` (nearest-neighbour when enlarged, so texels stay
     visible) and up to two label lines under it (``label`` split at the first newline).
     """
-    from PIL import Image, ImageDraw
-
     width, height = contact_sheet_size(len(images), columns, cell)
     sheet = Image.new("RGB", (max(1, width), max(1, height)), (32, 32, 36))
     if not images:
@@ -365,11 +370,9 @@ class TargetDumper:
         return max(2, len(str(len(pipeline.passes))))
 
     def _write(self, pipeline, index: int, pass_id: str, name: str, side: str) -> None:
-        from .capture import write_png
-
         data = _read(pipeline, name, side)
         near = far = None
-        frame = getattr(pipeline, "_frame", None)
+        frame = pipeline.frame
         if frame is not None:
             near, far = frame.values.get("near"), frame.values.get("far")
         view = viewable(data, _kind_of(pipeline, name), float(near or 0.05), float(far or 256.0))
@@ -415,14 +418,12 @@ class TargetDumper:
             if self._failed:
                 return
             self._write(pipeline, end, "end", name, side or "main")
-        if not self._failed and getattr(pipeline, "_output", None) is not None:
+        if not self._failed and pipeline.output.texture is not None:
             self._write(pipeline, end, "end", OUTPUT, "main")
         if self._failed or not self._views:
             return
         path = self.directory / "contact_sheet.png"
         sheet = np.asarray(contact_sheet(self._views))
-        from .capture import write_png
-
         try:
             write_png(sheet, path)
         except OSError as exc:
@@ -493,8 +494,6 @@ class FiniteChecker:
         """Read back the float targets pass ``index`` wrote; record and report the first non-finite one."""
         if self.finding is not None:
             return
-        from .formats import layout_for
-
         for name, side in written_targets(pipeline, spec):
             if name == OUTPUT:
                 continue
@@ -554,390 +553,3 @@ def _number(v: float) -> str:
     if math.isinf(v):
         return "Inf" if v > 0 else "-Inf"
     return f"{v:.6g}"
-
-
-# -- timings -------------------------------------------------------------------------------------
-
-# llvmpipe answers the first time query of a context with UINT32_MAX (the result is read as a
-# 32-bit value): anything that large is "no result", not four seconds.
-_INVALID_NS = 0xFFFFFFFF
-
-
-# Renderer strings of CPU rasterisers: their GL work is deferred and binned, so a timer query around
-# a pass's commands does not bracket the work they cause (it lands in a later pass, or at the finish).
-_CPU_RENDERERS = ("llvmpipe", "softpipe", "swrast", "lavapipe", "swiftshader")
-
-
-def timing_method_for(ctx) -> str:
-    """``"sync"`` on a CPU rasteriser (finish every pass, take wall time), ``"query"`` on a GPU."""
-    renderer = str(getattr(ctx, "info", {}).get("GL_RENDERER", "")).lower()
-    return "sync" if any(name in renderer for name in _CPU_RENDERERS) else "query"
-
-
-class PassTimer:
-    """Per-pass GPU time, measured one of two ways.
-
-    ``query``: one GL timer query per pass (``ctx.query(time=True)``), reused every frame; the
-    GPU's own clock, with no stall between passes. ``sync``: ``glFinish`` before and after each
-    pass and the wall time between; on a CPU rasteriser that is exactly the device's time for the
-    pass, while a timer query would measure only the command submission.
-
-    Attributes:
-        available: False once the driver refused a timer query (then nothing is measured).
-        method: ``"query"`` or ``"sync"``.
-    """
-
-    def __init__(self, ctx, method: str = "query") -> None:
-        if method not in ("query", "sync"):
-            raise ValueError(f"unknown timing method {method!r}")
-        self.ctx = ctx
-        self.method = method
-        self.available = True
-        self._queries: dict[int, object] = {}
-        self._wall: dict[int, float] = {}
-        self._ran: list[int] = []
-
-    def start_frame(self) -> None:
-        """Forget which passes ran in the previous frame."""
-        self._ran = []
-        self._wall = {}
-
-    @contextmanager
-    def measure(self, index: int) -> Iterator[None]:
-        """Time the GL work issued inside the block for pass ``index``."""
-        import time
-
-        import moderngl
-
-        if self.method == "sync":
-            self.ctx.finish()
-            start = time.perf_counter()
-            yield
-            self.ctx.finish()
-            self._wall[index] = (time.perf_counter() - start) * 1e3
-            self._ran.append(index)
-            return
-        query = self._queries.get(index)
-        if query is None and self.available:
-            try:
-                query = self._queries[index] = self.ctx.query(time=True)
-            except (moderngl.Error, AttributeError):
-                self.available = False
-        if query is None:
-            yield
-            return
-        with query:
-            yield
-        self._ran.append(index)
-
-    def collect(self, passes: list[dict]) -> dict[str, float]:
-        """Milliseconds per pass id of the passes timed since :meth:`start_frame` (waits for the GPU)."""
-        out: dict[str, float] = {}
-        for index in self._ran:
-            if self.method == "sync":
-                out[_pass_key(passes, index)] = self._wall[index]
-                continue
-            ns = int(self._queries[index].elapsed)
-            if ns < 0 or ns >= _INVALID_NS:
-                continue
-            out[_pass_key(passes, index)] = ns / 1e6
-        return out
-
-    def release(self) -> None:
-        for query in self._queries.values():
-            release = getattr(query, "release", None)
-            if release is not None:
-                release()
-        self._queries.clear()
-
-
-def _pass_key(passes: list[dict], index: int) -> str:
-    pid = str(passes[index].get("id", f"pass{index}"))
-    if sum(1 for p in passes if str(p.get("id")) == pid) > 1:
-        return f"{pid}#{index}"
-    return pid
-
-
-def render_frames(pipeline, scene, frames: int = 1, *, timings: bool = False, observers: Iterable = (),
-                  last_frame_observers: Iterable = (), **render_kwargs) -> np.ndarray:
-    """Render ``frames`` frames of ``scene`` and return the last image.
-
-    With ``timings``, one warm-up frame runs first (shader compilation, first-use allocations and
-    the driver's first query would dominate it) and ``pipeline.last_timings`` ends up as the
-    per-pass median of the ``frames`` measured frames.
-
-    Args:
-        pipeline: An ``enigma_runtime.pipeline.Pipeline``.
-        scene: The scene.
-        frames: Frames to render (at least 1), not counting the warm-up.
-        timings: Measure per-pass GPU time.
-        observers: Attached to every frame (e.g. a :class:`FiniteChecker`).
-        last_frame_observers: Attached to the last frame only (e.g. a :class:`TargetDumper`).
-        **render_kwargs: Passed to ``pipeline.render`` (``meshes``, ``atlas``).
-    """
-    frames = max(1, int(frames))
-    observers = list(observers)
-    last = list(last_frame_observers)
-    saved = list(pipeline.observers)
-    samples: dict[str, list[float]] = {}
-    image = None
-    try:
-        pipeline.observers = saved + observers
-        if timings:
-            pipeline.render(scene, timings=True, **render_kwargs)
-        for i in range(frames):
-            if i == frames - 1:
-                pipeline.observers = saved + observers + last
-            image = pipeline.render(scene, timings=timings, **render_kwargs)
-            for key, ms in (pipeline.last_timings or {}).items() if timings else ():
-                samples.setdefault(key, []).append(ms)
-    finally:
-        pipeline.observers = saved
-    if timings:
-        order = {_pass_key(pipeline.passes, i): i for i in range(len(pipeline.passes))}
-        keys = sorted(samples, key=lambda k: order.get(k, 0))
-        pipeline.last_timings = {k: statistics.median(samples[k]) for k in keys}
-    return image
-
-
-def timings_table(pipeline, timings: dict[str, float], frames: int | None = None):
-    """A rich table of per-pass times: pass, kind, ms, share of the total."""
-    from rich.table import Table
-
-    kinds = {_pass_key(pipeline.passes, i): str(p.get("kind", "")) for i, p in enumerate(pipeline.passes)}
-    total = sum(timings.values())
-    title = "GPU time per pass"
-    if frames:
-        title += f" (median of {frames} frame{'s' if frames != 1 else ''})"
-    timer = getattr(pipeline, "_timer", None)
-    if timer is not None and timer.method == "sync":
-        title += ", each pass finished and wall-timed (CPU rasteriser)"
-    table = Table(title=title, show_footer=True)
-    table.add_column("pass", footer="total")
-    table.add_column("kind")
-    table.add_column("ms", justify="right", footer=f"{total:.3f}")
-    table.add_column("share", justify="right", footer="100.0%" if total > 0 else "-")
-    for key, ms in timings.items():
-        share = f"{100.0 * ms / total:.1f}%" if total > 0 else "-"
-        table.add_row(key, kinds.get(key, ""), f"{ms:.3f}", share)
-    return table
-
-
-# -- culling regions -----------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, slots=True)
-class RegionBox:
-    """The box of one terrain culling region over every terrain layer, in world coordinates.
-
-    Attributes:
-        key: Region coordinates ``(x // 64, z // 64)``.
-        lo: ``(3,)`` lower corner.
-        hi: ``(3,)`` upper corner.
-    """
-
-    key: tuple[int, int]
-    lo: tuple[float, float, float]
-    hi: tuple[float, float, float]
-
-
-@dataclass(frozen=True, slots=True)
-class CullStats:
-    """Terrain regions the culling camera keeps and drops.
-
-    Attributes:
-        visible: Regions whose box touches the culling frustum.
-        culled: Regions wholly outside it.
-    """
-
-    visible: int
-    culled: int
-
-    @property
-    def total(self) -> int:
-        return self.visible + self.culled
-
-
-_TERRAIN = ("terrain_solid", "terrain_cutout", "terrain_translucent")
-
-
-def terrain_boxes(meshes: dict) -> list[RegionBox]:
-    """One :class:`RegionBox` per terrain region key, the union of the layers' boxes, sorted by key."""
-    boxes: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
-    for name in _TERRAIN:
-        mesh = (meshes or {}).get(name)
-        if mesh is None:
-            continue
-        origin = np.asarray(getattr(mesh, "origin", (0.0, 0.0, 0.0)), np.float64)
-        for r in getattr(mesh, "regions", None) or []:
-            if int(getattr(r, "count", 0)) <= 0:
-                continue
-            key = tuple(getattr(r, "key", (0, 0)))
-            lo = np.asarray(r.bounds_min, np.float64) + origin
-            hi = np.asarray(r.bounds_max, np.float64) + origin
-            if key in boxes:
-                lo, hi = np.minimum(lo, boxes[key][0]), np.maximum(hi, boxes[key][1])
-            boxes[key] = (lo, hi)
-    return [RegionBox(k, tuple(map(float, lo)), tuple(map(float, hi)))  # type: ignore[arg-type]
-            for k, (lo, hi) in sorted(boxes.items())]
-
-
-def camera_world_to_clip(camera, aspect: float) -> np.ndarray:
-    """World -> clip matrix (float64) of a scene camera."""
-    proj = np.asarray(camera.projection_matrix(aspect), np.float64)
-    return proj @ np.asarray(camera.world_view_matrix(), np.float64)
-
-
-def box_visibility(boxes: list[RegionBox], world_to_clip: np.ndarray) -> np.ndarray:
-    """Per box, whether it touches the frustum of ``world_to_clip`` (the test the pipeline culls with)."""
-    from .mesh import frustum_planes
-
-    if not boxes:
-        return np.zeros(0, bool)
-    planes = frustum_planes(world_to_clip)
-    lo = np.array([b.lo for b in boxes], np.float64)
-    hi = np.array([b.hi for b in boxes], np.float64)
-    normal = planes[:, :3]
-    far_corner = np.where(normal[None] >= 0.0, hi[:, None, :], lo[:, None, :])
-    dist = np.einsum("rpk,pk->rp", far_corner, normal) + planes[None, :, 3]
-    return np.all(dist >= 0.0, axis=1)
-
-
-def _last_scene(pipeline):
-    cache = getattr(pipeline, "_scene_cache", None)
-    if cache is None:
-        return None, {}
-    return cache[0], cache[1] or {}
-
-
-def _cull_camera(pipeline, scene):
-    own = getattr(pipeline, "cull_camera", None)
-    return own if own is not None else getattr(scene, "camera", None)
-
-
-def cull_stats(pipeline) -> CullStats:
-    """Terrain regions of the last rendered frame that the culling camera keeps and drops.
-
-    The culling camera is ``pipeline.cull_camera`` when set, else the scene camera.
-    """
-    scene, meshes = _last_scene(pipeline)
-    camera = _cull_camera(pipeline, scene)
-    boxes = terrain_boxes(meshes)
-    if camera is None or not boxes:
-        return CullStats(0, 0)
-    w, h = pipeline.size
-    visible = box_visibility(boxes, camera_world_to_clip(camera, w / h))
-    return CullStats(int(visible.sum()), int((~visible).sum()))
-
-
-_BOX_EDGES = ((0, 1), (2, 3), (4, 5), (6, 7), (0, 2), (1, 3), (4, 6), (5, 7), (0, 4), (1, 5), (2, 6), (3, 7))
-_GREEN, _RED, _YELLOW = (40, 230, 60), (235, 40, 40), (250, 220, 40)
-
-
-def _box_corners(lo, hi) -> np.ndarray:
-    pick = [(hi if i & 1 else lo, hi if i & 2 else lo, hi if i & 4 else lo) for i in range(8)]
-    corners = [[x[0], y[1], z[2]] for x, y, z in pick]
-    return np.array(corners, np.float64)
-
-
-def _clip_segment(a: np.ndarray, b: np.ndarray):
-    """Liang-Barsky in homogeneous clip space against the near, left, right, bottom and top planes."""
-    t0, t1 = 0.0, 1.0
-    for sign, axis in ((1, 2), (1, 0), (-1, 0), (1, 1), (-1, 1)):
-        # Inside where w + sign * coord >= 0.
-        da = a[3] + sign * a[axis]
-        db = b[3] + sign * b[axis]
-        if da < 0 and db < 0:
-            return None
-        if da < 0 or db < 0:
-            t = da / (da - db)
-            if da < 0:
-                t0 = max(t0, t)
-            else:
-                t1 = min(t1, t)
-            if t0 > t1:
-                return None
-    return a + (b - a) * t0, a + (b - a) * t1
-
-
-def _project_lines(segments_world: list[tuple[np.ndarray, np.ndarray]], world_to_clip: np.ndarray,
-                   size: tuple[int, int]) -> list[list[tuple[float, float]]]:
-    w, h = size
-    out = []
-    for pa, pb in segments_world:
-        a = world_to_clip @ np.append(pa, 1.0)
-        b = world_to_clip @ np.append(pb, 1.0)
-        clipped = _clip_segment(a, b)
-        if clipped is None:
-            continue
-        pts = []
-        for c in clipped:
-            wc = c[3] if abs(c[3]) > 1e-9 else 1e-9
-            x, y = c[0] / wc, c[1] / wc
-            pts.append(((x * 0.5 + 0.5) * w, (0.5 - y * 0.5) * h))
-        out.append(pts)
-    return out
-
-
-def _frustum_segments(camera, aspect: float) -> list[tuple[np.ndarray, np.ndarray]]:
-    inv = np.linalg.inv(camera_world_to_clip(camera, aspect))
-    corners = []
-    for i in range(8):
-        ndc = np.array([1.0 if i & 1 else -1.0, 1.0 if i & 2 else -1.0, 1.0 if i & 4 else -1.0, 1.0])
-        p = inv @ ndc
-        corners.append(p[:3] / p[3])
-    return [(corners[i], corners[j]) for i, j in _BOX_EDGES]
-
-
-def overlay_regions(image: np.ndarray, boxes: list[RegionBox], visible: np.ndarray, world_to_clip: np.ndarray,
-                    frustum: list[tuple[np.ndarray, np.ndarray]] | None = None) -> np.ndarray:
-    """Draw region boxes over an image: green where ``visible``, red where culled.
-
-    Args:
-        image: ``(H, W, 3|4)`` uint8, top row first (the render).
-        boxes: World-space boxes (:func:`terrain_boxes`).
-        visible: Per box, kept by the culling camera (:func:`box_visibility`).
-        world_to_clip: The render camera's world -> clip matrix (the image's projection).
-        frustum: World-space segments of the culling camera's frustum, drawn yellow.
-
-    Returns:
-        A new image of the same shape; the lines are clipped at the near plane and the image edge.
-    """
-    from PIL import Image, ImageDraw
-
-    h, w = image.shape[:2]
-    pil = Image.fromarray(np.ascontiguousarray(image[..., :3], dtype=np.uint8), "RGB")
-    draw = ImageDraw.Draw(pil)
-    width = max(1, round(h / 240))
-    # Culled boxes first, so a visible box's edges stay on top where they overlap.
-    for want in (False, True):
-        for box, keep in zip(boxes, visible):
-            if bool(keep) != want:
-                continue
-            c = _box_corners(box.lo, box.hi)
-            for line in _project_lines([(c[i], c[j]) for i, j in _BOX_EDGES], world_to_clip, (w, h)):
-                draw.line(line, fill=_GREEN if keep else _RED, width=width)
-    for line in _project_lines(frustum or [], world_to_clip, (w, h)):
-        draw.line(line, fill=_YELLOW, width=width)
-    out = np.array(image, copy=True)
-    out[..., :3] = np.asarray(pil)
-    return out
-
-
-def region_overlay(pipeline, image: np.ndarray) -> np.ndarray:
-    """The last frame's image with its terrain regions drawn over it (see :func:`overlay_regions`).
-
-    Regions are classified by the culling camera (``pipeline.cull_camera``, else the scene camera)
-    and drawn with the scene camera; a separate culling camera's frustum is drawn too.
-    """
-    scene, meshes = _last_scene(pipeline)
-    camera = getattr(scene, "camera", None)
-    if camera is None:
-        return np.array(image, copy=True)
-    w, h = pipeline.size
-    aspect = w / h
-    boxes = terrain_boxes(meshes)
-    cull = _cull_camera(pipeline, scene)
-    visible = box_visibility(boxes, camera_world_to_clip(cull, aspect))
-    frustum = _frustum_segments(cull, aspect) if cull is not camera else None
-    return overlay_regions(image, boxes, visible, camera_world_to_clip(camera, aspect), frustum)

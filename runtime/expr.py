@@ -1,6 +1,7 @@
 """Evaluate custom-uniform expression ASTs (from the manifest) into bool, int, float or tuple values.
 
-Standalone on purpose: pure Python and :mod:`math`, no compiler import, no ``eval``. The AST node set
+Standalone on purpose: pure Python and :mod:`math`, no compiler import (the function vocabulary comes
+from the contract, :mod:`enigma_pack.core.expressions`), no ``eval``. The AST node set
 is documented in ``enigma_pack.parse.expr``; the compiler has already checked names, arities and
 types, so a malformed AST is a bug and raises :class:`EvalError`.
 
@@ -41,6 +42,8 @@ import math
 import random as _random
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Mapping
+
+from enigma_pack.core.expressions import FUNCTIONS
 
 __all__ = ["EvalError", "EvalState", "FUNCTION_NAMES", "coerce", "evaluate", "evaluate_all"]
 
@@ -287,14 +290,11 @@ _KEEP_FUNCTIONS: dict[str, Callable] = {
     "clamp": _clamp,
 }
 
-_SPECIAL = ("if", "smooth", "random", "randomInt")
-_SCALAR_PREDICATES = ("between", "equals", "in", "toInt", "toFloat")
 _CONSTRUCTORS = {f"{p}vec{n}": (p, n) for p in ("", "i", "b") for n in (2, 3, 4)}
 
-#: Every function name the evaluator implements (the compiler's table must list the same names).
-FUNCTION_NAMES = frozenset(
-    [*_FLOAT_FUNCTIONS, *_KEEP_FUNCTIONS, *_SPECIAL, *_SCALAR_PREDICATES, *_CONSTRUCTORS]
-)
+#: Every function name of the expression language (the core table); :meth:`_Evaluator.call` implements
+#: each one.
+FUNCTION_NAMES = frozenset(FUNCTIONS)
 
 
 # -- vector plumbing -----------------------------------------------------------------------------

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+import moderngl
+
 from enigma_pack.core.formats import FORMATS, canonical_format
 
 __all__ = ["TextureLayout", "layout_for", "renderable_layout", "GL_INTERNAL"]
@@ -140,8 +142,6 @@ def renderable_layout(ctx, name: str) -> TextureLayout:
 
 
 def _can_render(ctx, layout: TextureLayout) -> bool:
-    import moderngl
-
     tex = fbo = None
     try:
         tex = ctx.texture((1, 1), layout.components, dtype=layout.dtype, internal_format=layout.internal_format)

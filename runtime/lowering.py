@@ -28,7 +28,14 @@ import math
 import re
 from dataclasses import dataclass, field
 
+import moderngl
+
+from .binding import target_for
+from .formats import layout_for
 from .mipmaps import ImageFormat, image_format
+from .passes import apply_uniforms, attachments, framebuffer
+from .programs import CompiledProgram, read_stage
+from .uniforms import UniformWriter, pass_uniforms
 
 __all__ = [
     "FULLSCREEN_MODES",
@@ -569,7 +576,7 @@ class LoweringEntry:
 
 @dataclass(slots=True)
 class _LoweredPass:
-    program: object  # pipeline.CompiledProgram of the compute shader
+    program: CompiledProgram  # the compute shader
     outputs: tuple[str | None, ...]
     formats: tuple[ImageFormat | None, ...]
     size: tuple[int, int]
@@ -609,9 +616,6 @@ class FullscreenLowering:
         return plan
 
     def _lower_pass(self, pipe, index: int, spec: dict) -> str | None:
-        from .pipeline import CompiledProgram
-        from .uniforms import UniformWriter
-
         key = str(spec.get("program", ""))
         record = (pipe.manifest.get("programs") or {}).get(key) or {}
         stages = record.get("stages") or {}
@@ -636,12 +640,12 @@ class FullscreenLowering:
         cache_key = (key, tuple(_layout_key(lay) for lay in layouts), tuple(sorted(mipmapped)))
         cached = self._programs.get(cache_key)
         if cached is None:
-            texts = {stage: pipe._read_stage(stages[stage]) for stage in ("vertex", "fragment")}
+            texts = {stage: read_stage(pipe.root, stages[stage]) for stage in ("vertex", "fragment")}
             result = explain_lowering(texts["fragment"], texts["vertex"], layouts, mipmapped=mipmapped)
             if result.source is None:
                 cached = result.reason or "it cannot be lowered"
             else:
-                cached = _compile(pipe, key, result, CompiledProgram, UniformWriter)
+                cached = _compile(pipe, key, result)
             self._programs[cache_key] = cached
         if isinstance(cached, str):
             return cached
@@ -655,8 +659,6 @@ class FullscreenLowering:
 
     def run(self, pipe, index: int, spec: dict, frame) -> bool:
         """Run pass ``index`` as its compute dispatch; False (nothing done) when it is not lowered."""
-        from .uniforms import pass_uniforms
-
         lowered = self._passes.get(index)
         if lowered is None:
             return False
@@ -664,17 +666,17 @@ class FullscreenLowering:
         final = spec.get("group") == "final"
         if final:
             colors: list[tuple[str, str]] = []
-            textures = [pipe._output_texture()]
+            textures = [pipe.output.ensure()]
         else:
-            colors = pipe._attachments(spec)
+            colors = attachments(pipe, spec)
             if lowered.dropped:
                 # The fragment path's warnings for outputs it drops (same keys, said once).
-                pipe._framebuffer(spec, colors, None)
+                framebuffer(pipe, spec, colors, None)
             textures = [pipe.targets.texture(n, s) if image is not None else None
                         for (n, s), image in zip(colors, lowered.outputs)]
         overlay, _ = pass_uniforms(frame, spec)
-        pipe._uniforms(cp, frame, overlay)
-        pipe._bind(index, cp, spec)
+        apply_uniforms(pipe, cp, frame, overlay)
+        pipe.binder.bind(index, cp, spec, pipe.progress.latest)
         unit = sum(1 for name in cp.writer.images if not name.startswith("enigma_Lowered"))
         for image, fmt, tex in zip(lowered.outputs, lowered.formats, textures):
             if image is None or tex is None:
@@ -689,9 +691,9 @@ class FullscreenLowering:
         pipe.ctx.memory_barrier()
         for name, side in colors:
             if pipe.targets.has(name):
-                pipe._latest[name] = pipe.targets.side_of(name, side)
+                pipe.progress.latest[name] = pipe.targets.side_of(name, side)
         if final:
-            pipe._final_done = True
+            pipe.progress.final_done = True
         return True
 
     def release(self) -> None:
@@ -704,8 +706,6 @@ class FullscreenLowering:
 
 
 def _output_layout():
-    from .formats import layout_for
-
     return layout_for("RGBA8")
 
 
@@ -745,20 +745,18 @@ def _mipmapped_samplers(pipe, index: int, spec: dict, cp) -> set[str]:
     reads = spec.get("reads") or {}
     out = set()
     for name in cp.writer.samplers:
-        target = pipe._target_for(name, spec, cp)
+        target = target_for(name, spec, cp)
         sides = generated.get(target)
         if name in textures or (sides and (None in sides or reads.get(target) in sides or target not in reads)):
             out.add(name)
     return out
 
 
-def _compile(pipe, key: str, result: Lowering, compiled_program, uniform_writer):
-    import moderngl
-
+def _compile(pipe, key: str, result: Lowering):
     try:
         program = pipe.ctx.compute_shader(result.source)
     except moderngl.Error as exc:
         first = next((ln.strip() for ln in str(exc).splitlines() if "error" in ln.lower()), "")
         return f"the driver rejected the lowered program ({first or 'no log'})"
-    cp = compiled_program(key, program, uniform_writer(program), compute=True, local_size=(*LOCAL_SIZE, 1))
+    cp = CompiledProgram(key, program, UniformWriter(program), compute=True, local_size=(*LOCAL_SIZE, 1))
     return cp, result.outputs, result.formats

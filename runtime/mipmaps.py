@@ -23,6 +23,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import moderngl
+
+from .formats import layout_for
+
 __all__ = ["FILTERS", "ImageFormat", "MipmapGenerator", "image_format", "mip_sizes", "mipmap_source"]
 
 #: The filter names of the manifest's ``mipmap_filter``.
@@ -117,8 +121,6 @@ def image_format(layout) -> ImageFormat | None:
         (True, True, True)
     """
     if isinstance(layout, str):
-        from .formats import layout_for
-
         layout = layout_for(layout)
         if layout.padded:
             return None
@@ -262,8 +264,6 @@ class MipmapGenerator:
             True when the compute path ran; False for the ``glGenerateMipmap`` fallback or an
             integer format (which gets no mip chain).
         """
-        import moderngl
-
         filter = filter if filter in FILTERS else "box"
         if getattr(layout, "integer", False):
             return False
@@ -305,8 +305,6 @@ class MipmapGenerator:
         return program
 
     def _set_filter(self, texture, nearest: bool) -> None:
-        import moderngl
-
         if nearest:
             texture.filter = (moderngl.NEAREST_MIPMAP_NEAREST, moderngl.NEAREST)
         else:
@@ -315,8 +313,6 @@ class MipmapGenerator:
 
     def reset_filters(self) -> None:
         """Plain (non-mipmapped) sampling again for every texture generated since the last reset."""
-        import moderngl
-
         for texture, nearest in self._filtered.values():
             f = moderngl.NEAREST if nearest else moderngl.LINEAR
             try:

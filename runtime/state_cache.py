@@ -18,7 +18,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Collection, Iterable
 
-from .mesh import ATTRIBUTES, VERTEX_DTYPE, vertex_format
+import moderngl
+
+from .context import blend_factor
+from .vertices import ATTRIBUTES, VERTEX_DTYPE, vertex_format
 
 __all__ = [
     "ATTRIBUTE_ALIASES",
@@ -337,10 +340,6 @@ class PipelineState:
 
 
 def _decode(key: StateKey, program, layout: VertexLayout, cache: "StateCache") -> PipelineState:
-    import moderngl
-
-    from .context import blend_factor
-
     flags = moderngl.NOTHING
     depth_func = cull_face = blend_func = blend_equation = None
     if key.depth_format is not None and (key.depth_test != "OFF" or key.depth_write):

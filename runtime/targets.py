@@ -11,8 +11,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import moderngl
 import numpy as np
 
+from .context import ImageCopy
 from .formats import TextureLayout, renderable_layout
 
 __all__ = ["TargetSpec", "RenderTargets", "target_specs", "parse_size", "noise_texture_data"]
@@ -171,6 +173,7 @@ class RenderTargets:
         self._scratch: dict[tuple[int, int], object] = {}
         self._mipmapped: set[tuple[str, str]] = set()
         self._depth_copy = None
+        self._image_copy: ImageCopy | None = None  # made on the first depth copy
         self.noise_data = None  # set by the pipeline to override the generated noise
 
     # -- allocation ---------------------------------------------------------------------------
@@ -200,8 +203,6 @@ class RenderTargets:
         return tex
 
     def _create(self, spec: TargetSpec, side: str):
-        import moderngl
-
         ctx = self.ctx
         lay = spec.layout
         if lay.depth:
@@ -315,8 +316,6 @@ class RenderTargets:
 
     def generate_mipmaps(self, name: str, side: str) -> None:
         """glGenerateMipmap on a target side, with mipmapped minification until :meth:`reset_filters`."""
-        import moderngl
-
         tex = self.texture(name, side)
         spec = self.specs[name]
         tex.build_mipmaps()
@@ -328,8 +327,6 @@ class RenderTargets:
 
     def reset_filters(self) -> None:
         """Back to plain filtering at the end of a frame, as Iris's final pass does."""
-        import moderngl
-
         for name, side in self._mipmapped:
             tex = self._textures.get((name, side))
             if tex is not None:
@@ -352,14 +349,10 @@ class RenderTargets:
         through a fragment shader writing ``gl_FragDepth`` (moderngl's framebuffer copy moves
         colour only), which may round the last bit of 24-bit depth.
         """
-        import moderngl
-
         ctx = self.ctx
         src = self.texture(src_name)
         dst = self.texture(dst_name)
-        if getattr(self, "_image_copy", None) is None:
-            from .context import ImageCopy
-
+        if self._image_copy is None:
             self._image_copy = ImageCopy()
         if self._image_copy.available and src.size == dst.size:
             # Bit-exact (a redraw through gl_FragDepth rounds 24-bit depth on Mesa).

@@ -20,6 +20,7 @@ shifted so that 0 is sunrise, 0.25 noon and 0.5 sunset.
 
 from __future__ import annotations
 
+import ctypes
 import math
 from dataclasses import dataclass, field
 
@@ -27,12 +28,16 @@ import numpy as np
 
 from enigma_pack.core.vocabulary import RENDER_STAGES
 
+from .context import proc_address_loader
+from .expr import EvalState, evaluate_all
+
 __all__ = [
     "RENDER_STAGES",
     "FrameState",
     "FrameUniforms",
     "UniformWriter",
     "celestial",
+    "daylight",
     "frame_uniforms",
     "pass_uniforms",
     "sky_colors",
@@ -169,7 +174,8 @@ def celestial(world_time: float, sun_path_rotation: float = 0.0) -> Celestial:
     return Celestial(sky, sun_angle, shadow_angle, sun, moon, sun if sun_angle <= 0.5 else moon, axis)
 
 
-def _daylight(sky_angle: float) -> float:
+def daylight(sky_angle: float) -> float:
+    """The vanilla daylight curve at a sky angle (0 noon .. 0.5 midnight): 1 by day, 0 at night."""
     return min(1.0, max(0.0, math.cos(sky_angle * 2.0 * math.pi) * 2.0 + 0.5))
 
 
@@ -189,7 +195,7 @@ def sky_colors(world_time: float, rain: float = 0.0) -> tuple[tuple[float, float
         True
     """
     c = celestial(world_time)
-    b = _daylight(c.sky_angle)
+    b = daylight(c.sky_angle)
     day_sky = np.array([0.47, 0.65, 1.0])
     day_fog = np.array([0.74, 0.84, 1.0])
     night = np.array([0.01, 0.012, 0.03])
@@ -505,8 +511,6 @@ def _custom_uniforms(manifest: dict, values: dict, state: FrameState) -> dict:
     records = manifest.get("custom_uniforms") or []
     if not records:
         return {}
-    from .expr import EvalState, evaluate_all
-
     if state.custom_state is None:
         state.custom_state = EvalState()
     env = {name: _expr_value(v) for name, v in values.items()}
@@ -695,11 +699,7 @@ _UNIFORM_1I: list = []
 def _program_uniform_1i():
     """``glProgramUniform1i`` (GL 4.1) through ctypes, or None where it cannot be loaded."""
     if not _UNIFORM_1I:
-        import ctypes
-
-        from .context import _proc_address_loader
-
-        loader = _proc_address_loader()
+        loader = proc_address_loader()
         address = loader("glProgramUniform1i") if loader is not None else None
         _UNIFORM_1I.append(ctypes.CFUNCTYPE(None, ctypes.c_uint, ctypes.c_int, ctypes.c_int)(address) if address else None)
     return _UNIFORM_1I[0]

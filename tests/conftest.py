@@ -78,7 +78,7 @@ def scene():
 def built(tmp_path_factory):
     """``built(name) -> (manifest, root)`` for a pack of ``tests/runtime_packs/``, built once per module."""
     from enigma_pack.build import build_pack
-    from enigma_pack.manifest.build import load
+    from enigma_pack.core.manifest import load
 
     cache: dict[str, tuple[dict, Path]] = {}
     base = tmp_path_factory.mktemp("runtime_builds")

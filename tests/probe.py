@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from enigma_pack.build import build_pack
-from enigma_pack.manifest.build import load
+from enigma_pack.core.manifest import load
 from enigma_pack.resolve.resolver import Selection
 
 PACK = Path(__file__).resolve().parent.parent / "packs" / "EnigmaDefault"

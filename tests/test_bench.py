@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from enigma_pack.bench import ImageError, _ticks, image_error
+from enigma_pack.app.bench import ImageError, _ticks, image_error
 from enigma_pack.cli import main
 
 # -- the metric ----------------------------------------------------------------------------------
@@ -119,8 +119,10 @@ def test_bench_measures_every_profile_and_compares_with_the_reference(two_profil
     # The renders themselves, and the pictures.
     fast = np.asarray(Image.open(images / "FAST" / "default.png"))
     assert abs(int(fast[..., 0].mean()) - 128) <= 1
+    from enigma_runtime.debug import contact_sheet_size
+
     sheet = Image.open(images / "sheet.png")
-    assert sheet.size == (90 + 32, 14 + 2 * 18)
+    assert sheet.size == contact_sheet_size(2, 1, (32, 18))  # the runtime's sheet: profiles × scenes
     chart = np.asarray(Image.open(plot).convert("RGB"))
     assert chart.shape == (440, 720, 3)
     assert (chart.sum(axis=2) < 200).mean() > 0.005  # axes, labels and points were drawn

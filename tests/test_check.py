@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from enigma_pack.check import CheckOptions, Tolerance, compare, heat_map, run_check
+from enigma_pack.app.check import CheckOptions, Tolerance, compare, heat_map, run_check
 from enigma_pack.cli import main
 
 REPO = Path(__file__).resolve().parent.parent
@@ -139,7 +139,7 @@ def test_heat_map_is_black_exactly_where_nothing_differs():
 
 
 def test_check_module_imports_without_moderngl():
-    code = "import sys, enigma_pack.check, enigma_pack.cli_check; print('moderngl' in sys.modules)"
+    code = "import sys, enigma_pack.app.check, enigma_pack.cli.check; print('moderngl' in sys.modules)"
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "False"
@@ -424,7 +424,7 @@ def test_a_failing_build_replaces_the_report_with_a_complete_one(check, make_pac
 
 @pytest.mark.gl
 def test_a_crash_mid_way_leaves_the_old_report_untouched(make_pack, tmp_path, gl, monkeypatch):
-    import enigma_pack.check as check_module
+    import enigma_pack.app.check.run as check_module
 
     pack = make_pack(tiny_files())
     report = tmp_path / "report"

@@ -84,3 +84,15 @@ def test_every_registered_code_is_emitted_somewhere():
     source = "\n".join(p.read_text() for d in ("enigma_pack", "runtime") for p in (root / d).rglob("*.py"))
     unused = [c for c in registry() if f'"{c}"' not in source and f"'{c}'" not in source]
     assert not unused, f"registered but never emitted: {unused}"
+
+
+def test_an_internal_error_exits_3_with_its_traceback(runner, tmp_path, monkeypatch):
+    def boom(*_args, **_kwargs):
+        raise RuntimeError("injected bug")
+
+    monkeypatch.setattr("enigma_pack.cli.build.build_pack", boom)
+    r = runner.invoke(main, ["build", str(BROKEN / "EP201_missing_include" / "pack"), "-o", str(tmp_path / "o")])
+    assert r.exit_code == 3, r.output
+    assert "internal error" in r.stderr and "RuntimeError: injected bug" in r.stderr
+    assert "Traceback" in r.stderr
+    assert not (tmp_path / "o").exists()

@@ -143,7 +143,7 @@ def test_a_compatibility_profile_pack_renders(make_pack, tmp_path, ctx):
     renders through the core-profile runtime, with an unused helper that names an undeclared
     uniform (Iris removes such functions; so does the runtime)."""
     from enigma_pack.build import build_pack
-    from enigma_pack.manifest.build import load
+    from enigma_pack.core.manifest import load
     from enigma_runtime.pipeline import Pipeline
     from enigma_runtime.scene import load_scene
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from enigma_pack.core.diagnostics import Diagnostics, Severity, Span
+from enigma_pack.core.diagnostics import Diagnostics, Span
 from enigma_pack.core.codes import registry
 from enigma_pack.parse.ast import SourceLine
 from enigma_pack.resolve.cpp import Macro, Preprocessor, parse_directive

@@ -117,7 +117,7 @@ def test_compute_writes_images_and_a_later_pass_samples_them(pack, tmp_path, gl)
     try:
         scene = load_scene(None)
         frames = [pipe.render(scene, meshes={}, atlas=np.full((4, 4, 4), 255, np.uint8)) for _ in range(3)]
-        counts = pipe._custom_images()["counts"][0]
+        counts = pipe.resources.custom_images()["counts"][0]
         assert counts.size == (4, 4, 4)
     finally:
         pipe.release()

@@ -479,27 +479,41 @@ def test_program_directives(text, expected, codes):
 
 
 # ---------------------------------------------------------------------------------------------------
-# Robustness: no bad input raises
+# Robustness: bad input never raises, and what is wrong with it is diagnosed where it is
 
 NASTY = [
-    ("only-key", "RENDERTARGETS:"),
-    ("opener-only", "/*RENDERTARGETS:"),
-    ("nested-close", "/* RENDERTARGETS: */ */ DRAWBUFFERS:"),
-    ("unicode", "/* RENDERTARGETS: ０,１ */\n/* BLEND: ÄDD */"),
-    ("control-chars", "/* DRAWBUFFERS:\x0b0\x01 */"),
+    # id, source, comment-directive diagnostics, const-directive diagnostics: (code, span line) each
+    # Not in a comment: prose, no directive and nothing to say.
+    ("only-key", "RENDERTARGETS:", [], []),
+    ("opener-only", "/*RENDERTARGETS:", [("EP177", 1)], []),
+    ("nested-close", "/* RENDERTARGETS: */ */ DRAWBUFFERS:", [("EP174", 1)], []),
+    ("unicode", "/* RENDERTARGETS: ０,１ */\n/* BLEND: ÄDD */", [("EP172", 1), ("EP172", 2)], []),
+    # Control characters are whitespace to Iris's trim(): the value is `0`, and valid.
+    ("control-chars", "/* DRAWBUFFERS:\x0b0\x01 */", [], []),
     ("const-garbage",
-     "const int colortex0Format = ;\nconst vec4 colortex1ClearColor = vec4(,);\nconst float x = ==;"),
+     "const int colortex0Format = ;\nconst vec4 colortex1ClearColor = vec4(,);\nconst float x = ==;",
+     [], [("EP179", 1), ("EP179", 2)]),
     ("const-huge",
-     "const float shadowDistance = 1e999;\nconst int shadowMapResolution = 99999999999999999999;"),
-    ("const-nested-call", "const vec4 colortex1ClearColor = vec4(vec2(1.0), 1.0, 1.0);"),
-    ("empty", ""),
+     "const float shadowDistance = 1e999;\nconst int shadowMapResolution = 99999999999999999999;",
+     [], [("EP179", 1), ("EP179", 2)]),
+    ("const-nested-call", "const vec4 colortex1ClearColor = vec4(vec2(1.0), 1.0, 1.0);", [], [("EP179", 1)]),
+    ("empty", "", [], []),
 ]
 
 
-@pytest.mark.parametrize("text", [n[1] for n in NASTY], ids=[n[0] for n in NASTY])
-def test_bad_input_never_raises(text):
-    _comment(text)
-    _consts(text)
+@pytest.mark.parametrize("text, comment_codes, const_codes", [n[1:] for n in NASTY], ids=[n[0] for n in NASTY])
+def test_bad_input_never_raises_and_is_diagnosed(text, comment_codes, const_codes):
+    result, diags = _comment(text)
+    assert [(d.code, d.span.line) for d in diags] == comment_codes
+    state, const_diags, program = _consts(text)
+    assert [(d.code, d.span.line) for d in const_diags] == const_codes
+    # Nothing malformed reaches the pack-wide state or the program.
+    assert state.colortex == state.shadow == state.pack == {}
+    assert program == {"mipmap": [], "work_groups": None, "work_groups_render": None}
+    if text.startswith("/* DRAWBUFFERS:\x0b"):
+        assert (result.draw_buffers, result.draw_buffers_key) == ((0,), "DRAWBUFFERS")
+    elif not comment_codes:
+        assert result.draw_buffers is None and result.blend_op is None
 
 
 # ---------------------------------------------------------------------------------------------------

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from enigma_pack.build import build_pack
-from enigma_pack.manifest.build import load
+from enigma_pack.core.manifest import load
 from enigma_pack.resolve.resolver import Selection
 
 from probe import build_probe
@@ -532,7 +532,7 @@ class Capture:
             return
         sides = dict(written_targets(pipeline, spec))
         for name in names:
-            side = sides.get(name) or pipeline._latest.get(name, "main")
+            side = sides.get(name) or pipeline.progress.latest.get(name, "main")
             self.images[(spec["id"], name)] = pipeline.read_target(name, side)
 
     def after_frame(self, pipeline):

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from enigma_pack.build import build_pack
-from enigma_pack.manifest.build import load
+from enigma_pack.core.manifest import load
 from enigma_pack.resolve.resolver import Selection
 
 from probe import LibraryProbe, build_probe

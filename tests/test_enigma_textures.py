@@ -11,7 +11,7 @@ import pytest
 from PIL import Image
 
 from enigma_pack.build import build_pack
-from enigma_pack.manifest.build import load
+from enigma_pack.core.manifest import load
 
 REPO = Path(__file__).resolve().parent.parent
 PACK = REPO / "packs" / "EnigmaDefault"

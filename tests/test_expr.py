@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from enigma_pack.core.diagnostics import Diagnostics, Severity, Span
+from enigma_pack.core.expressions import FUNCTIONS as CORE_FUNCTIONS
 from enigma_pack.parse.ast import PropEntry
 from enigma_pack.parse.expr import parse_expr
 from enigma_pack.resolve.custom_uniforms import FUNCTIONS, IRIS_UNIFORMS, resolve_custom_uniforms
@@ -334,14 +335,20 @@ def test_runtime_gives_every_uniform_the_compiler_knows():
     assert frame.values["endFlashIntensity"] == 0.0  # the built-in world is the overworld
 
 
-def test_compiler_and_runtime_know_the_same_functions():
-    assert set(FUNCTIONS) == set(rt.FUNCTION_NAMES)
+def test_runtime_implements_every_function_of_the_core_table():
+    """One table of functions (enigma_pack.core.expressions): the compiler checks calls against it and
+    the runtime evaluates every one of them (an unimplemented name raises EvalError)."""
+    assert FUNCTIONS is CORE_FUNCTIONS and rt.FUNCTION_NAMES == frozenset(CORE_FUNCTIONS)
+    for name, signature in CORE_FUNCTIONS.items():
+        count = next(n for n in range(40) if signature.accepts(n))
+        call = {"op": "call", "fn": name, "args": [{"op": "num", "value": 1.0}] * count}
+        rt.evaluate(call, {"frameTime": 0.0})
     brief = (
         "sin cos tan asin acos atan atan2 torad todeg radians degrees min max clamp abs floor ceil exp exp2 "
         "exp10 log log2 log10 pow sqrt inversesqrt sign signum frac fmod round mix smooth if between equals "
         "in random randomInt vec2 vec3 vec4"
     ).split()
-    assert set(brief) <= set(FUNCTIONS)
+    assert set(brief) <= set(CORE_FUNCTIONS)
 
 
 # --- runtime evaluation ------------------------------------------------------------------------------
@@ -514,7 +521,9 @@ def test_evaluate_rejects_malformed_ast():
 def test_runtime_expr_is_standalone():
     code = _LOAD_RUNTIME + (
         "import enigma_runtime.expr, sys\n"
-        "bad = [m for m in sys.modules if m.split('.')[0] in ('lark', 'networkx', 'enigma_pack', 'moderngl')]\n"
+        "bad = [m for m in sys.modules if m.split('.')[0] in ('lark', 'networkx', 'moderngl')\n"
+        "       or (m.startswith('enigma_pack')\n"
+        "           and m not in ('enigma_pack', 'enigma_pack.core', 'enigma_pack.core.expressions'))]\n"
         "print(bad)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd="/", check=True)

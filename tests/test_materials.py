@@ -7,6 +7,7 @@ import json
 import pytest
 
 from enigma_pack.core.diagnostics import Diagnostics, Severity, Span
+from enigma_pack.parse import properties
 from enigma_pack.parse.ast import PropEntry
 from enigma_pack.resolve.materials import (
     LEGACY_BLOCK_IDS,
@@ -281,7 +282,6 @@ def test_fixup_keeps_line_count(text, expected):
 
 
 def test_fixup_then_properties_continue_over_blank_lines():
-    properties = pytest.importorskip("enigma_pack.parse.properties")
     diags = Diagnostics()
     text = fixup_block_text("block.1=stone \\\n\n   dirt\nblock.2=sand\n")
     table = build_material_table(properties.parse_properties(text, BLOCK, diags), [], [], diags)

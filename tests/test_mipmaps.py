@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from enigma_pack.build import build_pack
-from enigma_pack.manifest.build import load
+from enigma_pack.core.manifest import load
 
 TESTS = Path(__file__).resolve().parent
 PACKS = TESTS / "runtime_packs"

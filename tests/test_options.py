@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import FrozenInstanceError
 from pathlib import Path
 
 import pytest
@@ -14,9 +15,8 @@ from enigma_pack.resolve.options import (
     CHANGED_MARKER,
     CONFIGURABLE_CONSTS,
     BoolOption,
-    OptionSet,
+    OptionValues,
     Profile,
-    Selection,
     StringOption,
     apply_options,
     discover_options,
@@ -25,7 +25,7 @@ from enigma_pack.resolve.options import (
     resolve_selection,
 )
 
-CODES_FILE = Path(__file__).resolve().parents[1] / "enigma_pack" / "diagnostics" / "codes" / "options.yaml"
+CODES_FILE = Path(__file__).resolve().parents[1] / "enigma_pack" / "core" / "codes" / "options.yaml"
 
 
 def discover(text_or_files, diags=None):
@@ -812,7 +812,10 @@ def test_records_are_frozen():
     prof = Profile("P", {}, (), Span("x"), ())
     with pytest.raises(AttributeError):
         prof.name = "Q"  # type: ignore[misc]
-    assert Selection({}, None, (), {}).profile is None
+    values = OptionValues({}, None, (), {})
+    assert values.profile is None
+    with pytest.raises(FrozenInstanceError):
+        values.profile = "P"  # type: ignore[misc]
 
 
 # --------------------------------------------------------------------------------------------------

@@ -39,14 +39,14 @@ SIZE_CASES = [("plain", "64x36", (64, 36)), ("upper-x", "320X180", (320, 180)), 
 
 @pytest.mark.parametrize("text, expected", [c[1:] for c in SIZE_CASES], ids=[c[0] for c in SIZE_CASES])
 def test_parse_size(text, expected):
-    from enigma_pack.cli_render import parse_size
+    from enigma_pack.app.options import parse_size
 
     assert parse_size(text) == expected
 
 
 @pytest.mark.parametrize("text", ["64", "0x10", "64x36x2", "9000x10", "axb"], ids=["one", "zero", "three", "huge", "letters"])
 def test_parse_size_rejects(text):
-    from enigma_pack.cli_render import parse_size
+    from enigma_pack.app.options import parse_size
 
     with pytest.raises(ValueError):
         parse_size(text)
@@ -382,7 +382,7 @@ def test_compile_error_carries_the_driver_log(gl, built):
 def test_render_cli_default_pack_writes_png(runner, tmp_path, gl):
     from PIL import Image
 
-    from enigma_pack.cli_render import render
+    from enigma_pack.cli.render import render
 
     out = tmp_path / "frame.png"
     r = runner.invoke(render, ["--size", "64x36", "-o", str(out)])
@@ -398,7 +398,7 @@ def test_render_cli_default_pack_writes_png(runner, tmp_path, gl):
 
 @pytest.mark.gl
 def test_render_cli_maps_compile_errors_to_pack_lines(runner, tmp_path, gl):
-    from enigma_pack.cli_render import render
+    from enigma_pack.cli.render import render
 
     r = runner.invoke(render, [str(PACKS / "broken_glsl"), "--size", "16x9", "-o", str(tmp_path / "x.png"),
                                "--format", "concise"])
@@ -418,7 +418,7 @@ CLI_ERRORS = [
 
 @pytest.mark.parametrize("args, code, text", [c[1:] for c in CLI_ERRORS], ids=[c[0] for c in CLI_ERRORS])
 def test_render_cli_user_errors(runner, tmp_path, args, code, text):
-    from enigma_pack.cli_render import render
+    from enigma_pack.cli.render import render
 
     r = runner.invoke(render, [str(PACKS / "constants"), "-o", str(tmp_path / "x.png"), "--format", "concise", *args])
     assert r.exit_code == code

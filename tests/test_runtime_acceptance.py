@@ -20,7 +20,7 @@ import pytest
 
 from enigma_pack._paths import pack_path
 from enigma_pack.build import build_pack
-from enigma_pack.manifest.build import load
+from enigma_pack.core.manifest import load
 
 TESTS = Path(__file__).resolve().parent
 PACKS = TESTS / "runtime_packs"

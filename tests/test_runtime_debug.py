@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from enigma_pack.build import build_pack
-from enigma_pack.manifest.build import load
+from enigma_pack.core.manifest import load
 
 TESTS = Path(__file__).resolve().parent
 PACKS = TESTS / "runtime_packs"
@@ -636,7 +636,7 @@ def test_cull_camera_looking_away_culls_every_region(gl, built, scene, world_mes
 
 @pytest.mark.gl
 def test_render_cli_debug_options(runner, tmp_path, gl):
-    from enigma_pack.cli_render import render
+    from enigma_pack.cli.render import render
 
     dump = tmp_path / "dump"
     r = runner.invoke(render, [str(PACKS / "constants"), "--size", "32x18", "-o", str(tmp_path / "x.png"),
@@ -651,7 +651,7 @@ def test_render_cli_debug_options(runner, tmp_path, gl):
 
 @pytest.mark.gl
 def test_render_cli_check_finite_fails_on_nan(runner, tmp_path, gl, pack_dir):
-    from enigma_pack.cli_render import render
+    from enigma_pack.cli.render import render
 
     r = runner.invoke(render, [str(pack_dir("nan")), "--size", "64x36", "-o", str(tmp_path / "x.png"),
                                "--format", "concise", "--check-finite"])
@@ -663,7 +663,7 @@ def test_render_cli_check_finite_fails_on_nan(runner, tmp_path, gl, pack_dir):
 
 
 def test_render_cli_cull_camera_needs_a_scene_camera(runner, tmp_path):
-    from enigma_pack.cli_render import render
+    from enigma_pack.cli.render import render
 
     r = runner.invoke(render, [str(PACKS / "constants"), "-o", str(tmp_path / "x.png"), "--format", "concise",
                                "--cull-camera"])

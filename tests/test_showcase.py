@@ -8,8 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from enigma_pack.app.imagediff import Tolerance, compare, heat_map
 from enigma_pack.build import build_pack
-from enigma_pack.manifest.build import load
+from enigma_pack.core.manifest import load
 from enigma_pack.resolve.resolver import Selection
 
 REPO = Path(__file__).resolve().parent.parent
@@ -28,15 +29,22 @@ def test_the_seed_shots_are_all_there():
 
 
 @pytest.fixture(scope="module")
-def pipelines(gl, tmp_path_factory):
-    from enigma_runtime.pipeline import Pipeline
-
+def builds(tmp_path_factory):
+    """Profile -> the EnigmaDefault build folder of that profile."""
     base = tmp_path_factory.mktemp("showcase")
     out = {}
     for prof in PROFILES:
         r = build_pack(REPO / "packs" / "EnigmaDefault", base / prof, Selection(profile=prof))
         assert r.ok, [d.concise() for d in r.errors]
-        out[prof] = Pipeline.from_manifest(load(base / prof), base / prof, gl, (64, 36))
+        out[prof] = base / prof
+    return out
+
+
+@pytest.fixture(scope="module")
+def pipelines(gl, builds):
+    from enigma_runtime.pipeline import Pipeline
+
+    out = {prof: Pipeline.from_manifest(load(root), root, gl, (64, 36)) for prof, root in builds.items()}
     yield out
     for p in out.values():
         p.release()
@@ -59,29 +67,78 @@ def test_showcase_scene_is_finite_at_every_profile(pipelines, scene_name):
 
 # -- golden images -------------------------------------------------------------------------------
 #
-# Metric: per-pixel absolute difference of RGB in 0..255. A golden matches when the mean over all
-# pixels is ≤ MEAN_TOL and at most P99_SHARE of the pixels differ by more than PIXEL_TOL (edges of
-# shadows and SSAO flip under tiny rounding changes). Goldens are compared only on the renderer
-# recorded in their sidecar (`<scene>.json`); on any other driver the test only checks that the frame
-# has content. `pytest --update-goldens` rewrites them; a mismatch writes tests/.diffs/<scene>.png
-# (golden | render | amplified difference).
+# Metric: per-pixel absolute difference of RGB in 0..255 (the largest of the three channels). A
+# golden matches when the mean over all pixels is ≤ MEAN_TOL and at most P99_SHARE of the pixels
+# differ by more than PIXEL_TOL (edges of shadows and SSAO flip under tiny rounding changes).
+#
+# Goldens are compared on every llvmpipe, whatever its Mesa/LLVM version (the sidecar
+# `<scene>.json` records the renderer they were made on; a failure names both). The tolerance was
+# not widened for that: switching llvmpipe to its other texture-sampling code path
+# (GALLIVM_PERF=no_aos_sampling, the kind of change between Mesa releases) moves the worst scene
+# to a mean of 0.96 and a share of 0.04 %. On a GPU driver the frames legitimately differ (other
+# filtering, other transcendental functions), so there the test checks content only and skips.
+#
+# A frame depends on the frames before it (frame counter, smoothed wetness and eye adaptation,
+# previous matrices), so goldens are rendered after a fixed history, whatever tests ran before:
+# a fresh HIGH pipeline renders every showcase scene once, then each scene in order; the second
+# pass is what the goldens record. `pytest --update-goldens` rewrites them; a mismatch writes
+# tests/.diffs/<scene>.png (golden | render | amplified difference).
 
 GOLDEN_DIR = REPO / "tests" / "golden" / "images"
 DIFFS = REPO / "tests" / ".diffs"
 MEAN_TOL = 1.5
 PIXEL_TOL = 24
 P99_SHARE = 0.01
+TOLERANCE = Tolerance(MEAN_TOL, PIXEL_TOL, P99_SHARE)
+
+
+@pytest.fixture(scope="module")
+def golden_frames(gl, builds):
+    """Scene name -> the ``(36, 64, 3)`` uint8 HIGH frame its golden records (see above)."""
+    from enigma_runtime.pipeline import Pipeline
+    from enigma_runtime.scene import load_scene
+
+    scenes = {name: load_scene(name) for name in SCENES}
+    pipe = Pipeline.from_manifest(load(builds["HIGH"]), builds["HIGH"], gl, (64, 36))
+    try:
+        for scene in scenes.values():
+            pipe.render(scene)
+        return {name: pipe.render(scene)[..., :3] for name, scene in scenes.items()}
+    finally:
+        pipe.release()
+
+
+def is_llvmpipe(renderer: str) -> bool:
+    return "llvmpipe" in renderer.lower()
+
+
+def compare_golden(golden: np.ndarray, image: np.ndarray) -> tuple[float, float, np.ndarray]:
+    """``(mean |ΔRGB|, share of pixels with |ΔRGB| > PIXEL_TOL, per-pixel |ΔRGB|)`` by the one metric."""
+    c = compare(golden, image, TOLERANCE)
+    return c.mean, c.share, c.diff
+
+
+def test_golden_metric_flags_a_real_change_and_passes_rounding():
+    rng = np.random.default_rng(0)
+    golden = rng.integers(0, 256, (36, 64, 3), dtype=np.uint8)
+    rounding = np.clip(golden.astype(int) + rng.integers(-1, 2, golden.shape), 0, 255).astype(np.uint8)
+    mean, share, _ = compare_golden(golden, rounding)
+    assert mean <= 1.0 and share == 0.0
+    patch = golden.copy()
+    patch[:6, :12] = 255 - patch[:6, :12]  # 3 % of the frame visibly changed
+    mean, share, _ = compare_golden(golden, patch)
+    assert share > P99_SHARE
+    assert is_llvmpipe("llvmpipe (LLVM 17.0.6, 128 bits)") and is_llvmpipe("llvmpipe (LLVM 15.0.6, 256 bits)")
+    assert not is_llvmpipe("NVIDIA H100 80GB HBM3/PCIe/SSE2")
 
 
 @pytest.mark.parametrize("scene_name", SCENES)
-def test_showcase_golden_image(pipelines, scene_name, gl, update_goldens):
+def test_showcase_golden_image(golden_frames, scene_name, gl, update_goldens):
     import json
 
     from PIL import Image
 
-    from enigma_runtime.scene import load_scene
-
-    image = pipelines["HIGH"].render(load_scene(scene_name))[..., :3]
+    image = golden_frames[scene_name]
     renderer = gl.info.get("GL_RENDERER", "?")
     png, meta = GOLDEN_DIR / f"{scene_name}.png", GOLDEN_DIR / f"{scene_name}.json"
     if update_goldens:
@@ -93,19 +150,21 @@ def test_showcase_golden_image(pipelines, scene_name, gl, update_goldens):
         return
     assert png.is_file(), f"no golden for {scene_name}: run pytest --update-goldens"
     info = json.loads(meta.read_text())
-    if info["renderer"] != renderer:
-        assert np.ptp(image.astype(int)) > 8
-        pytest.skip(f"golden recorded on {info['renderer']}, this is {renderer}: content checked only")
+    if not is_llvmpipe(renderer):
+        assert np.ptp(image.astype(int)) > 8, f"{scene_name}: flat frame on {renderer}"
+        pytest.skip(f"goldens are compared on llvmpipe only (recorded on {info['renderer']}); "
+                    f"this renderer is {renderer}: content checked only")
     golden = np.asarray(Image.open(png).convert("RGB"))
-    diff = np.abs(golden.astype(int) - image.astype(int)).max(axis=2)
-    mean, share = float(diff.mean()), float((diff > PIXEL_TOL).mean())
+    assert golden.shape == image.shape, (golden.shape, image.shape)
+    mean, share, diff = compare_golden(golden, image)
     if mean > MEAN_TOL or share > P99_SHARE:
         DIFFS.mkdir(parents=True, exist_ok=True)
-        amp = np.clip(diff * 8, 0, 255).astype(np.uint8)
-        strip = np.concatenate([golden, image, np.stack([amp] * 3, axis=2)], axis=1)
+        strip = np.concatenate([golden, image, heat_map(diff)], axis=1)
         Image.fromarray(strip.astype(np.uint8)).save(DIFFS / f"{scene_name}.png")
+        drivers = (f"golden and render both on {renderer}" if info["renderer"] == renderer else
+                   f"golden recorded on {info['renderer']}, rendered on {renderer}")
         raise AssertionError(f"{scene_name}: mean |Δ| {mean:.2f} (≤ {MEAN_TOL}), share > {PIXEL_TOL}: {share:.3%} "
-                             f"(≤ {P99_SHARE:.0%}); diff image in tests/.diffs/{scene_name}.png")
+                             f"(≤ {P99_SHARE:.0%}); {drivers}; diff image in {DIFFS / scene_name}.png")
 
 
 def _render(gl, tmp_path, name: str, scene_name: str, defines: dict, size=(96, 54)):
@@ -222,7 +281,7 @@ def _shot(gl, tmp_path, scene_name: str, defines: dict, size=ABLATION_SIZE, hdr_
         image = pipe.render(scene, meshes=_SHOT_MESHES[scene_name])[..., :3].astype(np.float64)
 
         def target(name):
-            return pipe.read_target(name, pipe._latest.get(name, "main")) if name in pipe.targets.specs else None
+            return pipe.read_target(name, pipe.progress.latest.get(name, "main")) if name in pipe.targets.specs else None
 
         gbuf = target("colortex2")
         cloud = target("colortex7")

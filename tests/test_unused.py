@@ -14,13 +14,14 @@ from enigma_pack.core.glsl.unused import mask_source, remove_unused_functions
 
 REPO = Path(__file__).resolve().parent.parent
 
-# (id, source, removed names, names whose text must survive)
+# (id, source, removed names, names whose text must survive, the lines (1-based) removal blanks)
 CASES = [
     (
         "unused-helper-with-undeclared-uniform",
         "float fog() { return rainStrength; }\nvoid main() { gl_FragColor = vec4(1.0); }\n",
         ["fog"],
         ["main"],
+        [1],
     ),
     (
         "transitive-use-is-kept",
@@ -28,6 +29,7 @@ CASES = [
         "void main() { float x = a(); }\n",
         ["c"],
         ["a()", "b()"],
+        [3],
     ),
     (
         "overloads-kept-together",
@@ -35,30 +37,35 @@ CASES = [
         "void main() { float y = sq(2.0); }\n",
         [],
         ["float sq(float x)", "vec2 sq(vec2 v)"],
+        [],
     ),
     (
         "overloads-removed-together",
         "float sq(float x) { return x * x; }\nvec2 sq(vec2 v) { return v * v; }\nvoid main() {}\n",
         ["sq"],
         [],
+        [1, 2],
     ),
     (
         "unused-prototype-removed",
         "vec3 shade(vec3 c);\nvoid main() {}\nvec3 shade(vec3 c) { return c; }\n",
         ["shade"],
         [],
+        [1, 3],
     ),
     (
         "used-prototype-kept",
         "vec3 shade(vec3 c);\nvoid main() { vec3 x = shade(vec3(1.0)); }\nvec3 shade(vec3 c) { return c; }\n",
         [],
         ["vec3 shade(vec3 c);"],
+        [],
     ),
     (
         "name-in-define-body-kept",
         "#define SHADE(c) tonemap(c)\nvec3 tonemap(vec3 c) { return c; }\nvoid main() {}\n",
         [],
         ["vec3 tonemap"],
+        [],
     ),
     (
         "token-paste-fragment-kept",
@@ -66,24 +73,28 @@ CASES = [
         "void main() { float c = GET(color); }\n",
         ["other"],
         ["get_color"],
+        [3],
     ),
     (
         "function-named-like-a-macro-kept",
         "#define luma luma_v2\nfloat luma(vec3 c) { return c.g; }\nvoid main() {}\n",
         [],
         ["float luma"],
+        [],
     ),
     (
         "global-initialiser-keeps-function",
         "float half_pi() { return 1.5707963; }\nconst float k = half_pi();\nvoid main() {}\n",
         [],
         ["half_pi() {"],
+        [],
     ),
     (
         "mention-in-comment-does-not-keep",
         "float f() { return 1.0; }\nvoid main() { // f() is not called any more\n /* f(); { */ }\n",
         ["f"],
         ["// f() is not called"],
+        [1],
     ),
     (
         "struct-block-layout-and-array-initialiser-untouched",
@@ -95,6 +106,7 @@ CASES = [
         "void main() { fragColor = vec4(weights[0]); }\n",
         ["unused"],
         ["struct Light", "uniform Lights", "layout(location = 0) out", "weights[3] = {"],
+        [5],
     ),
     (
         "subroutine-kept",
@@ -102,30 +114,34 @@ CASES = [
         "subroutine uniform Shade shade;\nvoid main() {}\n",
         [],
         ["flat_shade"],
+        [],
     ),
     (
         "array-return-type",
         "float[2] pair() { return float[2](1.0, 2.0); }\nvoid main() {}\n",
         ["pair"],
         [],
+        [1],
     ),
     (
         "braces-in-continued-define-ignored",
         "#define BLOCK { \\\n  }  }\nfloat f() { return 1.0; }\nvoid main() { float x = f(); }\n",
         [],
         ["float f()"],
+        [],
     ),
     (
         "block-comment-opened-in-directive",
         "#define A 1 /* a comment with {\nand } and ( */\nfloat g() { return 1.0; }\nvoid main() {}\n",
         ["g"],
         ["and } and ( */"],
+        [3],
     ),
 ]
 
 
-@pytest.mark.parametrize(("source", "removed", "kept"), [c[1:] for c in CASES], ids=[c[0] for c in CASES])
-def test_removal(source, removed, kept):
+@pytest.mark.parametrize(("source", "removed", "kept", "blanked"), [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+def test_removal(source, removed, kept, blanked):
     out, names = remove_unused_functions(source)
     assert names == removed
     assert out.count("\n") == source.count("\n")
@@ -133,9 +149,10 @@ def test_removal(source, removed, kept):
         assert text in out
     for name in removed:
         assert re.search(rf"[\w\]]\s+{name}\s*\(", out) is None  # no definition or prototype left
-    # Lines outside removed functions are byte-for-byte the same.
-    for before, after in zip(source.split("\n"), out.split("\n")):
-        assert after == before or after == "" or after.strip() == "" or after in before
+    # Every line outside a removed function is byte-for-byte the same; every line of one is emptied.
+    expected = ["" if number in blanked else line for number, line in enumerate(source.split("\n"), 1)]
+    assert out.split("\n") == expected
+    assert out == "\n".join(expected)
 
 
 # (id, source) that must come back unchanged, with nothing removed.
@@ -175,7 +192,8 @@ def test_partly_covered_lines_keep_their_other_code_in_place():
     source = "float a; float f() {\n  return a;\n} float b;\nvoid main() { a = b; }\n"
     out, names = remove_unused_functions(source)
     assert names == ["f"]
-    assert out.split("\n")[:3] == ["float a;            ", "", "  float b;"]
+    assert out.split("\n") == ["float a;            ", "", "  float b;", "void main() { a = b; }", ""]
+    _assert_only_blanked(source, out)
 
 
 def test_qualified_return_type_is_blanked_from_the_qualifier():
@@ -259,6 +277,15 @@ def test_driver_accepts_the_program_only_after_removal(gl):
     gl.program(vertex_shader=_VERTEX, fragment_shader=out).release()
 
 
+def _assert_only_blanked(before: str, after: str) -> None:
+    """Each line of ``after`` is its line of ``before`` unchanged, emptied, or with removed code turned
+    into spaces in place (every other character at its column)."""
+    for number, (old, new) in enumerate(zip(before.split("\n"), after.split("\n"), strict=True), 1):
+        if new in (old, ""):
+            continue
+        assert len(new) == len(old) and all(n in (o, " ") for o, n in zip(old, new)), (number, old, new)
+
+
 @pytest.mark.gl
 def test_engine_programs_still_link_after_removal(gl, tmp_path):
     from enigma_pack.build import build_pack
@@ -273,6 +300,7 @@ def test_engine_programs_still_link_after_removal(gl, tmp_path):
             text = (out / spec["path"]).read_text()
             stripped, names = remove_unused_functions(text)
             assert stripped.count("\n") == text.count("\n")
+            _assert_only_blanked(text, stripped)
             removed_any |= bool(names)
             src[stage] = stripped
         gl.program(vertex_shader=src["vertex"], fragment_shader=src["fragment"]).release()

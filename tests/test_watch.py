@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 
 from enigma_pack.cli import main
-from enigma_pack.watch import Watcher
+from enigma_pack.app.watch import Watcher
 
 
 def _touch(path, text):

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import site
 import subprocess
 import sys
 import venv
@@ -48,6 +49,13 @@ def test_wheel_install_runs_from_elsewhere(tmp_path):
             capture_output=True, text=True,
         )
     assert r.returncode == 0, r.stderr[-3000:]
+    if sys.prefix != sys.base_prefix:
+        # Run from a venv, "system site packages" are the base interpreter's, which lack the
+        # dependencies: point the new venv at this environment's site-packages instead. Paths of a
+        # .pth are appended after the venv's own, and .pth hooks there (this checkout's editable
+        # install) are not run, so the wheel's copy is the one imported.
+        site_dir = next((env_dir / "lib").glob("python*")) / "site-packages"
+        (site_dir / "test_env_deps.pth").write_text("\n".join(site.getsitepackages()) + "\n")
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH",)}

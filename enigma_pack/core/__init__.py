@@ -5,6 +5,7 @@ Everything here is plain Python (plus PyYAML for the code registry): no lark, no
 * :mod:`.diagnostics`, :mod:`.severity`, :mod:`.codes` — spans, coded diagnostics and their registry;
 * :mod:`.formats` — render-target format names and texel layouts;
 * :mod:`.vocabulary` — Iris's names: legacy buffer aliases, program stages;
+* :mod:`.expressions` — the custom-uniform function table (names, arities, result rules);
 * :mod:`.sourcemap` — flattened-line → pack-line lookup;
 * :mod:`.driverlog` — GL driver info-log parsing (Mesa, NVIDIA, AMD dialects);
 * :mod:`.glsl` — the one GLSL source preparation that lint and the runtime both compile.

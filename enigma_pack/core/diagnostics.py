@@ -1,4 +1,4 @@
-"""Diagnostics: spans, coded messages, a collector, and the one exception type for user errors.
+"""Diagnostics: spans, coded messages and a collector; user errors are diagnostics, never exceptions.
 
 Every user-facing problem is a :class:`Diagnostic` with a registered code (see ``codes/*.yaml``), a
 severity, a message and a :class:`Span` pointing into the pack. Stages append to a
@@ -7,7 +7,7 @@ severity, a message and a :class:`Span` pointing into the pack. Stages append to
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Iterable, Iterator
 
 from .codes import lookup
@@ -93,10 +93,9 @@ class Diagnostics:
     (a caller may downgrade/upgrade explicitly with ``severity=``).
     """
 
-    def __init__(self, max_errors: int | None = None) -> None:
+    def __init__(self) -> None:
         self._items: list[Diagnostic] = []
         self._seen: set[tuple] = set()
-        self.max_errors = max_errors
 
     def emit(
         self,
@@ -150,14 +149,4 @@ class Diagnostics:
         return [d.code for d in self._items]
 
 
-@dataclass
-class EnigmaError(Exception):
-    """Raised at a stage boundary when the pack has errors; carries every diagnostic collected."""
-
-    diagnostics: list[Diagnostic] = field(default_factory=list)
-
-    def __str__(self) -> str:
-        return "\n".join(d.concise() for d in self.diagnostics) or "enigma-pack error"
-
-
-__all__ = ["Severity", "Span", "Diagnostic", "Diagnostics", "EnigmaError"]
+__all__ = ["Severity", "Span", "Diagnostic", "Diagnostics"]

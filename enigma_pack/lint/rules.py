@@ -14,6 +14,7 @@ from typing import Callable
 
 from ..core.diagnostics import Diagnostics, Span
 from ..parse.layout import ARRAY_GROUPS, array_slot
+from .glsl_rules import check_file_layout, check_glsl
 
 _IDENT_RE = re.compile(r"[A-Za-z_]\w*")
 _DEFINE_LINE_RE = re.compile(r"^\s*(?://+\s*)?#\s*define\s+([A-Za-z_]\w*)")
@@ -181,10 +182,6 @@ def rule_unreferenced_options(resolved, diags: Diagnostics) -> None:
 
 def rule_glsl(resolved, diags: Diagnostics) -> None:
     """GLSL source rules of ``glsl_rules.py`` (reserved words, `#version`/`#extension` placement)."""
-    try:
-        from .glsl_rules import check_file_layout, check_glsl
-    except ImportError:  # pragma: no cover - module of the lint package
-        return
     entries = set()
     for key, pb in sorted(resolved.programs.items()):
         for stage, fs in sorted(pb.stages.items()):

@@ -14,7 +14,9 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from .schema import SCHEMA_VERSION
+from .. import __version__
+from ..core.atomic import replace_dir
+from ..core.manifest import SCHEMA_VERSION, dumps
 
 STAGE_EXT = {"vertex": "vsh", "geometry": "gsh", "fragment": "fsh", "compute": "csh", "tess_control": "tcs", "tess_eval": "tes"}
 
@@ -29,22 +31,6 @@ class Manifest:
         return dumps(self.data)
 
 
-def dumps(data: dict) -> str:
-    """Deterministic JSON with ``schema_version`` first and every other key sorted."""
-    ordered = {"schema_version": data["schema_version"]}
-    for k in sorted(data):
-        if k != "schema_version":
-            ordered[k] = data[k]
-    return json.dumps(ordered, indent=2, sort_keys=False, ensure_ascii=False, default=_default) + "\n"
-
-
-def _default(o):
-    if isinstance(o, (set, frozenset)):
-        return sorted(o)
-    if isinstance(o, tuple):
-        return list(o)
-    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
-
 
 def _sort_deep(o):
     if isinstance(o, dict):
@@ -57,8 +43,6 @@ def _sort_deep(o):
 def build_manifest(resolved, read_bytes) -> Manifest:
     """``resolved`` is a :class:`enigma_pack.resolve.resolver.ResolvedPack` (duck-typed: this stage
     does not import the resolver); ``read_bytes(pack_path)`` reads files to copy (textures)."""
-    from .. import __version__
-
     programs_json: dict = {}
     texts: dict[str, str] = {}
     for key in sorted(resolved.programs):
@@ -110,7 +94,7 @@ def build_manifest(resolved, read_bytes) -> Manifest:
         data["images"] = resolved.images
     if getattr(resolved, "buffers", None):
         data["buffers"] = resolved.buffers
-    data = json.loads(json.dumps(data, default=_default))  # normalise tuples/sets
+    data = json.loads(dumps(data))  # normalise tuples/sets
     # Keep list orders (passes are frame order); sort only mapping keys.
     data = _sort_deep(data)
     files = {dest: read_bytes(src) for dest, src in sorted(resolved.texture_files.items())}
@@ -133,26 +117,8 @@ def dump(manifest: Manifest, out_dir: str | os.PathLike) -> Path:
             p = tmp / rel
             p.parent.mkdir(parents=True, exist_ok=True)
             p.write_bytes(data)
-        old = None
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=parent))
-            os.rmdir(old)
-            os.replace(out, old)
-        os.replace(tmp, out)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+        replace_dir(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return out / "manifest.json"
-
-
-def load(path: str | os.PathLike) -> dict:
-    """Read a manifest (a ``manifest.json`` path or its folder) and check its schema version."""
-    p = Path(path)
-    if p.is_dir():
-        p = p / "manifest.json"
-    data = json.loads(p.read_text(encoding="utf-8"))
-    if data.get("schema_version") != SCHEMA_VERSION:
-        raise ValueError(f"manifest schema {data.get('schema_version')!r} is not {SCHEMA_VERSION!r}")
-    return data

@@ -5,8 +5,9 @@ from __future__ import annotations
 import json
 from importlib import resources
 
-#: Bumped on any change a consumer (the runtime, another engine) must know about.
-SCHEMA_VERSION = "1"
+from ..core.manifest import SCHEMA_VERSION
+
+__all__ = ["SCHEMA_VERSION", "schema", "validate"]
 
 
 def schema() -> dict:

@@ -118,6 +118,14 @@ class ParsedExpr:
         return self.spans.get(id(node), default)
 
 
+def _binary(fn: str):
+    def method(self: _ToAst, meta, lhs: dict, rhs: dict) -> dict:
+        return self._node(meta, {"op": "bin", "fn": fn, "lhs": lhs, "rhs": rhs})
+
+    method.__name__ = f"bin_{fn}"
+    return method
+
+
 @v_args(meta=True, inline=True)
 class _ToAst(Transformer):
     """Lark tree → plain dict AST; records each node's offsets and collects literal errors."""
@@ -190,22 +198,11 @@ class _ToAst(Transformer):
     def not_(self, meta, arg: dict) -> dict:
         return self._node(meta, {"op": "not", "arg": arg})
 
-
-def _binary(fn: str):
-    def method(self: _ToAst, meta, lhs: dict, rhs: dict) -> dict:
-        return self._node(meta, {"op": "bin", "fn": fn, "lhs": lhs, "rhs": rhs})
-
-    method.__name__ = f"bin_{fn}"
-    return method
-
-
-for _alias, _fn in {
-    "mul": "*", "div": "/", "mod": "%", "add": "+", "sub": "-",
-    "eq": "==", "ne": "!=", "lt": "<", "gt": ">", "le": "<=", "ge": ">=",
-    "and_": "&&", "or_": "||",
-}.items():
-    setattr(_ToAst, _alias, v_args(meta=True, inline=True)(_binary(_fn)))
-del _alias, _fn
+    # Binary operators, one method per alias of the grammar.
+    mul, div, mod, add, sub = _binary("*"), _binary("/"), _binary("%"), _binary("+"), _binary("-")
+    eq, ne, le, ge = _binary("=="), _binary("!="), _binary("<="), _binary(">=")
+    lt, gt = _binary("<"), _binary(">")
+    and_, or_ = _binary("&&"), _binary("||")
 
 
 def _shorten(text: str, limit: int = 24) -> str:

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 from ..core.diagnostics import Diagnostics, Span
 from ..pack import PackSource
+from .properties import parse_properties
 
 ROOT = "shaders"
 
@@ -168,8 +169,6 @@ def _dimension_properties(source: PackSource, diags: Diagnostics) -> dict[str, l
     path = f"{ROOT}/dimension.properties"
     if not source.is_file(path):
         return None
-    from .properties import parse_properties
-
     entries = parse_properties(source.read_text(path, "latin-1"), path, diags)
     if not entries:
         return None

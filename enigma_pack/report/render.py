@@ -4,7 +4,7 @@ source snippet and caret), ``json`` and ``github`` (workflow commands)."""
 from __future__ import annotations
 
 import json
-from typing import Callable, Iterable
+from collections.abc import Callable, Iterable
 
 from rich.console import Console
 from rich.text import Text

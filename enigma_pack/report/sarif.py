@@ -11,13 +11,16 @@ import functools
 import hashlib
 import json
 import re
+from collections.abc import Callable, Iterable, Sequence
+from importlib import metadata
 from pathlib import Path, PurePosixPath, PureWindowsPath
-from typing import Callable, Iterable, Sequence
 from urllib.parse import quote, urlsplit
 
 from rich.console import Console
 from rich.text import Text
 
+from .. import __version__
+from ..core.codes import registry
 from ..core.diagnostics import Diagnostic, Severity
 
 PathFn = Callable[[str], str]
@@ -131,8 +134,6 @@ def render_sarif(
         uri_base: The ``%SRCROOT%`` base; see :func:`to_sarif`.
         anchor: Where location-less diagnostics are reported; see :func:`to_sarif`.
     """
-    from .. import __version__
-
     log = to_sarif(
         list(diags),
         tool_version=__version__,
@@ -147,8 +148,6 @@ def render_sarif(
 @functools.lru_cache(maxsize=1)
 def information_uri() -> str:
     """The project's home page from the installed distribution's metadata, or a fallback."""
-    from importlib import metadata
-
     try:
         meta = metadata.metadata(TOOL_NAME)
     except metadata.PackageNotFoundError:
@@ -162,8 +161,6 @@ def information_uri() -> str:
 
 
 def _rule(code: str) -> dict:
-    from ..core.codes import registry
-
     info = registry().get(code)
     if info is None:
         # A diagnostic built by hand with an unregistered code is a bug elsewhere; the log stays

@@ -29,6 +29,13 @@ class BuildCache:
     files: dict[str, tuple[tuple, str]] = field(default_factory=dict)
     values: dict[tuple, tuple[Any, list[Diagnostic]]] = field(default_factory=dict)
     stats: CacheStats = field(default_factory=CacheStats)
+    engine_source: Any = None  # the engine pack's source (a DirSource), opened once per cache
+
+    def engine(self, open_engine: Callable[[], Any]) -> Any:
+        """The engine pack's source: ``open_engine()`` on the first call, the same object afterwards."""
+        if self.engine_source is None:
+            self.engine_source = open_engine()
+        return self.engine_source
 
     def read_text(self, source, path: str, encoding: str, read: Callable[[], str]) -> str:
         """Text of ``path``, re-read only when its stat signature changed (folders) — archives are

@@ -19,12 +19,13 @@ from __future__ import annotations
 
 import difflib
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import networkx as nx
 
 from ..core.diagnostics import Diagnostics, Span
+from ..core.expressions import FUNCTIONS, VECTOR_TYPES, Result, Signature
 from ..parse.ast import PropEntry
 from ..parse.expr import ParsedExpr, parse_expr_located
 
@@ -185,7 +186,6 @@ CUSTOM_TYPES = ("bool", "float", "int", "vec2", "vec3", "vec4")
 
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _SCALARS = ("bool", "int", "float")  # in promotion order
-_VECTORS = {f"{p}vec{n}": (e, n) for p, e in (("", "float"), ("i", "int"), ("b", "bool")) for n in (2, 3, 4)}
 _MATRICES = {"mat3": 3, "mat4": 4}
 # Component names by index, as Iris registers its accessors.
 _COMPONENTS = {name: i for i, names in enumerate(("0rxs", "1gyt", "2bzp", "3awq")) for name in names}
@@ -237,8 +237,8 @@ def _shape(t: str) -> tuple[str, int]:
     """(element type, size) of a scalar or vector type; matrices are rejected."""
     if t in _SCALARS:
         return t, 1
-    if t in _VECTORS:
-        return _VECTORS[t]
+    if t in VECTOR_TYPES:
+        return VECTOR_TYPES[t]
     raise _Mismatch(f"a `{t}` cannot be used here")
 
 
@@ -296,76 +296,29 @@ def _if_rule(args: Sequence[str]) -> str:
     return _unify(values)
 
 
-def _constructor(element: str, size: int) -> Callable[[Sequence[str]], str]:
-    def rule(args: Sequence[str]) -> str:
-        components = [_shape(t)[1] for t in args]
-        if components != [1] and sum(components) != size:
-            raise _Mismatch(f"`{_vec_of(element, size)}` needs {size} components, got {sum(components)}")
-        return _vec_of(element, size)
-
-    return rule
+def _construct(element: str, size: int, args: Sequence[str]) -> str:
+    components = [_shape(t)[1] for t in args]
+    if components != [1] and sum(components) != size:
+        raise _Mismatch(f"`{_vec_of(element, size)}` needs {size} components, got {sum(components)}")
+    return _vec_of(element, size)
 
 
-@dataclass(frozen=True, slots=True)
-class _Signature:
-    min_args: int
-    max_args: int | None
-    rule: Callable[[Sequence[str]], str]
-    arity_text: str = ""
-    valid_count: Callable[[int], bool] | None = field(default=None)
-
-    def accepts(self, count: int) -> bool:
-        if self.valid_count is not None:
-            return self.valid_count(count)
-        return count >= self.min_args and (self.max_args is None or count <= self.max_args)
-
-    def describe(self) -> str:
-        if self.arity_text:
-            return self.arity_text
-        if self.max_args == self.min_args:
-            return f"{self.min_args} argument" + ("" if self.min_args == 1 else "s")
-        if self.max_args is None:
-            return f"at least {self.min_args} arguments"
-        return f"{self.min_args} to {self.max_args} arguments"
-
-
-def _sig(lo: int, hi: int | None, rule, text: str = "", valid=None) -> _Signature:
-    return _Signature(lo, hi, rule, text, valid)
-
-
-_FLOAT1 = _sig(1, 1, _float_map)
-
-#: Every function of the expression language with its argument count and result-type rule. The
-#: runtime (``enigma_runtime.expr``) implements exactly these names.
-FUNCTIONS: dict[str, _Signature] = {
-    **{name: _FLOAT1 for name in (
-        "sin", "cos", "tan", "asin", "acos", "torad", "todeg", "radians", "degrees",
-        "exp", "exp2", "exp10", "log2", "log10", "sqrt", "inversesqrt",
-        "sign", "signum", "frac", "round", "floor", "ceil",
-    )},
-    "atan": _sig(1, 2, _float_map),
-    "log": _sig(1, 2, _float_map),  # log(x) or Iris's log(base, x)
-    "atan2": _sig(2, 2, _float_map),
-    "pow": _sig(2, 2, _float_map),
-    "edge": _sig(2, 2, _float_map),  # Iris's step(edge, x)
-    "abs": _sig(1, 1, _keep_map),
-    "fmod": _sig(2, 2, _keep_map),
-    "min": _sig(2, 16, _keep_map),
-    "max": _sig(2, 16, _keep_map),
-    "clamp": _sig(3, 3, _keep_map),
-    "mix": _sig(3, 3, _float_map),
-    "smooth": _sig(1, 4, _scalars_to("float")),
-    "if": _sig(3, 33, _if_rule, "an odd number of arguments, at least 3",
-               lambda n: n >= 3 and n % 2 == 1),
-    "between": _sig(3, 3, _scalars_to("bool")),
-    "equals": _sig(2, 3, _scalars_to("bool")),
-    "in": _sig(2, 32, _scalars_to("bool")),
-    "random": _sig(0, 2, _scalars_to("float"), "no arguments or 2 (min, max)", lambda n: n in (0, 2)),
-    "randomInt": _sig(0, 2, _scalars_to("int")),
-    "toInt": _sig(1, 1, _scalars_to("int")),
-    "toFloat": _sig(1, 1, _scalars_to("float")),
-    **{name: _sig(1, n, _constructor(element, n)) for name, (element, n) in _VECTORS.items()},
+#: The result-type rule of each kind of function (:class:`~enigma_pack.core.expressions.Result`).
+_RULES: dict[Result, Callable[[Sequence[str]], str]] = {
+    Result.FLOAT_MAP: _float_map,
+    Result.KEEP_MAP: _keep_map,
+    Result.FLOAT: _scalars_to("float"),
+    Result.INT: _scalars_to("int"),
+    Result.BOOL: _scalars_to("bool"),
+    Result.SELECT: _if_rule,
 }
+
+
+def _result_type(fn: str, signature: Signature, args: Sequence[str]) -> str:
+    """The type a call of ``fn`` with arguments of types ``args`` returns (raises ``_Mismatch``)."""
+    if signature.result is Result.CONSTRUCT:
+        return _construct(*VECTOR_TYPES[fn], args)
+    return _RULES[signature.result](args)
 
 
 def _field_type(t: str, name: str) -> str:
@@ -375,8 +328,8 @@ def _field_type(t: str, name: str) -> str:
         if index is None or index >= size:
             raise _Mismatch(f"`{t}` has columns `0` to `{size - 1}`, not `{name}`")
         return f"vec{size}"
-    if t in _VECTORS:
-        element, size = _VECTORS[t]
+    if t in VECTOR_TYPES:
+        element, size = VECTOR_TYPES[t]
         if index is None or index >= size:
             valid = " ".join("xyzw"[:size])
             raise _Mismatch(f"`{t}` has no component `{name}` (it has `{valid}`)")
@@ -409,7 +362,7 @@ def _binary_type(fn: str, lhs: str, rhs: str) -> str:
 def _assignable(result: str, declared: str) -> bool:
     if declared in _SCALARS:
         return result in _SCALARS
-    size = _VECTORS[declared][1]
+    size = VECTOR_TYPES[declared][1]
     return result in (f"vec{size}", f"ivec{size}")
 
 
@@ -539,7 +492,7 @@ class _Checker:
         if any(t is None for t in arg_types):
             return None
         try:
-            return signature.rule(arg_types)  # type: ignore[arg-type]
+            return _result_type(fn, signature, arg_types)  # type: ignore[arg-type]
         except _Mismatch as exc:
             self._error("EP158", node, f"Type mismatch in `{fn}(...)`: {exc}")
             return None

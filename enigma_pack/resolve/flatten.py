@@ -36,6 +36,9 @@ class FlatSource:
     expanded: list[str]
     included: list[str]
     macros: dict = field(default_factory=dict)
+    #: Facts later stages read from this source (``plan.facts``): name -> (value, diagnostics). A
+    #: cached source carries them into the next build, which replays the diagnostics.
+    facts: dict[str, tuple] = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def sha256(self) -> str:

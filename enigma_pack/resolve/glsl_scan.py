@@ -34,7 +34,7 @@ def strip_comments(text: str) -> str:
 
     Examples:
         >>> strip_comments("a /* x\\ny */ b // c")
-        'a \\n b '
+        'a \\n b  '
     """
     return _COMMENT_RE.sub(lambda m: "\n" * m.group(0).count("\n") + (" " if "\n" not in m.group(0) else ""), text)
 

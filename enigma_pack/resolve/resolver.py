@@ -29,12 +29,15 @@ from ..parse.ast import PropEntry
 from ..parse.layout import PackLayout, ProgramSet, discover_layout
 from ..parse.properties import parse_properties
 from . import plan as planner
+from .custom_uniforms import resolve_custom_uniforms
+from .enabled import evaluate_enabled
 from .flatten import FlatSource, flatten_stage
 from .includes import ENGINE_PREFIX, IncludeGraph
 from .macros import stage_macros, standard_macros
+from .materials import build_material_table, fixup_block_text
 from .options import apply_options, discover_options, macro_defines, parse_profiles, resolve_selection
 from .programs import FULLSCREEN_VSH, FallbackRules, Resolution, load_rules, resolve_program
-from .properties import ShaderProperties, interpret_properties
+from .properties import ShaderProperties, feature_macros, interpret_properties
 from .properties_pp import preprocess_properties
 
 ROOT = "shaders"
@@ -203,8 +206,6 @@ def _props_entries(reader: _Reader, path: str, defines: Mapping[str, str] | None
     if defines is not None:
         text = preprocess_properties(text, path, defines, diags)
         if path.endswith("block.properties"):
-            from .materials import fixup_block_text
-
             text = fixup_block_text(text)
     return parse_properties(text, path, diags), True
 
@@ -239,7 +240,7 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     """Resolve ``source`` for ``selection``. ``cache`` (a :class:`~.cache.BuildCache`) makes repeated
     resolves of a changing pack incremental; ``on_program(ProgramBuild)`` is called as soon as each
     program is flattened (lint starts compiling it while the rest of the pack is resolved)."""
-    engine_src = _engine_source() if cache is None else cache.__dict__.setdefault("_engine", _engine_source())
+    engine_src = _engine_source() if cache is None else cache.engine(_engine_source)
     reader = _Reader(source, engine_src, diags, cache)
     engine_diags = Diagnostics()
 
@@ -297,8 +298,6 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     sel = resolve_selection(
         options, profiles, profile=selection.profile or persisted.get("profile"), overrides=overrides, diags=diags
     )
-    from .properties import feature_macros
-
     feature_props, feature_glsl = feature_macros(original_entries, diags)
     env = {**standard_macros(), **feature_glsl}
     pdefines = {**env, **macro_defines(options, sel)}
@@ -311,8 +310,6 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     props = interpret_properties(entries, diags)
 
     # 5. Disabled programs.
-    from .enabled import evaluate_enabled
-
     bool_values = {n: sel.values.get(n) == "true" for n in options.booleans}
     disabled: set[str] = set(sel.disabled_programs)
     for prog, (expr, span) in sorted(props.enabled.items()):
@@ -424,9 +421,6 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     )
 
     # 8. Materials, textures, custom uniforms.
-    from .custom_uniforms import resolve_custom_uniforms
-    from .materials import build_material_table
-
     block, has_block = _props_entries(reader, f"{ROOT}/block.properties", pdefines, diags)
     item, _ = _props_entries(reader, f"{ROOT}/item.properties", pdefines, diags)
     entity, _ = _props_entries(reader, f"{ROOT}/entity.properties", pdefines, diags)

@@ -1,8 +1,8 @@
-"""`enigma-pack check`: the command line of the CI gate (:mod:`enigma_pack.check`) turned into
-diagnostics, a table, workflow annotations and an exit code.
+"""`enigma-pack check`: the CI gate (:mod:`enigma_pack.app.check`) turned into diagnostics, a table,
+workflow annotations and an exit code.
 
 Exit codes: 0 every case passed (warnings allowed), 1 a case failed or an error was reported, 2 usage
-errors (click's). Nothing here imports moderngl until the command runs.
+errors (click's). Nothing here imports moderngl until the command renders.
 """
 
 from __future__ import annotations
@@ -13,24 +13,24 @@ import sys
 from pathlib import Path
 
 import click
+from rich.table import Table
+from rich.text import Text
+
+from .. import console
+from ..app.check import FAILING, CheckOptions, CheckResult, Status, github_summary, run_check, summary_line
+from .common import command, output_format, progress_bar, report, size_option
 
 __all__ = ["check"]
 
 
-def _size_option(ctx, param, value):
-    from .cli_render import _size_option as parse
-
-    return parse(ctx, param, value)
-
-
-@click.command("check")
+@command("check")
 @click.argument("pack", type=click.Path(exists=True, path_type=Path))
 @click.option("--scene", "scenes", multiple=True, metavar="NAME|FILE",
               help="Scene to check (repeatable): a built-in name or a YAML file (default: `scenes:` of "
                    "enigma-check.yaml, else `default`).")
 @click.option("--profile", "profiles", multiple=True, metavar="NAME",
               help="Profile to check (repeatable; `default` is the pack's default selection).")
-@click.option("--size", "size", metavar="WxH", callback=_size_option, help="Render size (default: 160x90).")
+@click.option("--size", "size", metavar="WxH", callback=size_option, help="Render size (default: 160x90).")
 @click.option("--goldens", "goldens", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
               help="Goldens folder (default: `goldens:` of enigma-check.yaml, else PACK/goldens).")
 @click.option("--update-goldens", is_flag=True, help="Record every rendered case as its golden (atomically) and pass.")
@@ -40,25 +40,13 @@ def _size_option(ctx, param, value):
 @click.option("--format", "fmt", type=click.Choice(["full", "concise", "json", "github"]), default=None,
               help="Output format (default: full on a terminal, concise otherwise); json prints results.json.")
 def check(pack: Path, scenes, profiles, size, goldens, update_goldens, report_dir, no_lint, fmt) -> None:
-    """CI gate: lint PACK, build each profile, render each scene and compare with the goldens; write a report.
-
-    Settings come from PACK/enigma-check.yaml (`scenes`, `profiles`, `size`, `goldens`, `tolerance`);
-    options override them.
-    """
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-    from . import console
-    from .check import CheckOptions, run_check
-    from .cli import _fmt
-
-    fmt = _fmt(fmt)
+    """Settings come from PACK/enigma-check.yaml (`scenes`, `profiles`, `size`, `goldens`, `tolerance`);
+    options override them."""
+    fmt = output_format(fmt)
     options = CheckOptions(scenes=tuple(scenes), profiles=tuple(profiles), size=size, goldens=goldens,
                            update_goldens=update_goldens, report=report_dir, lint=not no_lint)
     err = console.stderr()
-    with Progress(
-        TextColumn("[progress.description]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-        console=err, transient=True, disable=not err.is_terminal,
-    ) as bar:
+    with progress_bar(err) as bar:
         tasks: dict[str, object] = {}
 
         def progress(step: str, done: int, total: int, what: str) -> None:
@@ -73,14 +61,11 @@ def check(pack: Path, scenes, profiles, size, goldens, update_goldens, report_di
     sys.exit(0 if result.ok else 1)
 
 
-def _print(result, pack: Path, fmt: str) -> None:
-    from rich.table import Table
-    from rich.text import Text
+def _flagged(status: Status) -> bool:
+    return status in FAILING or status == Status.RENDERER_DIFFERS
 
-    from . import console
-    from .check import FAILING, RENDERER_DIFFERS, github_summary, summary_line
-    from .cli import report
 
+def _print(result: CheckResult, pack: Path, fmt: str) -> None:
     out, err = console.stdout(), console.stderr()
     # json: stdout carries results.json alone, so diagnostics go to stderr as concise lines.
     report(result.diagnostics, pack, "concise" if fmt == "json" else fmt)
@@ -95,16 +80,17 @@ def _print(result, pack: Path, fmt: str) -> None:
         table.add_column("mean |Δ|", justify="right")
         table.add_column(f"share > {result.tolerance.pixel}", justify="right")
         for c in result.cases:
-            style = "diag.error" if c.status in FAILING else ("diag.warning" if c.status == RENDERER_DIFFERS else "result.ok")
-            table.add_row(c.profile, c.scene, Text(c.status, style=style),
+            style = ("diag.error" if c.status in FAILING
+                     else ("diag.warning" if c.status == Status.RENDERER_DIFFERS else "result.ok"))
+            table.add_row(c.profile, c.scene, Text(c.status.value, style=style),
                           "–" if c.mean is None else f"{c.mean:.2f}", "–" if c.share is None else f"{c.share:.2%}")
         out.print(table)
         for c in result.cases:
-            if c.status in FAILING or c.status == RENDERER_DIFFERS:
+            if _flagged(c.status):
                 out.print(Text(f"{c.name}: {c.status} {c.code or ''} {c.message}".replace("  ", " ")), soft_wrap=True)
     if fmt == "github":
         for c in result.cases:
-            if c.status in FAILING or c.status == RENDERER_DIFFERS:
+            if _flagged(c.status):
                 kind = "error" if c.status in FAILING else "warning"
                 msg = f"{c.name}: {c.status} {c.message}".replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
                 err.print(Text(f"::{kind} title=enigma-pack check::{msg}"), soft_wrap=True)

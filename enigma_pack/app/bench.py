@@ -6,9 +6,10 @@ the pack gets to its own ground truth). Every profile is built once, every scene
 per-pass timings (GL timer queries on a GPU; finish-and-wall-time on a CPU rasteriser), and the final
 images compared with the reference profile's, scene by scene.
 
-The error metric is the one the golden images use: per pixel the largest |ΔRGB| over the channels,
-in 0..255; a case reports its mean, the share of pixels off by more than 24, and the PSNR of the RGB
-image. This module renders but holds no click code; `cli_bench.py` is the command.
+The error metric is the golden images' (:mod:`enigma_pack.app.imagediff`): per pixel the largest
+|ΔRGB| over the channels, in 0..255; a case reports its mean, the share of pixels off by more than 24,
+and the PSNR of the RGB image. :func:`bench_pack` is the service the command calls; nothing here
+prints or ends the process.
 """
 
 from __future__ import annotations
@@ -17,13 +18,31 @@ import json
 import math
 import statistics
 import tempfile
+import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from enum import Enum
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
+from enigma_runtime.capture import write_png
+from enigma_runtime.context import ContextError, create_context
+from enigma_runtime.debug import contact_sheet as runtime_contact_sheet
+from enigma_runtime.mesh import build_scene_meshes
+from enigma_runtime.pipeline import Pipeline, PipelineError, material_lookup
+from enigma_runtime.timing import pass_key, timing_method_for
+from PIL import Image, ImageDraw, ImageFont
 
-PIXEL_TOL = 24
+from ..build import build_pack
+from ..core.diagnostics import Diagnostics, Span
+from ..core.manifest import load
+from ..resolve.resolver import Selection
+from .imagediff import PIXEL_TOL, Tolerance, compare, psnr
+from .render import DEFAULT_SIZE, NO_GL_HELP, error_diagnostics, load_scene
+
+__all__ = ["PIXEL_TOL", "BenchCase", "BenchFailure", "BenchOutcome", "BenchResult", "ImageError", "bench_pack",
+           "contact_sheet", "image_error", "pack_profiles", "profile_label", "run_bench", "tradeoff_plot",
+           "write_outputs"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,16 +65,11 @@ class ImageError:
 
 def image_error(image: np.ndarray, reference: np.ndarray) -> ImageError:
     """Compare two ``(H, W, ≥3)`` uint8 images of the same size (the golden metric of
-    :func:`enigma_pack.check.compare`, plus the PSNR)."""
-    from .check import Tolerance, compare
-
+    :func:`enigma_pack.app.imagediff.compare`, plus the PSNR)."""
     if image[..., :3].shape != reference[..., :3].shape:
         raise ValueError(f"image sizes differ: {image.shape} vs {reference.shape}")
     c = compare(reference, image, Tolerance(pixel=PIXEL_TOL))
-    d = image[..., :3].astype(np.int64) - reference[..., :3].astype(np.int64)
-    mse = float((d * d).mean())
-    psnr = math.inf if mse == 0.0 else 10.0 * math.log10(255.0 ** 2 / mse)
-    return ImageError(c.mean, c.share, psnr)
+    return ImageError(c.mean, c.share, psnr(image, reference))
 
 
 @dataclass(slots=True)
@@ -209,8 +223,6 @@ def run_bench(pack: Path, profiles: list[str | None], scenes: list, size: tuple[
         enigma_runtime.context.ContextError: No OpenGL context.
         enigma_runtime.pipeline.PipelineError: A pass failed on the driver.
     """
-    from enigma_runtime.context import create_context
-
     gl = create_context()
     try:
         return _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, reference, defines,
@@ -221,14 +233,6 @@ def run_bench(pack: Path, profiles: list[str | None], scenes: list, size: tuple[
 
 def _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, reference, defines, sub_bundle,
          fullscreen, on_case, on_error):
-    from enigma_runtime.debug import _pass_key
-    from enigma_runtime.mesh import build_scene_meshes
-    from enigma_runtime.pipeline import Pipeline, PipelineError, material_lookup
-
-    from .build import build_pack
-    from .manifest.build import load
-    from .resolve.resolver import Selection
-
     result = BenchResult(str(pack), str(gl.info.get("GL_RENDERER", "?")), method, tuple(size), frames, warmup,
                          list(profiles), [s.name for s in scenes])
     meshes: dict = {}
@@ -255,7 +259,7 @@ def _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, refere
             pipe.timing_method = method
             try:
                 for index, spec in enumerate(pipe.passes):
-                    result.pass_kinds.setdefault(_pass_key(pipe.passes, index), str(spec.get("kind", "")))
+                    result.pass_kinds.setdefault(pass_key(pipe.passes, index), str(spec.get("kind", "")))
                 lookup = material_lookup(manifest["materials"])
                 spr = float(manifest["settings"].get("sunPathRotation", 0.0) or 0.0)
                 for scene in scenes:
@@ -263,8 +267,9 @@ def _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, refere
                     if key not in meshes:
                         meshes[key] = build_scene_meshes(scene, lookup, sun_path_rotation=spr)
                     result.cases.append(_measure(pipe, scene, meshes[key], profile, frames, warmup))
-                    if result.method == "auto" and pipe._timer is not None:
-                        result.method = pipe._timer.method
+                    if result.method == "auto":
+                        # What `auto` measured with: the pipeline chose it for this context.
+                        result.method = timing_method_for(gl)
                     if on_case is not None:
                         on_case(profile, scene.name)
             finally:
@@ -281,8 +286,6 @@ def _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, refere
 
 
 def _measure(pipe, scene, meshes, profile, frames: int, warmup: int) -> BenchCase:
-    import time
-
     for _ in range(warmup):
         pipe.render(scene, meshes=meshes)
     samples: dict[str, list[float]] = {}
@@ -307,8 +310,6 @@ _PALETTE = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 
 def tradeoff_plot(result: BenchResult, path: Path, size: tuple[int, int] = (720, 440)) -> Path:
     """Draw frame time (x) against error vs the reference (y): one faint line per scene through
     the profiles in cost order, and the mean over scenes as labelled points. Written as a PNG."""
-    from PIL import Image, ImageDraw, ImageFont
-
     w, h = size
     left, right, top, bottom = 70, 30, 40, 60
     img = Image.new("RGB", size, (255, 255, 255))
@@ -375,26 +376,146 @@ def _ticks(span: float) -> list[float]:
     return [round(i * step, 10) for i in range(int(span / step) + 1)]
 
 
-def contact_sheet(result: BenchResult, path: Path) -> Path:
-    """Every case's image in a grid: profiles (cheapest first) as rows, scenes as columns, with labels."""
-    from PIL import Image, ImageDraw, ImageFont
 
-    order = result.by_cost()
-    w, h = result.size
-    label_w, label_h = 90, 14
-    sheet = Image.new("RGB", (label_w + w * len(result.scenes), label_h + h * len(order)), (255, 255, 255))
-    draw = ImageDraw.Draw(sheet)
-    font = ImageFont.load_default()
-    for j, scene in enumerate(result.scenes):
-        draw.text((label_w + j * w + 2, 1), scene[: max(4, w // 6)], fill=(0, 0, 0), font=font)
-    for i, profile in enumerate(order):
-        case_err = result.profile_error(profile)[0]
-        draw.text((2, label_h + i * h + 2), profile_label(profile), fill=(0, 0, 0), font=font)
-        draw.text((2, label_h + i * h + 16), f"{result.profile_ms(profile):.1f} ms", fill=(80, 80, 80), font=font)
-        draw.text((2, label_h + i * h + 30), f"|d| {case_err:.1f}", fill=(80, 80, 80), font=font)
-        for j, scene in enumerate(result.scenes):
-            image = Image.fromarray(result.case(profile, scene).image[..., :3])
-            sheet.paste(image, (label_w + j * w, label_h + i * h))
+
+def contact_sheet(result: BenchResult, path: Path) -> Path:
+    """Every case's image in a grid (the runtime's contact sheet): profiles (cheapest first) as rows,
+    scenes as columns, each labelled with its profile, frame ms, mean error and scene."""
+    w, _ = result.size
+    chars = max(4, w // 6)
+    images = []
+    for profile in result.by_cost():
+        head = f"{profile_label(profile)} {result.profile_ms(profile):.1f} ms |d| {result.profile_error(profile)[0]:.1f}"
+        for scene in result.scenes:
+            images.append((f"{head[:chars]}\n{scene[:chars]}", result.case(profile, scene).image[..., :3]))
+    sheet = runtime_contact_sheet(images, columns=len(result.scenes), cell=tuple(result.size))
     path.parent.mkdir(parents=True, exist_ok=True)
     sheet.save(path)
     return path
+
+
+# -- the service ---------------------------------------------------------------------------------
+
+
+class BenchFailure(Enum):
+    """Why a bench run measured nothing (or not every profile); the value is the reason in words."""
+
+    NO_SCENE = "no scene"
+    AMBIGUOUS_SCENES = "ambiguous scenes"
+    PACK_ERRORS = "the pack has errors"
+    NO_REFERENCE = "no reference"
+    NO_GL = "no OpenGL"
+    PIPELINE = "the pipeline did not run"
+    PROFILE_ERRORS = "a profile has errors"
+    NO_PROFILE = "no profile runs on this driver"
+
+
+@dataclass
+class BenchOutcome:
+    """What :func:`bench_pack` found.
+
+    Attributes:
+        result: The measurements (None when nothing was measured).
+        diagnostics: Scene, build and runtime diagnostics, in the order found.
+        failure: Why nothing (or nothing usable) was measured; None when ``result`` holds at least one
+            profile (``result.failed`` may still list profiles that did not run).
+    """
+
+    result: BenchResult | None
+    diagnostics: Diagnostics
+    failure: BenchFailure | None = None
+
+
+def pack_profiles(pack: Path, diags: Diagnostics) -> list[str | None] | None:
+    """The pack's `profile.*` names (None alone when it declares none); None after build errors."""
+    with tempfile.TemporaryDirectory(prefix="enigma-bench-") as tmp:
+        result = build_pack(pack, Path(tmp) / "m", Selection())
+        if not result.ok:
+            diags.extend(result.diagnostics)
+            return None
+        names = list((load(Path(tmp) / "m").get("options") or {}).get("profiles") or [])
+    return names or [None]
+
+
+def bench_pack(pack: Path, scene_specs: tuple[str | None, ...] = (None,), profiles: tuple[str, ...] = (),
+               size: tuple[int, int] | None = None, *, frames: int = 3, warmup: int = 1, method: str = "auto",
+               reference: str | None = None, defines: dict | None = None, fullscreen: str = "auto",
+               on_case: Callable[[str | None, str], None] | None = None,
+               on_start: Callable[[int], None] | None = None) -> BenchOutcome:
+    """Load the scenes, pick the profiles and measure them (:func:`run_bench`).
+
+    Args:
+        pack: Pack folder or zip.
+        scene_specs: Built-in scene names or scene files (None: the default scene).
+        profiles: Profiles to measure (none: every ``profile.*`` of the pack).
+        size: Frame size (None: :data:`enigma_pack.app.render.DEFAULT_SIZE`).
+        frames, warmup, method, reference, defines, fullscreen, on_case: As for :func:`run_bench`.
+        on_start: Called with the number of (profile, scene) cases once they are known.
+    """
+    diags = Diagnostics()
+    scenes = []
+    for spec in scene_specs or (None,):
+        scene = load_scene(spec, diags)
+        if scene is None:
+            return BenchOutcome(None, diags, BenchFailure.NO_SCENE)
+        scenes.append(scene)
+    names = [s.name for s in scenes]
+    if len(set(names)) != len(names):
+        diags.emit("EP520", None, "Two scenes share the name `" + next(n for n in names if names.count(n) > 1) + "`",
+                   help="Give each scene file its own `name:`")
+        return BenchOutcome(None, diags, BenchFailure.AMBIGUOUS_SCENES)
+    chosen: list[str | None] = list(profiles)
+    if not chosen:
+        found = pack_profiles(pack, diags)
+        if found is None:
+            return BenchOutcome(None, diags, BenchFailure.PACK_ERRORS)
+        chosen = found
+    if reference is not None and reference not in chosen:
+        diags.emit("EP521", None, f"Reference profile `{reference}` is not among the measured profiles",
+                   help="Measure it too: add `--profile " + reference + "`")
+        return BenchOutcome(None, diags, BenchFailure.NO_REFERENCE)
+    if on_start is not None:
+        on_start(len(chosen) * len(scenes))
+
+    def failed(profile, exc) -> None:
+        for d in error_diagnostics(exc):
+            diags.emit(d.code, d.span, f"Profile `{profile_label(profile)}`: {d.message}", help=d.help, notes=d.notes)
+
+    try:
+        result = run_bench(pack, chosen, scenes, size or DEFAULT_SIZE, diags, frames=frames, warmup=warmup,
+                           method=method, reference=reference, defines=defines, fullscreen=fullscreen,
+                           on_case=on_case, on_error=failed)
+    except ContextError as exc:
+        diags.emit("EP430", None, str(exc), help=NO_GL_HELP)
+        return BenchOutcome(None, diags, BenchFailure.NO_GL)
+    except PipelineError as exc:
+        for d in error_diagnostics(exc):
+            diags.emit(d.code, d.span, d.message, help=d.help, notes=d.notes)
+        return BenchOutcome(None, diags, BenchFailure.PIPELINE)
+    if result is None:
+        return BenchOutcome(None, diags, BenchFailure.PROFILE_ERRORS)
+    if not result.profiles:
+        return BenchOutcome(result, diags, BenchFailure.NO_PROFILE)
+    return BenchOutcome(result, diags)
+
+
+def write_outputs(result: BenchResult, plot: Path, images_dir: Path | None, json_out: Path | None,
+                  diags: Diagnostics) -> list[Path] | None:
+    """Write the trade-off plot, the renders with their contact sheet (``images_dir``) and the JSON;
+    the files written, or None after an EP522 diagnostic."""
+    written = []
+    try:
+        written.append(tradeoff_plot(result, plot))
+        if images_dir is not None:
+            for case in result.cases:
+                write_png(case.image, images_dir / profile_label(case.profile) / f"{case.scene}.png")
+            written.append(contact_sheet(result, images_dir / "sheet.png"))
+        if json_out is not None:
+            json_out.parent.mkdir(parents=True, exist_ok=True)
+            json_out.write_text(json.dumps(result.to_json(), indent=2) + "\n")
+            written.append(json_out)
+    except OSError as exc:
+        diags.emit("EP522", Span(str(getattr(exc, "filename", "") or plot), 1, 1),
+                   f"Cannot write bench output: {exc.strerror or exc}")
+        return None
+    return written

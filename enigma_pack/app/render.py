@@ -1,0 +1,249 @@
+"""The render service: a pack (or a built manifest), a scene and debug options turn into one frame — the
+image, the runtime's diagnostics, per-pass timings, target dumps, culling statistics — or the reason
+there is none (:class:`RenderFailure`).
+
+Nothing here prints or ends the process; ``enigma-pack render``, ``watch``, ``check`` and ``bench`` use
+it. Every failure a user can cause (a missing scene, a broken pack, a shader the driver rejects, no GL
+driver, an unwritable output) is a coded diagnostic; anything else stays an exception. moderngl loads
+only when a frame is rendered (:func:`render_frame`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tempfile
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from enigma_runtime.capture import write_png
+from enigma_runtime.context import ContextError, create_context
+from enigma_runtime.scene import Scene, SceneError
+from enigma_runtime.scene import load_scene as _runtime_load_scene
+
+from ..build import build_pack
+from ..core.diagnostics import Diagnostic, Diagnostics, Span
+from ..core.manifest import load
+from ..resolve.resolver import Selection
+
+if TYPE_CHECKING:
+    from enigma_runtime.debug import NonFinite
+    from enigma_runtime.regions import CullStats
+    from rich.table import Table
+
+__all__ = [
+    "DEFAULT_SIZE",
+    "DebugOptions",
+    "RenderFailure",
+    "RenderResult",
+    "error_diagnostics",
+    "load_scene",
+    "open_context",
+    "render_frame",
+    "render_manifest",
+    "render_pack",
+    "save_png",
+]
+
+#: Image size when neither the request nor the scene sets one.
+DEFAULT_SIZE = (320, 180)
+
+NO_GL_HELP = "Install `libegl1` and `libgl1-mesa-dri`"
+
+
+class RenderFailure(Enum):
+    """Why a render produced no image; the value is the reason in words."""
+
+    NO_SCENE = "no scene"
+    NO_CULL_CAMERA = "no culling camera"
+    BUILD = "the pack has errors"
+    NO_GL = "no OpenGL"
+    PIPELINE = "the pipeline did not run"
+
+
+@dataclass(frozen=True, slots=True)
+class DebugOptions:
+    """How to render: frame count and the debugging aids of ``enigma-pack render``.
+
+    Attributes:
+        frames: Frames to render; the image is the last one.
+        timings: Measure GPU time per pass (a warm-up frame, then the median of ``frames``).
+        dump_dir: Write every target after every pass of the last frame here (and a contact sheet).
+        check_finite: Stop at the first pass and float target holding NaN or Inf (EP444).
+        regions: Draw the terrain culling boxes over the image.
+        cull_camera: Cull terrain with the scene's ``cull_camera`` instead of its camera.
+    """
+
+    frames: int = 1
+    timings: bool = False
+    dump_dir: Path | None = None
+    check_finite: bool = False
+    regions: bool = False
+    cull_camera: bool = False
+
+
+@dataclass
+class RenderResult:
+    """One render: the image, or the failure and its diagnostics.
+
+    Attributes:
+        image: The last frame, ``(H, W, 4)`` uint8 (None on failure).
+        diagnostics: Scene diagnostics (before the build) or the runtime's (after it), in the order
+            they were found.
+        failure: Why there is no image (None when there is one).
+        scene: The scene rendered.
+        size: ``(width, height)`` rendered.
+        build_diagnostics: The build's diagnostics, sorted (None when nothing was built here).
+        error: The runtime exception behind :attr:`RenderFailure.PIPELINE`.
+        error_diagnostics: Its diagnostics (every failing program, each at its pack line).
+        program_failed: The error is a program that does not compile or link (not a draw-time error).
+        nonfinite: What ``check_finite`` found (None when every value was finite or nothing checked).
+        timings: Per-pass GPU times as a table (``DebugOptions.timings``).
+        cull_stats: Terrain culling statistics (``DebugOptions.regions``).
+        dumps: ``(image count, contact sheet)`` of every target dump written.
+    """
+
+    image: np.ndarray | None = None
+    diagnostics: Diagnostics = field(default_factory=Diagnostics)
+    failure: RenderFailure | None = None
+    scene: Scene | None = None
+    size: tuple[int, int] | None = None
+    build_diagnostics: list[Diagnostic] | None = None
+    error: Exception | None = None
+    error_diagnostics: list[Diagnostic] = field(default_factory=list)
+    program_failed: bool = False
+    nonfinite: NonFinite | None = None
+    timings: Table | None = None
+    cull_stats: CullStats | None = None
+    dumps: list[tuple[int, Path]] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return self.failure is None
+
+
+def load_scene(spec: str | None, diags: Diagnostics) -> Scene | None:
+    """The built-in scene or scene file ``spec`` (None: the default scene); EP439 when it cannot be loaded."""
+    try:
+        return _runtime_load_scene(spec)
+    except (SceneError, OSError, ValueError) as exc:
+        diags.emit("EP439", Span(str(spec), 1, 1) if spec else None, f"Scene `{spec or 'default'}` cannot be loaded: {exc}")
+    return None
+
+
+def error_diagnostics(exc) -> list[Diagnostic]:
+    """Diagnostics of a runtime failure (every failing program, each through the one log path)."""
+    out = []
+    for one in [exc, *getattr(exc, "more", [])]:
+        out.extend(one.diagnostics())
+    return out
+
+
+def open_context(diags: Diagnostics):
+    """A headless OpenGL context, or None after an EP430 diagnostic."""
+    try:
+        return create_context()
+    except ContextError as exc:
+        diags.emit("EP430", None, str(exc), help=NO_GL_HELP)
+        return None
+
+
+def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int, int],
+                 options: DebugOptions = DebugOptions(), fullscreen: str = "auto") -> RenderResult:
+    """Render ``scene`` with a fresh pipeline of the built ``manifest`` (at ``root``) on ``ctx``."""
+    # reason: enigma_runtime.pipeline and .debug load moderngl; commands that never render must not.
+    from enigma_runtime import debug, pipeline
+
+    result = RenderResult(scene=scene, size=tuple(size))
+    diags = result.diagnostics
+    checker = debug.FiniteChecker() if options.check_finite else None
+    dumpers = [debug.TargetDumper(options.dump_dir)] if options.dump_dir is not None else []
+    pipe = None
+    try:
+        pipe = pipeline.Pipeline.from_manifest(manifest, root, ctx, tuple(size), diagnostics=diags,
+                                               fullscreen=fullscreen)
+        if options.cull_camera:
+            pipe.cull_camera = scene.cull_camera
+        image = debug.render_frames(pipe, scene, options.frames, timings=options.timings,
+                                    observers=[checker] if checker is not None else [],
+                                    last_frame_observers=dumpers)
+        if options.timings:
+            result.timings = debug.timings_table(pipe, pipe.last_timings or {}, options.frames)
+        if options.regions:
+            image = debug.region_overlay(pipe, image)
+            result.cull_stats = pipe.cull_stats()
+    except pipeline.PipelineError as exc:
+        result.failure, result.error = RenderFailure.PIPELINE, exc
+        result.error_diagnostics = error_diagnostics(exc)
+        result.program_failed = isinstance(exc, pipeline.ProgramError)
+        for d in result.error_diagnostics:
+            diags.emit(d.code, d.span, d.message, help=d.help, notes=d.notes)
+        return result
+    finally:
+        if pipe is not None:
+            pipe.release()
+    result.image = image
+    result.nonfinite = checker.finding if checker is not None else None
+    result.dumps = [(len(d.images), d.sheet) for d in dumpers if d.sheet is not None]
+    return result
+
+
+def render_manifest(root: Path, scene: Scene, size: tuple[int, int], debug: DebugOptions = DebugOptions(),
+                    fullscreen: str = "auto") -> RenderResult:
+    """Render the manifest built at ``root`` on a context of its own."""
+    diags = Diagnostics()
+    ctx = open_context(diags)
+    if ctx is None:
+        return RenderResult(diagnostics=diags, failure=RenderFailure.NO_GL, scene=scene, size=tuple(size))
+    try:
+        return render_frame(load(root), root, ctx, scene, size, debug, fullscreen)
+    finally:
+        ctx.release()
+
+
+def render_pack(pack: Path, scene_spec: str | None = None, *, size: tuple[int, int] | None = None,
+                selection: Selection | None = None, ticks: int | None = None,
+                debug: DebugOptions = DebugOptions(), fullscreen: str = "auto") -> RenderResult:
+    """Build ``pack`` into a temporary folder and render one frame of a scene.
+
+    Args:
+        pack: Pack folder or .zip.
+        scene_spec: Built-in scene name or scene YAML file (None: the default scene).
+        size: Image size (None: the scene's, else :data:`DEFAULT_SIZE`).
+        selection: Profile and options to build with.
+        ticks: Time of day in ticks, replacing the scene's.
+        debug: Frames and debugging aids.
+        fullscreen: How eligible fullscreen passes run (``auto``, ``fragment``, ``compute``).
+    """
+    diags = Diagnostics()
+    scene = load_scene(scene_spec, diags)
+    if scene is None:
+        return RenderResult(diagnostics=diags, failure=RenderFailure.NO_SCENE)
+    if ticks is not None:
+        scene = dataclasses.replace(scene, time_ticks=int(ticks))
+    if debug.cull_camera and scene.cull_camera is None:
+        diags.emit("EP447", Span(str(scene_spec), 1, 1) if scene_spec else None,
+                   f"Scene `{scene.name or 'default'}` has no `cull_camera` for `--cull-camera`",
+                   help="Add a `cull_camera:` mapping with the fields of `camera:` to the scene file")
+        return RenderResult(diagnostics=diags, failure=RenderFailure.NO_CULL_CAMERA, scene=scene)
+    width, height = size or tuple(scene.size or DEFAULT_SIZE)
+    with tempfile.TemporaryDirectory(prefix="enigma-render-") as tmp:
+        built = build_pack(pack, Path(tmp) / "build", selection)
+        if not built.ok:
+            return RenderResult(failure=RenderFailure.BUILD, scene=scene, size=(width, height),
+                                build_diagnostics=built.diagnostics)
+        result = render_manifest(Path(tmp) / "build", scene, (width, height), debug, fullscreen)
+    result.build_diagnostics = built.diagnostics
+    return result
+
+
+def save_png(image: np.ndarray, out: Path, diags: Diagnostics) -> bool:
+    """Write ``image`` to ``out`` atomically; False after an EP443 diagnostic."""
+    try:
+        write_png(image, out)
+    except OSError as exc:
+        diags.emit("EP443", Span(str(out), 1, 1), f"Cannot write `{out}`: {exc.strerror or exc}")
+        return False
+    return True

@@ -1,0 +1,127 @@
+"""`enigma-pack bench`: every quality profile of a pack on a scene set (:mod:`enigma_pack.app.bench`)
+turned into per-pass GPU times, a speed/accuracy table and a trade-off plot."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import click
+from rich.table import Table
+
+from .. import console
+from ..app.bench import PIXEL_TOL, BenchFailure, BenchResult, bench_pack, profile_label, write_outputs
+from ..app.options import default_pack
+from .common import command, defines_option, fail, output_format, progress_bar, report, size_option
+
+__all__ = ["bench"]
+
+#: Failures printed as ``render failed: …`` after the diagnostics (the render command's wording).
+_BEFORE_MEASURING = (BenchFailure.NO_SCENE, BenchFailure.AMBIGUOUS_SCENES, BenchFailure.NO_REFERENCE,
+                     BenchFailure.NO_GL, BenchFailure.PIPELINE)
+
+
+@command("bench")
+@click.argument("pack", required=False, type=click.Path(exists=True, path_type=Path))
+@click.option("--scene", "scene_specs", multiple=True, metavar="NAME|FILE",
+              help="Scene to render (repeatable; default: the default scene).")
+@click.option("--profile", "profiles", multiple=True, metavar="NAME",
+              help="Profile to measure (repeatable; default: every `profile.*` of the pack).")
+@click.option("--size", "size", metavar="WxH", callback=size_option, help="Frame size (default 320x180).")
+@click.option("--frames", type=click.IntRange(1, 100), default=3, show_default=True,
+              help="Measured frames per profile and scene; pass times are their medians.")
+@click.option("--warmup", type=click.IntRange(0, 100), default=1, show_default=True,
+              help="Untimed frames first (with 0, drivers that compile shaders at first draw, like llvmpipe, "
+                   "time the compilation too).")
+@click.option("--reference", metavar="NAME", help="Profile the images are compared with (default: the costliest).")
+@click.option("--method", type=click.Choice(["auto", "query", "sync"]), default="auto", show_default=True,
+              help="query: GL timer queries; sync: finish each pass and take wall time; auto: sync on a CPU "
+                   "rasteriser, query on a GPU.")
+@click.option("--fullscreen", type=click.Choice(["auto", "fragment", "compute"]), default="auto", show_default=True,
+              help="Run eligible fullscreen passes as compute dispatches (auto: on NVIDIA only).")
+@click.option("-D", "defines", multiple=True, metavar="NAME=VALUE", help="Set an option on top of every profile.")
+@click.option("--plot", "plot", type=click.Path(dir_okay=False, path_type=Path), default=Path("bench.png"),
+              show_default=True, help="Trade-off plot (frame ms against error vs the reference) to write.")
+@click.option("--images", "images_dir", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
+              help="Also write every render and DIR/sheet.png (profiles × scenes).")
+@click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path), metavar="FILE",
+              help="Write every number as JSON.")
+@click.option(
+    "--format", "fmt", type=click.Choice(["full", "concise", "json", "github"]), default=None,
+    help="Diagnostic format (default: full on a terminal, concise otherwise).",
+)
+def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, reference, method, fullscreen, defines,
+          plot, images_dir, json_out, fmt) -> None:
+    fmt = output_format(fmt)
+    pack = pack or default_pack()
+    parsed_defines = defines_option(defines)
+    err = console.stderr()
+    with progress_bar(err, styled=False) as progress:
+        task = progress.add_task("bench", total=None)
+
+        def step(profile, scene):
+            progress.update(task, advance=1, description=f"{profile_label(profile)} · {scene}")
+
+        def total(n: int) -> None:
+            progress.update(task, total=n)
+
+        outcome = bench_pack(pack, tuple(scene_specs), tuple(profiles), size, frames=frames, warmup=warmup,
+                             method=method, reference=reference, defines=parsed_defines, fullscreen=fullscreen,
+                             on_case=step, on_start=total)
+    diags, result = outcome.diagnostics, outcome.result
+    if outcome.failure in _BEFORE_MEASURING:
+        fail(diags, pack, fmt, outcome.failure.value)
+    report(diags.sorted(), pack, fmt)
+    if outcome.failure is not None:
+        console.stderr().print(f"[diag.error]bench failed[/]: {outcome.failure.value}")
+        sys.exit(1)
+
+    out = console.stdout()
+    out.print(_pass_table(result))
+    out.print(_tradeoff_table(result))
+    written = write_outputs(result, plot, images_dir, json_out, diags)
+    if written is None:
+        fail(diags, pack, fmt, "no output written")
+    for path in written:
+        out.print(f"[result.ok]wrote[/] [result.path]{path}[/]", highlight=False)
+    if result.failed:
+        names = ", ".join(f"`{profile_label(p)}`" for p in result.failed)
+        console.stderr().print(f"[diag.error]bench incomplete[/]: {names} did not run on this driver (see above)")
+        sys.exit(1)
+
+
+def _pass_table(result: BenchResult) -> Table:
+    order = result.by_cost()
+    method = "timer queries" if result.method == "query" else "each pass finished and wall-timed"
+    table = Table(title=f"GPU ms per pass, mean over {len(result.scenes)} scene{'s' * (len(result.scenes) != 1)} "
+                        f"of the median of {result.frames} frame{'s' * (result.frames != 1)} "
+                        f"({result.size[0]}x{result.size[1]}, {method}; {result.renderer})",
+                  show_footer=True)
+    table.add_column("pass", footer="frame")
+    table.add_column("kind")
+    for p in order:
+        table.add_column(profile_label(p), justify="right", footer=f"{result.profile_ms(p):.2f}")
+    for key in result.pass_order():
+        cells = []
+        for p in order:
+            ms = result.pass_ms(p, key)
+            cells.append("-" if ms is None else f"{ms:.2f}")
+        table.add_row(key, result.pass_kinds.get(key, ""), *cells)
+    return table
+
+
+def _tradeoff_table(result: BenchResult) -> Table:
+    ref = profile_label(result.reference)
+    ref_ms = result.profile_ms(result.reference)
+    table = Table(title=f"Speed against accuracy (reference: {ref}; error = per-pixel max |ΔRGB|, 0..255)")
+    for name, justify in (("profile", "left"), ("frame ms", "right"), ("× ref speed", "right"),
+                          ("mean |Δ|", "right"), ("worst scene |Δ|", "right"), (f"px > {PIXEL_TOL}", "right"),
+                          ("min PSNR dB", "right")):
+        table.add_column(name, justify=justify)
+    for p in result.by_cost():
+        ms = result.profile_ms(p)
+        mean, worst, share, psnr = result.profile_error(p)
+        table.add_row(profile_label(p), f"{ms:.2f}", f"{ref_ms / ms:.2f}" if ms > 0 else "-", f"{mean:.2f}",
+                      f"{worst:.2f}", f"{share:.1%}", "∞" if math.isinf(psnr) else f"{psnr:.1f}")
+    return table

@@ -1,0 +1,93 @@
+"""`enigma-pack render`: a pack and a scene turn into a PNG (through :mod:`enigma_pack.app.render`), the
+debugging output asked for, and an exit status.
+
+Every failure a user can cause (a broken pack, a missing scene, a shader the driver rejects, no GL
+driver, an unwritable output) becomes a coded diagnostic and exit status 1; usage errors are
+click's (exit 2). moderngl loads only when the frame is rendered.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from .. import console
+from ..app.options import default_pack
+from ..app.render import DebugOptions, RenderFailure, RenderResult, render_pack, save_png
+from ..core.diagnostics import Diagnostics
+from .common import command, fail, output_format, report, selection, size_option
+
+__all__ = ["render", "show_debug"]
+
+
+def show_debug(result: RenderResult, debug: DebugOptions) -> None:
+    """Print what the debugging options found: the timings table, culling statistics, dumps."""
+    out = console.stdout()
+    if result.timings is not None:
+        out.print(result.timings)
+    if result.cull_stats is not None:
+        stats = result.cull_stats
+        out.print(f"regions: {stats.visible} visible, {stats.culled} culled of {stats.total}"
+                  + (" (culled by `cull_camera`)" if debug.cull_camera else ""), highlight=False)
+    for count, sheet in result.dumps:
+        out.print(f"[result.ok]dumped[/] {count} images → [result.path]{sheet}[/]", highlight=False)
+
+
+@command("render")
+@click.argument("pack", required=False, type=click.Path(exists=True, path_type=Path))
+@click.option("--scene", "scene_spec", metavar="NAME|FILE", help="Built-in scene name or scene YAML file (default: the default scene).")
+@click.option("--size", "size", metavar="WxH", callback=size_option, help="Image size in pixels (default: the scene's, 320x180).")
+@click.option("-o", "--out", "out", type=click.Path(dir_okay=False, path_type=Path), default=Path("render.png"),
+              show_default=True, help="PNG file to write.")
+@click.option("--profile", "profile", metavar="NAME", help="Quality profile (`profile.NAME` in shaders.properties).")
+@click.option("-D", "defines", multiple=True, metavar="NAME=VALUE", help="Set an option (repeatable).")
+@click.option("--time", "ticks", type=click.IntRange(min=0), metavar="TICKS", help="Time of day in ticks (0 = sunrise, 6000 = noon).")
+@click.option(
+    "--format", "fmt", type=click.Choice(["full", "concise", "json", "github"]), default=None,
+    help="Diagnostic format (default: full on a terminal, concise otherwise).",
+)
+@click.option("--frames", "frames", type=click.IntRange(1, 1000), default=1, show_default=True, metavar="N",
+              help="Frames to render; the image is the last one (with --timings: the frames measured).")
+@click.option("--timings", is_flag=True,
+              help="Print GPU time per pass (timer queries; a warm-up frame, then the median of --frames).")
+@click.option("--dump-targets", "dump_dir", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
+              help="Write every target after every pass of the last frame as PNGs, and DIR/contact_sheet.png.")
+@click.option("--check-finite", is_flag=True,
+              help="Stop at the first pass and float target holding NaN or Inf, and report it.")
+@click.option("--debug", "debug_views", type=click.Choice(["regions"]), multiple=True,
+              help="Debug overlay: `regions` draws terrain culling boxes (green visible, red culled).")
+@click.option("--cull-camera", is_flag=True,
+              help="Cull terrain with the scene's `cull_camera` instead of its camera.")
+@click.option("--fullscreen", "fullscreen", type=click.Choice(["auto", "fragment", "compute"]), default="auto",
+              show_default=True, help="Run eligible fullscreen passes as compute dispatches (auto: on NVIDIA only).")
+def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, ticks, fmt, frames, timings, dump_dir,
+           check_finite, debug_views, cull_camera, fullscreen) -> None:
+    fmt = output_format(fmt)
+    pack = pack or default_pack()
+    debug = DebugOptions(frames, timings, dump_dir, check_finite, "regions" in debug_views, cull_camera)
+    result = render_pack(pack, scene_spec, size=size, selection=selection(profile, defines, None, None),
+                         ticks=ticks, debug=debug, fullscreen=fullscreen)
+    if result.failure in (RenderFailure.NO_SCENE, RenderFailure.NO_CULL_CAMERA):
+        fail(result.diagnostics, pack, fmt, result.failure.value)
+    report(result.build_diagnostics, pack, fmt)
+    if result.failure is RenderFailure.BUILD:
+        n = sum(1 for d in result.build_diagnostics if d.severity.value == "error")
+        console.stderr().print(f"[diag.error]render failed[/]: the pack has {n} error{'s' if n != 1 else ''}")
+        sys.exit(1)
+    if result.failure is not None:
+        fail(result.diagnostics, pack, fmt, result.failure.value)
+    show_debug(result, debug)
+    report(result.diagnostics.sorted(), pack, fmt)
+    diags = Diagnostics()
+    if not save_png(result.image, out, diags):
+        fail(diags, pack, fmt, "no image written")
+    width, height = result.size
+    console.stdout().print(f"[result.ok]rendered[/] {width}x{height} `{result.scene.name or 'scene'}` → "
+                           f"[result.path]{out}[/]", highlight=False)
+    n = len(result.diagnostics.errors)
+    if n:
+        # A finding of --check-finite (or a failed dump): the image is written, the run still fails.
+        console.stderr().print(f"[diag.error]render failed[/]: {n} runtime error{'s' if n != 1 else ''}")
+        sys.exit(1)

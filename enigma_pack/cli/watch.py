@@ -1,0 +1,83 @@
+"""`enigma-pack watch`: edits to a pack turn into incremental rebuilds (:mod:`enigma_pack.app.watch`),
+one line per rebuild, and a re-rendered preview PNG."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import click
+
+from .. import console
+from ..app.options import parse_size
+from ..app.render import save_png
+from ..app.watch import Watcher, WatchEvent
+from ..core.diagnostics import Diagnostics
+from .common import (
+    FORMAT_OPT,
+    PACK_ARG,
+    command,
+    output_format,
+    report,
+    report_failure,
+    selection,
+    with_selection,
+)
+
+__all__ = ["watch"]
+
+
+@command("watch")
+@PACK_ARG
+@click.option("-o", "--out", "out", type=click.Path(path_type=Path), default=None, help="Keep OUT built (atomically) on every change.")
+@click.option("--render", "render_to", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Re-render this PNG preview after every successful rebuild.")
+@click.option("--size", "size", metavar="WxH", default="320x180", show_default=True, help="Preview size.")
+@click.option("--interval", type=click.FloatRange(min=0.05), default=0.5, show_default=True, help="Seconds between polls.")
+@click.option("--once", is_flag=True, help="Build once and exit (what a first iteration does).")
+@with_selection
+@FORMAT_OPT
+def watch(pack: Path, out, render_to, size, interval, once, profile, defines, sub_bundle, dimension, fmt) -> None:
+    try:
+        size_wh = parse_size(size)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="--size") from None
+    w = Watcher(pack, out, selection(profile, defines, sub_bundle, dimension))
+    outc = console.stdout()
+    fmt = output_format(fmt)
+
+    def show(ev: WatchEvent) -> None:
+        report(ev.diagnostics, pack, fmt)
+        what = "rebuilt" if ev.ok else "[diag.error]failed[/]"
+        changed = (", ".join(ev.changed[:4]) + (" …" if len(ev.changed) > 4 else "")) if ev.changed else "initial build"
+        outc.print(f"{what} in {ev.seconds:.2f}s — {changed}: {len(ev.invalidated)} programs invalidated, "
+                   f"{ev.reflattened} stages re-flattened", highlight=False)
+        if ev.ok and render_to is not None:
+            _preview(w, render_to, size_wh, pack, fmt)
+
+    show(w.start())
+    if once:
+        return
+    outc.print(f"watching {pack} (Ctrl-C to stop)", highlight=False)
+    try:
+        while True:
+            time.sleep(interval)
+            ev = w.poll()
+            if ev is not None:
+                show(ev)
+    except KeyboardInterrupt:
+        outc.print("stopped", highlight=False)
+
+
+def _preview(w: Watcher, render_to: Path, size: tuple[int, int], pack: Path, fmt: str) -> None:
+    """Render the preview; a failure is reported and the watch goes on."""
+    result = w.preview(size)
+    if result.failure is not None:
+        report_failure(result.diagnostics, pack, fmt, result.failure.value)
+        return
+    diags = Diagnostics()
+    if not save_png(result.image, render_to, diags):
+        report_failure(diags, pack, fmt, "no image written")
+        return
+    console.stdout().print(f"preview → {render_to}", highlight=False)
+

@@ -1,0 +1,451 @@
+"""Drive the preprocessor over source lines: the line loop, conditionals and each directive's effect.
+
+:class:`Preprocessor` is the public entry point (see the package docstring for the two modes); it
+owns a :class:`~.macros.MacroTable` for definitions and expansion and calls the include callback for
+``#include``. Its result is a :class:`PreprocessResult`: active lines with origins and their
+expanded text.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from dataclasses import dataclass
+from typing import Callable, Mapping, Sequence
+
+from ...core.diagnostics import Diagnostics, Span
+from ...parse.ast import SourceLine
+from .directives import _CONDITIONALS, KNOWN_DIRECTIVES, _column_span, _directive_span, parse_directive
+from .ifexpr import evaluate_condition
+from .macros import Macro, MacroTable, _spelling
+from .tokens import _WORD_RE, _body_tokens, _comment_after, _ends_in_backslash, _tokenize
+
+IncludeFn = Callable[[str, SourceLine], "list[SourceLine] | None"]
+
+MODES = ("glsl", "properties")
+_MAX_INCLUDE_DEPTH = 100
+
+
+@dataclass(frozen=True, slots=True)
+class PreprocessResult:
+    """What :meth:`Preprocessor.process` returns.
+
+    ``lines`` and ``expanded`` have the same length: ``expanded[i]`` is ``lines[i].text`` with every
+    macro expanded (with the macro table as it stood at that line).
+    """
+
+    lines: list[SourceLine]
+    expanded: list[str]
+    macros: dict[str, Macro]
+    version: list[SourceLine]
+    extensions: list[SourceLine]
+
+
+@dataclass(slots=True)
+class _Cond:
+    opener: Span
+    parent_active: bool
+    taking: bool
+    taken: bool
+    seen_else: bool = False
+
+
+class Preprocessor:
+    """A C-like preprocessor over :class:`SourceLine` sequences.
+
+    Args:
+        defines: Object-like macros defined before the first line (environment and option values).
+            Values are taken as they are; ``properties_pp`` turns empty values into ``1``.
+        diags: Collector for every problem found (EP125–EP138, EP190–EP198).
+        mode: ``"glsl"`` or ``"properties"`` (see the package docstring).
+        include: Called for an active ``#include`` with the target (quotes or angle brackets
+            removed) and the directive line; returns the lines to splice in, or None when the
+            include failed and the callback already reported it.
+        max_expansion_depth: Deepest macro nesting allowed before EP133.
+
+    The macro table survives :meth:`process`, so a header can be processed before a program.
+    """
+
+    def __init__(
+        self,
+        defines: Mapping[str, str],
+        diags: Diagnostics,
+        *,
+        mode: str = "glsl",
+        include: IncludeFn | None = None,
+        max_expansion_depth: int = 64,
+    ) -> None:
+        if mode not in MODES:
+            raise ValueError(f"mode must be one of {MODES}, not {mode!r}")
+        self.diags = diags
+        self.mode = mode
+        self.include = include
+        self._glsl = mode == "glsl"
+        self._table = MacroTable(diags, glsl=self._glsl, max_expansion_depth=max_expansion_depth)
+        self._reset_run()
+        for name, value in defines.items():
+            self._table.define_env(name, value)
+
+    # ----------------------------------------------------------------------------------------- API
+
+    @property
+    def macros(self) -> dict[str, Macro]:
+        return self._table.macros
+
+    @property
+    def max_expansion_depth(self) -> int:
+        return self._table.max_expansion_depth
+
+    @max_expansion_depth.setter
+    def max_expansion_depth(self, depth: int) -> None:
+        self._table.max_expansion_depth = depth
+
+    def process(self, lines: Sequence[SourceLine]) -> PreprocessResult:
+        """Preprocess ``lines`` (one file, includes spliced in through the callback).
+
+        Returns:
+            The active lines with origins, their expanded text, the macro table at the end, and (in
+            glsl mode) the active ``#version``/``#extension`` lines, which are not in ``lines``.
+        """
+        self._reset_run()
+        self._table.version = None
+        self._process(lines, 0)
+        for cond in self._conds:
+            self.diags.emit(
+                "EP194", cond.opener, "Unterminated conditional: no `#endif` before the end of input",
+                help="Add the missing `#endif`",
+            )
+        result = PreprocessResult(
+            lines=self._out_lines,
+            expanded=self._out_expanded,
+            macros=dict(self._table.macros),
+            version=self._out_version,
+            extensions=self._out_extensions,
+        )
+        self._reset_run()
+        return result
+
+    def expand(self, text: str) -> str:
+        """Expand every macro in ``text`` with the current macro table (comments and strings kept)."""
+        return self._table.expand_text(text, None, False)
+
+    def evaluate(self, expr: str, at: SourceLine) -> int:
+        """Evaluate an ``#if`` expression; errors are reported at ``at`` and give 0.
+
+        A floating-point result is returned as its truth value (1 or 0).
+        """
+        value = evaluate_condition(self._table, expr, at.span, "if", self.diags)
+        if value is None:
+            return 0
+        if isinstance(value, float):
+            return int(value != 0.0)
+        return value
+
+    # ----------------------------------------------------------------------------------- the loop
+
+    def _reset_run(self) -> None:
+        self._conds: list[_Cond] = []
+        self._on = True
+        self._out_lines: list[SourceLine] = []
+        self._out_expanded: list[str] = []
+        self._out_version: list[SourceLine] = []
+        self._out_extensions: list[SourceLine] = []
+        self._table.new_run()
+
+    def _process(self, lines: Sequence[SourceLine], depth: int) -> None:
+        in_comment = False
+        comment_start: SourceLine | None = None
+        after_backslash = False
+        n = len(lines)
+        i = 0
+        while i < n:
+            line = lines[i]
+            text = line.text
+            if self._glsl and "\0" in text:
+                # Iris strips NULs before preprocessing (JcppProcessor).
+                line = SourceLine(text.replace("\0", ""), line.path, line.line)
+                text = line.text
+            if not in_comment and not after_backslash and text.lstrip().startswith("#"):
+                group = [line]
+                while _ends_in_backslash(group[-1].text) and i + 1 < n:
+                    i += 1
+                    group.append(lines[i])
+                i += 1
+                if self._directive(group, depth):
+                    in_comment, comment_start = True, group[0]
+                continue
+            i += 1
+            after_backslash = _ends_in_backslash(text)
+            if self._on:
+                expanded = self._table.expand_text(text, line, in_comment)
+                if self._glsl:
+                    self._out_lines.append(line)
+                else:
+                    if expanded != text:
+                        line = SourceLine(expanded, line.path, line.line)
+                    self._out_lines.append(line)
+                self._out_expanded.append(expanded)
+            now = _comment_after(text, in_comment)
+            if now and not in_comment:
+                comment_start = line
+            in_comment = now
+        if in_comment and comment_start is not None:
+            self.diags.emit(
+                "EP138", comment_start.span, "Unterminated block comment: `/*` is never closed",
+                help="Close the comment with `*/`",
+            )
+
+    def _emit_kept(self, group: list[SourceLine]) -> None:
+        for line in group:
+            self._out_lines.append(line)
+            self._out_expanded.append(line.text)
+
+    def _directive(self, group: list[SourceLine], depth: int) -> bool:
+        """Handle one (possibly continued) directive; return whether a block comment stays open."""
+        if len(group) == 1:
+            joined = group[0].text
+        else:
+            joined = "".join(line.text[:-1] for line in group[:-1]) + group[-1].text
+        toks, open_comment = _tokenize(joined, False)
+        if any(tok[0] == "c" for tok in toks):
+            joined = "".join(" " if kind == "c" else text for kind, text, _ in toks)
+        clean = joined.strip()
+        word_match = _WORD_RE.match(clean)
+        word = word_match.group(1) or ""
+        span = _directive_span(group)
+        if word in _CONDITIONALS:
+            self._conditional(word, clean, clean[word_match.end():].strip(), span)
+            return open_comment
+        if not self._on:
+            return open_comment
+        handler = _HANDLERS.get(word)
+        if (
+            handler is None
+            or (not word and clean[1:].strip())  # `#` followed by something that is not a word
+            or (not self._glsl and word in ("version", "extension"))
+        ):
+            self._unknown_directive(word, clean, span)
+        else:
+            handler(self, group, clean, clean[word_match.end():].strip(), span, depth)
+        return open_comment
+
+    # ---------------------------------------------------------------------------- conditionals
+
+    def _set_on(self) -> None:
+        self._on = not self._conds or self._conds[-1].taking
+
+    def _conditional(self, word: str, clean: str, rest: str, span: Span) -> None:
+        if word in ("if", "ifdef", "ifndef"):
+            parent = self._on
+            value = False
+            if parent:
+                value = self._eval_if(rest, span) if word == "if" else self._eval_ifdef(word, clean, span)
+            self._conds.append(_Cond(span, parent, parent and value, parent and value))
+            self._set_on()
+            return
+        if not self._conds:
+            self.diags.emit(
+                "EP193", span, f"`#{word}` without a matching `#if`",
+                help=f"Remove the `#{word}` or add the `#if` it belongs to",
+            )
+            return
+        cond = self._conds[-1]
+        if word == "endif":
+            if rest and cond.parent_active:
+                self._extra_tokens(word, rest, span)
+            self._conds.pop()
+            self._set_on()
+            return
+        if cond.seen_else:
+            self.diags.emit(
+                "EP195", span, f"`#{word}` after `#else`",
+                help="Move this branch before the `#else`",
+                notes=[f"The `#else` belongs to the conditional opened at {cond.opener}"],
+            )
+            cond.taking = False
+            self._set_on()
+            return
+        if word == "else":
+            if rest and cond.parent_active:
+                self._extra_tokens(word, rest, span)
+            cond.seen_else = True
+            cond.taking = cond.parent_active and not cond.taken
+            cond.taken = True
+        else:  # elif: evaluated only when no earlier branch was taken
+            cond.taking = False
+            if cond.parent_active and not cond.taken:
+                cond.taking = self._eval_if(rest, span, "elif")
+                cond.taken = cond.taking
+        self._set_on()
+
+    def _eval_if(self, expr: str, span: Span, word: str = "if") -> bool:
+        if not expr:
+            self.diags.emit("EP191", span, f"Missing expression after `#{word}`", help="Write a condition")
+            return False
+        value = evaluate_condition(self._table, expr, span, word, self.diags)
+        return bool(value) if value is not None else False
+
+    def _eval_ifdef(self, word: str, clean: str, span: Span) -> bool:
+        parsed = parse_directive(clean)
+        if parsed.error is not None or parsed.name is None:
+            self.diags.emit(
+                "EP137",
+                _column_span(span, parsed.error_column),
+                parsed.error or f"Missing macro name after `#{word}`",
+                help="Write one macro name after the directive",
+            )
+            return False
+        if parsed.body:
+            self._extra_tokens(word, parsed.body, span)
+        defined = self._table.is_defined(parsed.name)
+        return defined if word == "ifdef" else not defined
+
+    def _extra_tokens(self, word: str, rest: str, span: Span) -> None:
+        self.diags.emit(
+            "EP129", span, f"Extra text after `#{word}` is ignored: `{rest}`",
+            help="Remove the text or turn it into a comment",
+        )
+
+    # -------------------------------------------------------------------------- other directives
+
+    def _do_define(self, group, clean, rest, span, depth) -> None:
+        parsed = parse_directive(clean)
+        if self._glsl:
+            self._emit_kept(group)
+        if parsed.error is not None:
+            where = _column_span(span, parsed.error_column)
+            if parsed.missing_space:
+                self.diags.emit(
+                    "EP135", where, parsed.error, help=f"Put a space between `{parsed.name}` and its value",
+                )
+            else:
+                self.diags.emit(
+                    "EP125", where, parsed.error,
+                    help="Write `#define NAME value` or `#define NAME(a, b) value`",
+                )
+                return
+        if parsed.name is None:
+            return
+        tokens = _body_tokens(parsed.body, parsed.params)
+        if tokens and (tokens[0][0] == "#" or tokens[-1][0] == "#"):
+            self.diags.emit(
+                "EP125", span, f"`##` cannot start or end the body of macro `{parsed.name}`",
+                help="Put a token on both sides of `##`",
+            )
+            return
+        self._table.check_reserved(parsed.name, span, "define")
+        macro = Macro(parsed.name, parsed.params, parsed.body, group[0], tokens)
+        old = self._table.macros.get(parsed.name)
+        if old is not None and (old.params != macro.params or _spelling(old) != _spelling(macro)):
+            where = f"at {old.origin.span}" if old.origin else "in the environment defines"
+            self.diags.emit(
+                "EP126", span, f"Macro `{parsed.name}` redefined with a different value",
+                help=f"Add `#undef {parsed.name}` before redefining it",
+                notes=[f"The previous definition is {where}"],
+            )
+        self._table.macros[parsed.name] = macro
+
+    def _do_undef(self, group, clean, rest, span, depth) -> None:
+        parsed = parse_directive(clean)
+        if self._glsl:
+            self._emit_kept(group)
+        if parsed.error is not None or parsed.name is None:
+            self.diags.emit(
+                "EP137",
+                _column_span(span, parsed.error_column),
+                parsed.error or "Missing macro name after `#undef`",
+                help="Write one macro name after `#undef`",
+            )
+            return
+        if parsed.body:
+            self._extra_tokens("undef", parsed.body, span)
+        self._table.check_reserved(parsed.name, span, "undef")
+        self._table.undefine(parsed.name)
+
+    def _do_include(self, group, clean, rest, span, depth) -> None:
+        target = rest
+        if len(target) >= 2 and (target[0], target[-1]) in (('"', '"'), ("<", ">")):
+            target = target[1:-1].strip()
+        if not target:
+            self.diags.emit(
+                "EP137", span, "`#include` needs a file name", help='Write `#include "path/to/file.glsl"`'
+            )
+            return
+        if self.include is None:
+            self.diags.emit(
+                "EP131", span, f"`#include \"{target}\"` cannot be followed here and is dropped",
+                help="Move the shared text into the file itself",
+            )
+            return
+        if depth >= _MAX_INCLUDE_DEPTH:
+            self.diags.emit(
+                "EP132", span, f"Includes nested deeper than {_MAX_INCLUDE_DEPTH} levels",
+                help="Check for an include cycle",
+            )
+            return
+        included = self.include(target, group[0])
+        if included is not None:
+            self._process(included, depth + 1)
+
+    def _do_version(self, group, clean, rest, span, depth) -> None:
+        if self._out_version:
+            self.diags.emit(
+                "EP136", span, "More than one active `#version` line",
+                help="Keep one `#version` line per program",
+                notes=[f"The first one is at {self._out_version[0].span}"],
+            )
+        else:
+            number = re.match(r"\d+", rest)
+            self._table.version = number.group() if number else None
+        self._out_version.extend(group)
+
+    def _do_extension(self, group, clean, rest, span, depth) -> None:
+        self._out_extensions.extend(group)
+
+    def _do_pragma(self, group, clean, rest, span, depth) -> None:
+        self._emit_kept(group)
+
+    def _do_line(self, group, clean, rest, span, depth) -> None:
+        self.diags.emit(
+            "EP130", span, "`#line` is dropped: it would break the source map",
+            help="Remove the `#line` directive",
+        )
+
+    def _do_error(self, group, clean, rest, span, depth) -> None:
+        message = f"`#error` directive: {rest}" if rest else "`#error` directive reached"
+        self.diags.emit("EP190", span, message)
+
+    def _do_warning(self, group, clean, rest, span, depth) -> None:
+        message = f"`#warning` directive: {rest}" if rest else "`#warning` directive reached"
+        self.diags.emit("EP197", span, message)
+
+    def _do_null(self, group, clean, rest, span, depth) -> None:
+        pass  # `#` alone is the null directive: allowed and meaningless
+
+    def _unknown_directive(self, word: str, clean: str, span: Span) -> None:
+        if not word:
+            self.diags.emit(
+                "EP128", span, f"Invalid preprocessor directive `{clean[:40]}`",
+                help="Start the line with a directive word after `#`",
+            )
+            return
+        known = [w for w in KNOWN_DIRECTIVES if self._glsl or w not in ("version", "extension")]
+        close = difflib.get_close_matches(word, known, n=1)
+        self.diags.emit(
+            "EP128", span, f"Unknown preprocessor directive `#{word}`; the line is dropped",
+            help=f"Use `#{close[0]}`, the closest directive" if close else "Make the line a comment",
+        )
+
+
+_HANDLERS: dict[str, Callable] = {
+    "define": Preprocessor._do_define,
+    "undef": Preprocessor._do_undef,
+    "include": Preprocessor._do_include,
+    "version": Preprocessor._do_version,
+    "extension": Preprocessor._do_extension,
+    "pragma": Preprocessor._do_pragma,
+    "line": Preprocessor._do_line,
+    "error": Preprocessor._do_error,
+    "warning": Preprocessor._do_warning,
+    "": Preprocessor._do_null,
+}
