@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import networkx as nx
+import pytest
 
 REPO = Path(__file__).resolve().parent.parent
 # Source folder -> the import package it becomes (pyproject.toml's [tool.setuptools.package-dir]).
@@ -244,3 +245,19 @@ def test_scanner_resolves_relative_function_level_and_runtime_imports(tmp_path, 
         reasons[imp.line] = _reason(imp, _comments(imp.path), src)
     # A reason above the line counts; a bare lint directive is no reason.
     assert reasons == {4: "moderngl stays out of commands that do not render", 6: None}
+
+
+def test_every_package_folder_ships_in_the_wheel():
+    """A package folder missing from pyproject's explicit `packages` list would be left out of the
+    wheel while every in-checkout test still passed."""
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
+
+    config = tomllib.loads((REPO / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["setuptools"]
+    listed = set(config["packages"])
+    roots = {"enigma_pack": REPO / "enigma_pack", "enigma_runtime": REPO / "runtime"}
+    found = set()
+    for package, folder in roots.items():
+        for init in folder.rglob("__init__.py"):
+            rel = init.parent.relative_to(folder)
+            found.add(".".join([package, *rel.parts]))
+    assert found <= listed, f"add to [tool.setuptools] packages: {sorted(found - listed)}"
