@@ -17,7 +17,7 @@ overflowing ``exp``/``pow`` give ``inf``. Integer ``%`` and ``fmod`` by zero giv
 GLSL leaves it undefined). Converting a float to ``int`` truncates and saturates like Java's cast
 (``nan`` → 0, ``±inf`` → the int32 limits).
 
-Semantics of the Iris functions (IRIS-FORMAT.md §9.7) where Iris leaves a choice:
+Semantics of the Iris functions where Iris leaves a choice:
 
 * ``/`` always divides as floats (Iris has no integer division); ``%`` is Java's truncated remainder;
   ``fmod`` is the floored modulo (result has the divisor's sign).

@@ -3,7 +3,7 @@
 A fullscreen pass draws one triangle over its targets, so its fragment shader runs once per pixel
 with nothing from the rasterizer but the pixel position and interpolated screen coordinates. When
 the program also uses no derivatives, no ``discard`` and no blending, the same body can run as a
-compute dispatch of one invocation per pixel (DESIGN.md §5: on an H100 a 1080p RGBA16F pass took
+compute dispatch of one invocation per pixel (on an H100 a 1080p RGBA16F pass took
 0.45 ms as fragment and 0.03 ms as compute; llvmpipe runs both alike).
 
 :func:`lower_fragment` rewrites the fragment text in place, line for line, so the driver's line
@@ -549,7 +549,7 @@ def resolve_mode(ctx, requested: str) -> str:
         return requested
     info = getattr(ctx, "info", {}) or {}
     driver = f"{info.get('GL_VENDOR', '')} {info.get('GL_RENDERER', '')}".lower()
-    # Data-centre NVIDIA parts have little raster hardware: compute wins by ~15x (DESIGN.md §5).
+    # Data-centre NVIDIA parts have little raster hardware: compute wins by ~15x (measured on an H100).
     # llvmpipe and other drivers run both alike, and the fragment path is the reference.
     return "compute" if "nvidia" in driver else "fragment"
 

@@ -2,7 +2,7 @@
 
 Passes run in manifest order and dispatch on their ``kind`` through :data:`RUNNERS`:
 
-* ``clear``: per-frame target clears (IRIS-FORMAT.md §8.2);
+* ``clear``: per-frame target clears;
 * ``geometry``: one scene mesh (``geometry``), frustum-culled per region, with the pass's depth,
   cull and per-attachment blend state; the shadow group draws with the shadow matrices into
   ``shadowtex0`` and its ``shadowcolor`` attachments;
@@ -111,7 +111,7 @@ def apply_uniforms(pipe, cp: CompiledProgram, frame, overlay: dict) -> None:
     for name in cp.writer.mismatched:
         pipe.warn_once(("uniform", cp.key, name), "EP437", None,
                        f"Program `{cp.key}` declares `{name}` with a type the runtime cannot convert to; it stays unset",
-                       help="Declare it as Iris does (IRIS-FORMAT.md §9)")
+                       help="Declare it as Iris does")
 
 
 def generate_mipmaps(pipe, spec: dict) -> None:

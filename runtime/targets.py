@@ -4,7 +4,7 @@ Only what the manifest lists is ever allocated: ``colortexN`` (a main texture, p
 when the flip schedule needs one), ``depthtex0..2``, ``shadowtex0/1`` and ``shadowcolorN`` at the
 shadow-map resolution, and ``noisetex``. A texture is cleared to its clear colour when it is created,
 which is Iris's "full clear" of the first frame; :meth:`RenderTargets.clear_frame` does the per-frame
-clears (IRIS-FORMAT.md §8.2).
+clears.
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ Values are computed once per frame (:func:`frame_uniforms`), overlaid per pass a
 (:class:`UniformWriter`). A program that declares a built-in name with another type gets the value
 converted when the component count matches, and is reported otherwise.
 
-Conventions (IRIS-FORMAT.md §9): view space is right-handed with the camera at the origin looking
+Conventions: view space is right-handed with the camera at the origin looking
 down -Z; ``gbufferModelView`` is the camera rotation only (player space has world axes and the
 camera at its origin). A mesh's vertices are relative to its ``origin`` (a world position; the scene
 meshes use the camera, so the offset is zero) and ``chunkOffset = origin - cameraPosition`` moves them

@@ -1,4 +1,4 @@
-"""Stage boundaries (DESIGN.md §2): the runtime never loads the compiler stages (lark, networkx,
+"""Stage boundaries: the runtime never loads the compiler stages (lark, networkx,
 enigma_pack.parse/resolve); `build`, `graph`, `explain` and `lint --no-driver` never load moderngl."""
 
 from __future__ import annotations

@@ -78,7 +78,7 @@ def test_grammar_is_conflict_free_in_strict_lalr():
 
 
 # ---------------------------------------------------------------------------------------------------
-# 1. Comment directives: Iris's CommentDirectiveParser test vectors (IRIS-FORMAT.md §10.1)
+# 1. Comment directives: Iris's CommentDirectiveParser test vectors
 
 IRIS_COMMENT_VECTORS = [
     # id, key, input, expected raw value (None = no directive)
@@ -236,7 +236,7 @@ def test_spaces_warning_names_iris_and_fix():
 
 
 # ---------------------------------------------------------------------------------------------------
-# 2. Const directives: the line scan (IRIS-FORMAT.md §4.1)
+# 2. Const directives: the line scan
 
 SCAN_CASES = [
     # id, line, expected (type, name, value) or None
@@ -519,7 +519,7 @@ def test_bad_input_never_raises_and_is_diagnosed(text, comment_codes, const_code
 # ---------------------------------------------------------------------------------------------------
 # 3. Format table
 
-# Every internal-format name of IRIS-FORMAT.md §4.4 (InternalTextureFormat).
+# Every internal-format name of Iris's format (InternalTextureFormat).
 IRIS_FORMAT_NAMES = """
 RGBA R8 RG8 RGB8 RGBA8 R8_SNORM RG8_SNORM RGB8_SNORM RGBA8_SNORM R16 RG16 RGB16 RGBA16
 R16_SNORM RG16_SNORM RGB16_SNORM RGBA16_SNORM R16F RG16F RGB16F RGBA16F R32F RG32F RGB32F RGBA32F

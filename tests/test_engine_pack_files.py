@@ -15,7 +15,7 @@ SHADERS = pack_path("engine") / "shaders"
 PROGRAM_DIR = SHADERS / "program"
 INCLUDE_DIR = SHADERS / "include"
 
-# IRIS-FORMAT.md §7.1: every single program with its fallback (None = a root of the chain).
+# Iris's format: every single program with its fallback (None = a root of the chain).
 IRIS_FALLBACKS = [
     ("shadow", None),
     ("shadow_solid", "shadow"),
@@ -58,7 +58,7 @@ IRIS_FALLBACKS = [
     ("final", None),
 ]
 
-# IRIS-FORMAT.md §7.1 notes column: default blend overrides.
+# Iris's format notes column: default blend overrides.
 IRIS_BLEND_DEFAULTS = [
     ("shadow", "off"),
     ("shadow_solid", "off"),
@@ -93,7 +93,7 @@ ENGINE_PROGRAMS = [
 # Distant Horizons chains end at dh_* roots, which the runtime never draws and the engine does not ship.
 UNSERVED_ROOTS = frozenset({"dh_terrain", "dh_shadow"})
 
-# IRIS-FORMAT.md §9.1–9.6 plus the core-profile names: every uniform core.glsl must declare, with its type.
+# Iris's format plus the core-profile names: every uniform core.glsl must declare, with its type.
 IRIS_UNIFORMS = [
     # §9.1 matrices
     ("gbufferModelView", "mat4"),
@@ -252,7 +252,7 @@ VERTEX_INPUTS = [
     ("at_midBlock", "vec4"),
 ]
 
-# IRIS-FORMAT.md §4.4 internal format names, plus the depth formats of the depth targets.
+# Iris's format internal format names, plus the depth formats of the depth targets.
 COLOR_FORMATS = frozenset(
     "RGBA R8 RG8 RGB8 RGBA8 R8_SNORM RG8_SNORM RGB8_SNORM RGBA8_SNORM R16 RG16 RGB16 RGBA16 R16_SNORM "
     "RG16_SNORM RGB16_SNORM RGBA16_SNORM R16F RG16F RGB16F RGBA16F R32F RG32F RGB32F RGBA32F R8I RG8I RGB8I "

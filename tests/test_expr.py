@@ -52,7 +52,7 @@ def ev(text: str, env=None, state=None):
     return rt.evaluate(ast, env or {}, state)
 
 
-# --- Iris ParserTest vectors (IRIS-FORMAT.md §10.9) --------------------------------------------------
+# --- Iris ParserTest vectors --------------------------------------------------
 
 SHOULD_PARSE = [
     "5", "-5", "thunk", "-thunk", "!thunk", "- ! thunk", "- - thunk", "a - a", "a - - a", "a + ! a",
@@ -353,7 +353,7 @@ def test_runtime_implements_every_function_of_the_core_table():
 
 # --- runtime evaluation ------------------------------------------------------------------------------
 
-IRIS_FUNCTION_VECTORS = [  # IrisFunctionsTest (IRIS-FORMAT.md §10.10)
+IRIS_FUNCTION_VECTORS = [  # IrisFunctionsTest
     ("if(1, 1, 0)", "bool", True),
     ("if(true, true, false)", "bool", True),
     ("1 + 1", "int", 2),

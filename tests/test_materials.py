@@ -50,7 +50,7 @@ def rules(table: MaterialTable) -> list[tuple]:
     return [(r.id, r.block, r.states, r.is_tag) for r in table.blocks]
 
 
-# --- Iris IdMapTest (IRIS-FORMAT.md §10.5) ------------------------------------------------------------
+# --- Iris IdMapTest ------------------------------------------------------------
 
 def test_iris_id_map_vector():
     # The `#if MC_VERSION >= 11300 || MC_VERSION < 11300` branch, as the properties parser hands it

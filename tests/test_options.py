@@ -57,7 +57,7 @@ def codes(diags: Diagnostics) -> list[str]:
 
 
 # --------------------------------------------------------------------------------------------------
-# IRIS-FORMAT §10.3 — OptionDiscoverTest vectors (Iris's own expectations)
+# Iris's OptionDiscoverTest vectors (Iris's own expectations)
 
 DISCOVER_VECTORS = [
     # id, source, expected booleans, expected strings {name: (default, allowed)}
@@ -131,7 +131,7 @@ def test_rejected_annotated_value_warns():
 
 
 # --------------------------------------------------------------------------------------------------
-# IRIS-FORMAT §10.4 — OptionApplyTest vectors
+# Iris's OptionApplyTest vectors
 
 # The Iris vectors end each changed line with Iris's own marker text ("OptionAnnotatedSource:
 # Changed option"); that prose is Iris's, so our output carries our marker instead and the tables

@@ -165,7 +165,7 @@ def test_ep121_is_registered_as_error():
 
 
 # ------------------------------------------------------------------------------------------------
-# Iris PreprocessorTest vectors (IRIS-FORMAT.md §10.2)
+# Iris PreprocessorTest vectors
 
 # Iris's TEST_ENVIRONMENT_DEFINES (empty value = valueless define).
 IRIS_TEST_DEFINES = {
@@ -247,7 +247,7 @@ def test_iris_vectors_after_trim(source, trimmed):
 
 
 def test_iris_id_map_vector_block_properties():
-    # IRIS-FORMAT.md §10.5: the `id_maps` test pack's block.properties, preprocessed then loaded.
+    # Iris's format: the `id_maps` test pack's block.properties, preprocessed then loaded.
     source = (
         "#if MC_VERSION >= 11300 || MC_VERSION < 11300\n"
         "layer.translucent=glass_pane    fence    minecraft:wooden_door\n"

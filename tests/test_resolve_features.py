@@ -228,7 +228,7 @@ def test_mipmap_points_and_filters(make_pack, tmp_path):
     assert m["targets"]["colortex4"]["mipmap_filter"] == "box"
 
 
-# -- Iris feature flags (IRIS-FORMAT.md §1.5) -------------------------------------------------------
+# -- Iris feature flags -------------------------------------------------------
 
 FEATURE_FSH = """#version 330 core
 out vec4 c;

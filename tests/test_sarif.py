@@ -98,7 +98,7 @@ def test_real_build_diagnostics_are_valid(validator):
 
 @pytest.mark.parametrize("diags, kw", CASES.values(), ids=CASES.keys())
 def test_github_ingestion_rules(diags, kw):
-    """The constraints GitHub adds on top of the schema (TOOLING-NOTES §6)."""
+    """The constraints GitHub adds on top of the schema."""
     log = _sarif(diags, **kw)
     assert log["$schema"] and log["version"] == "2.1.0"
     run = _run(log)

@@ -3,7 +3,7 @@
 Pure Python, no GL. Each dialect is one anchored regex over one log line; a log is read line by line,
 known noise (``N compilation errors.  No code generated.``, NVIDIA's ``Vertex info`` headers, a lone
 ``.``) is dropped and continuation lines are folded into the entry they continue. Shapes are those of
-TOOLING-NOTES §3; the Mesa ones were captured from llvmpipe (see ``tests/fixtures/driver_logs/``).
+published descriptions of driver logs; the Mesa ones were captured from llvmpipe (see ``tests/fixtures/driver_logs/``).
 """
 
 from __future__ import annotations

@@ -65,7 +65,7 @@ class Signature:
 
 _FLOAT1 = Signature(1, 1, Result.FLOAT_MAP)
 
-#: Every function of the expression language (IRIS-FORMAT.md §9.7) with its signature.
+#: Every function of the expression language with its signature.
 FUNCTIONS: dict[str, Signature] = {
     **{name: _FLOAT1 for name in (
         "sin", "cos", "tan", "asin", "acos", "torad", "todeg", "radians", "degrees",

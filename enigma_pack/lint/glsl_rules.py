@@ -4,10 +4,10 @@ Two families of rules, both text scans rather than a GLSL parse:
 
 * :func:`check_glsl` finds GLSL keywords and reserved words used as declared names (variables,
   functions, parameters, struct members, struct and block names). Drivers disagree here: NVIDIA
-  accepts ``vec3 sample;`` in a ``#version 120`` program, AMD and Mesa do not (TOOLING-NOTES §3), so
+  accepts ``vec3 sample;`` in a ``#version 120`` program, AMD and Mesa do not, so
   a pack that works on one machine fails on the next.
 * :func:`check_file_layout` checks where ``#version`` and ``#extension`` sit in a program file. Iris
-  hoists both to the top (IRIS-FORMAT §0), so a late one works there, but the GLSL specification and
+  hoists both to the top, so a late one works there, but the GLSL specification and
   Mesa reject an ``#extension`` after code and every other tool expects ``#version`` first.
 """
 

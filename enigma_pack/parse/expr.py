@@ -24,7 +24,7 @@ Parentheses leave no node, so ``a`` and ``(a)`` give equal ASTs. Spans are not s
 must compare equal across formatting); :func:`parse_expr_located` returns them in a side table for
 the resolver's diagnostics.
 
-Syntax (Iris's custom-uniform language, IRIS-FORMAT.md §9.7) lives in ``grammars/expr.lark``.
+Syntax (Iris's custom-uniform language) lives in ``grammars/expr.lark``.
 Numbers are read like Iris (a run of digits, dots and letters starting with a digit or a dot) and then
 validated: ``12``, ``1.5``, ``.5``, ``2.``, ``1e3``, ``1.0f``, ``1d``; an int literal beyond the
 32-bit range becomes a float. We also accept a signed exponent (``1e-5``), which Iris's tokenizer

@@ -1,6 +1,6 @@
 """Discover a pack's layout: which files are programs (by family, slot, stage), sub-bundles, dimensions.
 
-Two layouts are recognised (DESIGN.md §3): the Enigma ShaderBundle layout (``shaders/bundle.json``,
+Two layouts are recognised : the Enigma ShaderBundle layout (``shaders/bundle.json``,
 ``shaders/program/``, ``shaders/bundle/<sub>/``) and the Iris layout (programs directly in
 ``shaders/``, dimension folders ``world0/ world-1/ world1/``).
 """
@@ -28,7 +28,7 @@ STAGES = {
 }
 STAGE_EXT = {v: k for k, v in STAGES.items()}
 
-#: Program arrays with 100 slots: ``name``, ``name1`` … ``name99`` (IRIS-FORMAT.md §7.1).
+#: Program arrays with 100 slots: ``name``, ``name1`` … ``name99``.
 ARRAY_GROUPS = ("setup", "begin", "shadowcomp", "prepare", "deferred", "composite")
 #: Single programs that may have compute passes besides the arrays.
 COMPUTE_SINGLES = ("shadow", "final")
@@ -241,7 +241,7 @@ def discover_layout(source: PackSource, known_programs: set[str], diags: Diagnos
         base = _scan_folder(source, "root", ROOT, known_programs, diags)
         mapping = _dimension_properties(source, diags)
         if mapping is None:
-            # No (or an empty) dimension.properties: the conventional folders (IRIS-FORMAT.md §7.6).
+            # No (or an empty) dimension.properties: the conventional folders.
             mapping = {}
             for folder, dim in (("world0", "minecraft:overworld"), ("world-1", "minecraft:the_nether"), ("world1", "minecraft:the_end")):
                 if source.is_dir(f"{ROOT}/{folder}"):

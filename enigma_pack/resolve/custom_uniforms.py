@@ -1,6 +1,6 @@
 """Resolve `uniform.*`/`variable.*` properties entries into type-checked custom uniforms, in dependency order.
 
-Iris semantics (IRIS-FORMAT.md §9.7, ``CustomUniforms.java``): the key is ``uniform.<type>.<name>``
+Iris semantics (``CustomUniforms.java``): the key is ``uniform.<type>.<name>``
 (uploaded to programs) or ``variable.<type>.<name>`` (internal, only usable by other expressions);
 ``<type>`` is one of ``bool float int vec2 vec3 vec4``. A later definition of an already defined name
 is ignored; a name that shadows a built-in uniform, an unknown name, an unknown function or a type
@@ -37,7 +37,7 @@ __all__ = [
     "resolve_custom_uniforms",
 ]
 
-#: Every uniform Iris provides to custom uniform expressions and shaders (IRIS-FORMAT.md §9.1–9.6),
+#: Every uniform Iris provides to custom uniform expressions and shaders,
 #: with its GLSL type.
 IRIS_UNIFORMS: dict[str, str] = {
     # §9.1 matrices

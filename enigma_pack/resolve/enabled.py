@@ -1,6 +1,6 @@
 """Evaluate a `program.<name>.enabled` boolean expression against option values into enabled/disabled.
 
-Iris semantics (IRIS-FORMAT.md §6.4–6.5, ``BooleanParser.java``): words are option names or the
+Iris semantics (``BooleanParser.java``): words are option names or the
 literals ``true 1 false 0``; ``!``, ``&&``, ``||`` and parentheses combine them, ``&&`` binding tighter
 than ``||``. An unknown name counts as **true** (so ``!TYPO`` is false), and an expression that does
 not parse leaves the program **enabled**. Iris only logs both; we emit a warning at the column so the

@@ -3,7 +3,7 @@
 The output is what the driver compiles: ``#version`` first, active ``#extension`` lines hoisted after
 it (Mesa rejects an ``#extension`` after code), the environment macros the program references, then the
 active body. Numeric ``#line N S`` markers keep driver line numbers meaningful — GLSL < 330 numbers the
-directive's own line N, ≥ 330 (and ES) the next line (TOOLING-NOTES §3) — and a source map of segments
+directive's own line N, ≥ 330 (and ES) the next line — and a source map of segments
 ``(generated_line, file_id, source_line)`` maps any output line back to pack file:line regardless.
 """
 

@@ -20,10 +20,11 @@ _UNIFORM_RE = re.compile(
 _IDENT_RE = re.compile(r"[A-Za-z_]\w*")
 _DERIVATIVES = {"dFdx", "dFdy", "fwidth", "dFdxFine", "dFdyFine", "dFdxCoarse", "dFdyCoarse", "fwidthFine", "fwidthCoarse"}
 
-#: Sampler names that refer to pack render targets (IRIS-FORMAT.md §8).
+#: Sampler names that refer to pack render targets: the canonical names, Iris's aliases of them, and
+#: the image names of the colour targets.
 _TARGET_RE = re.compile(
-    r"^(?:colortex(?:1[0-5]|[0-9])|depthtex[0-2]|shadowtex[01](?:HW)?|shadowcolor[0-7]?|shadow|watershadow|"
-    r"gcolor|gdepth|gnormal|composite|gaux[1-4]|gdepthtex|noisetex|colorimg(?:1[0-5]|[0-9])|shadowcolorimg[0-7])$"
+    r"^(?:colortex(?:1[0-5]|[0-9])|depthtex[0-2]|shadowtex[01]|shadowcolor[0-7]|shadow|watershadow|noisetex|"
+    r"colorimg(?:1[0-5]|[0-9])|shadowcolorimg[0-7]|" + "|".join(map(re.escape, sorted(SAMPLER_ALIASES))) + ")$"
 )
 
 ALIASES = SAMPLER_ALIASES

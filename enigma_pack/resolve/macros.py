@@ -1,4 +1,4 @@
-"""Environment macros the compiler defines for every program (the standard macros of IRIS-FORMAT §9.9).
+"""Environment macros the compiler defines for every program (Iris's standard macros).
 
 The build is driver-independent, so vendor/renderer macros (``MC_GL_VENDOR_*``) are not defined; a
 flattened program only receives the macros it mentions.

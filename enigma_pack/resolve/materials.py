@@ -1,6 +1,6 @@
 """Turn block/item/entity.properties entries into the material-ID table (block rules, layers, items, entities).
 
-Iris semantics (IRIS-FORMAT.md §2, ``IdMap.java``, ``BlockEntry.java``):
+Iris semantics (``IdMap.java``, ``BlockEntry.java``):
 
 * Keys are ``block.<int>`` / ``item.<int>`` / ``entity.<int>``; ``layer.<layer>`` in block.properties
   overrides render layers. Other keys are ignored (we warn: in practice such a key is the second

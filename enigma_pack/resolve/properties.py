@@ -2,7 +2,7 @@
 
 Syntax (Java properties, preprocessing) is the parse stage's job; this module gives keys meaning:
 ``blend.*``, ``flip.*``, ``texture.*``, ``program.*.enabled``, ``scale.*``, ``size.buffer.*``,
-``alphaTest.*``, custom uniforms, feature flags and the boolean switches of IRIS-FORMAT.md §1.2.
+``alphaTest.*``, custom uniforms, feature flags and Iris's boolean switches.
 Unknown keys get a warning with a did-you-mean.
 """
 
@@ -62,7 +62,7 @@ def feature_macros(entries, diags) -> tuple[dict[str, str], dict[str, str]]:
     Returns:
         ``(for shaders.properties, for GLSL and the other properties files)``: the first defines
         ``IRIS_FEATURE_<FLAG>`` for every flag enigma-pack supports; the second only for the pack's
-        optional flags that it supports, spelled as the pack wrote them (IRIS-FORMAT.md §1.5). A
+        optional flags that it supports, spelled as the pack wrote them. A
         required flag it does not support gets EP248.
     """
     props = {f"IRIS_FEATURE_{f}": "1" for f in sorted(SUPPORTED_FEATURES)}

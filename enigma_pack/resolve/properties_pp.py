@@ -1,6 +1,6 @@
 """Preprocess a properties file the way Iris does, keeping every line on its original line number.
 
-Iris (``PropertiesPreprocessor.process``, IRIS-FORMAT.md §1.1 steps 2–6) trims every line, drops blank
+Iris (``PropertiesPreprocessor.process``) trims every line, drops blank
 lines, keeps a ``#`` line only when a directive word follows the ``#`` immediately (prefix match, so
 ``#iffy`` counts and ``# define`` is a comment), deletes every ``#`` from the other lines, hides
 backslashes from the C preprocessor so continuations survive, runs the preprocessor (which also

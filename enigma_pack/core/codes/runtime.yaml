@@ -62,7 +62,7 @@ EP437:
   what: The program declares a uniform the runtime provides (for example `sunPosition`) with a type whose component count differs from Iris's, so the runtime leaves it unset (zero).
   why: The program reads zero where Iris would also fail to provide the value.
   example: uniform vec2 sunPosition;   // Iris gives a vec3
-  fix: Declare the uniform with Iris's type (IRIS-FORMAT.md §9).
+  fix: Declare the uniform with Iris's type.
 EP438:
   name: custom-uniform-failed
   severity: warning

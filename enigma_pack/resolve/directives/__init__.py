@@ -2,7 +2,7 @@
 
 Input is the preprocessed *active* source of one program stage: the verbatim lines (comments kept,
 inactive code removed, each with its real pack file and line) and, for const directives, the same lines
-with macros expanded. Two kinds of directive are read, the way Iris reads them (IRIS-FORMAT.md §3–4):
+with macros expanded. Two kinds of directive are read, the way Iris reads them:
 
 * comment directives in fragment sources — ``/* RENDERTARGETS: 0,3 */``, ``/* DRAWBUFFERS:03 */`` and the
   seed's ``DEPTH_TEST``, ``DEPTH_WRITE``, ``CULLFACE``, ``BLEND`` — found by a text search, not a parse;

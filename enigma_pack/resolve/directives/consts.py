@@ -96,7 +96,7 @@ def _scan_line(text: str) -> tuple[str, str, str] | None:
 
 
 def scan_const_directives(lines: Sequence[SourceLine], expanded: Sequence[str]) -> list[ConstDirective]:
-    """Find every const-directive candidate line, the way Iris scans (IRIS-FORMAT.md §4.1).
+    """Find every const-directive candidate line, the way Iris scans.
 
     Each line is tested on its own, so lines inside ``/* … */`` count too (that is how
     ``/* const int colortex0Format = RGBA16F; */`` blocks work, with ``const`` at the line start).

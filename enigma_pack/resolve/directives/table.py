@@ -1,6 +1,6 @@
 """The table of const-directive names: what each name (and alias) sets, and how its value reads.
 
-Built once from Iris's directive list (IRIS-FORMAT.md §4.4): per-target formats and clears, shadow
+Built once from Iris's directive list: per-target formats and clears, shadow
 and pack-wide settings, and the per-program names (``colortexNMipmapEnabled``, ``workGroups``).
 """
 
@@ -55,7 +55,7 @@ def _build_settings() -> dict[str, _Setting]:
         ):
             add([f"shadowcolor{n}{suffix}"], _Setting(f"shadowcolor{n}{suffix}", kind, "shadowcolor", n, fld))
         # Iris registers these per-index names in a loop over a map that is still empty at that point,
-        # so in practice it never reads them (IRIS-FORMAT.md §4.4). OptiFine documents them and the
+        # so in practice it never reads them. OptiFine documents them and the
         # meaning is plain, so enigma-pack implements them.
         add(
             [f"shadowcolor{n}Mipmap", f"shadowColor{n}Mipmap"],
@@ -101,7 +101,7 @@ def _build_settings() -> dict[str, _Setting]:
         "ambientOcclusionLevel",
         "wetnessHalflife",
         # Iris's handler for drynessHalflife stores the value into the *wetness* half-life (a
-        # copy-paste slip, IRIS-FORMAT.md §4.4), so in Iris this directive overwrites
+        # copy-paste slip), so in Iris this directive overwrites
         # wetnessHalflife and the dryness half-life stays 200. We implement the evident intent: the
         # value is the dryness half-life.
         "drynessHalflife",

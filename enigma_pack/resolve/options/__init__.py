@@ -1,6 +1,6 @@
 """Turn annotated `#define`/`const` lines into options, values into a selection, a selection into edits.
 
-The format is Iris's (IRIS-FORMAT.md §6): every line of every file of the include graph is scanned on
+The format is Iris's: every line of every file of the include graph is scanned on
 its own, *before* preprocessing, for
 
 * ``#define NAME`` / ``//#define NAME`` (optionally followed by ``// comment``): a boolean option whose

@@ -34,7 +34,7 @@ def _configurable_consts() -> frozenset[str]:
     return frozenset(names)
 
 
-#: The `const` names that may be options (IRIS-FORMAT.md §6.1); any other `const` line is plain GLSL.
+#: The `const` names that may be options; any other `const` line is plain GLSL.
 CONFIGURABLE_CONSTS: frozenset[str] = _configurable_consts()
 
 

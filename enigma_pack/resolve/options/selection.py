@@ -127,7 +127,7 @@ def resolve_selection(
 
 
 def macro_defines(options: OptionSet, selection: OptionValues) -> dict[str, str]:
-    """The macros for preprocessing properties files (IRIS-FORMAT.md §1.1 step 6).
+    """The macros for preprocessing properties files (Iris's last preprocessing step).
 
     Every true boolean option is defined as ``1``; every string option as its value.
 

@@ -1,5 +1,5 @@
 """Compute the ping-pong flip schedule: which side (main/alt) of each colour target every pass reads
-and writes (IRIS-FORMAT.md §8.3), filled into the pass specs in place.
+and writes, filled into the pass specs in place.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ FLIP_GROUPS = ("begin", "prepare", "deferred", "composite")
 
 
 def schedule_flips(entries: list[dict], props: ShaderProperties) -> None:
-    """Compute read/write sides of every pass (IRIS-FORMAT.md §8.3)."""
+    """Compute read/write sides of every pass."""
     flipped: set[int] = set()
     after: dict[str, set[int]] = {}
     shadow_flipped: set[int] = set()

@@ -1,7 +1,7 @@
 """Turn a pack's programs into the pass plan in frame order: one pass spec per pass, plus the plan's
 targets, shadow and pack settings.
 
-Frame order follows the seed and Iris (IRIS-FORMAT.md §7.3, DESIGN.md §5). Only what the built-in
+Frame order follows the seed and Iris. Only what the built-in
 scene draws is planned (sky, terrain solid/cutout, water, clouds, weather, the shadow pass when
 something samples it): entities, hands and particles have no geometry in the scene, so they get no
 pass. The flip schedule is :mod:`.flips`, the render-target plan :mod:`.targets`.

@@ -159,7 +159,7 @@ MAX_IMAGES = 16
 
 def plan_images(props: ShaderProperties, diags: Diagnostics) -> list[dict]:
     """``image.<name> = <sampler|none> <pixelFormat> <internalFormat> <pixelType> <clear> <relative> <size…>``
-    entries turned into manifest image records (IRIS-FORMAT.md §1.2): the image uniform `<name>`, the
+    entries turned into manifest image records: the image uniform `<name>`, the
     sampler name that reads it (or none), its canonical format, whether it is cleared every frame, and
     its size: `relative` gives two screen-size factors, otherwise 1 to 3 texel counts (1D, 2D, 3D)."""
     out: list[dict] = []
@@ -216,8 +216,8 @@ MAX_BUFFER_BYTES = 1 << 30
 
 def plan_buffers(props: ShaderProperties, diags: Diagnostics) -> list[dict]:
     """``bufferObject.<index> = <size>`` (bytes) or ``<size> <relative> <scaleX> <scaleY>`` (bytes per
-    pixel of the scaled screen) turned into manifest buffer records bound at ``binding = index``
-    (IRIS-FORMAT.md §1.2). A size below 1 declares no buffer; the ``<size> <file>`` form's initial
+    pixel of the scaled screen) turned into manifest buffer records bound at ``binding = index``.
+    A size below 1 declares no buffer; the ``<size> <file>`` form's initial
     contents are not loaded (EP250 warning; the buffer starts zeroed like every other)."""
     out: list[dict] = []
     for index, e in sorted(props.buffer_objects.items()):

@@ -2,7 +2,7 @@
 #
 # A pack's const directives (`const int colortex2Format = RGBA16F;`, `const float shadowDistance = 96.0;`,
 # ...) override these values key by key; whatever a pack leaves unset comes from here. The values are
-# Iris's defaults (IRIS-FORMAT.md sections 4 and 8), except that unsized `RGBA` is spelled `RGBA8`.
+# Iris's defaults (its const directives and render-target defaults), except that unsized `RGBA` is spelled `RGBA8`.
 #
 # Each section is keyed by target index (colortex 0..15, depthtex 0..2, shadowtex 0..1, shadowcolor 0..7).
 # Keys of a colour target: format (an internal format name), clear (cleared every frame), clear_color
