@@ -97,18 +97,29 @@ def test_sampler_named_texture_is_renamed_before_the_function():
 
 
 def test_extensions_are_hoisted_above_the_declarations_and_leave_their_line_empty():
-    src = "#version 120\n#line 1 0\nvarying vec2 uv;\n#extension GL_ARB_shader_texture_lod : enable\nvoid main() { gl_FragColor = vec4(uv, 0.0, 1.0); }\n"
+    src = "#version 120\n#line 1 0\nvarying vec2 uv;\n#extension GL_ARB_gpu_shader5 : enable\nvoid main() { gl_FragColor = vec4(uv, 0.0, 1.0); }\n"
     lines = to_core(src, "fragment").text.split("\n")
-    assert lines[1] == "#extension GL_ARB_shader_texture_lod : enable"
+    assert lines[1] == "#extension GL_ARB_gpu_shader5 : enable"
     assert lines[2].startswith("layout(location = 0) out vec4")
     marker = lines.index("#line 2")
     assert lines[marker + 3] == ""  # where the #extension was
 
 
 def test_extension_inside_a_conditional_stays_in_place():
-    src = "#version 120\n#ifdef X\n#extension GL_EXT_gpu_shader4 : require\n#endif\nvoid main() { gl_FragColor = vec4(1.0); }\n"
+    src = "#version 120\n#ifdef X\n#extension GL_ARB_gpu_shader5 : require\n#endif\nvoid main() { gl_FragColor = vec4(1.0); }\n"
     lines = to_core(src, "fragment").text.split("\n")
-    assert "#extension GL_EXT_gpu_shader4 : require" in lines[lines.index("#line 2"):]
+    assert "#extension GL_ARB_gpu_shader5 : require" in lines[lines.index("#line 2"):]
+
+
+def test_extensions_glsl_330_has_built_in_are_dropped_keeping_lines():
+    """`GL_EXT_gpu_shader4 : require` would fail on a core context that does not list it; its
+    features are GLSL 3.30's, so the rewrite empties the line (inside a conditional too)."""
+    src = ("#version 120\n#extension GL_EXT_gpu_shader4 : require\n#ifdef X\n#extension GL_ARB_shader_texture_lod : enable\n"
+           "#endif\nvoid main() { gl_FragColor = vec4(1.0); }\n")
+    out = to_core(src, "fragment")
+    assert "#extension" not in out.text
+    body = out.text.split("\n")[out.text.split("\n").index("#line 2"):]
+    assert body[1] == "" and body[3] == "" and body[2] == "#ifdef X"
 
 
 # -- against the real driver ---------------------------------------------------------------------

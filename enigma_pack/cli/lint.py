@@ -10,6 +10,7 @@ from pathlib import Path
 import click
 
 from .. import console
+from ..lint.portability import PORTABILITY_MODES
 from ..lint.run import LintOptions, lint_pack
 from .common import (
     FORMAT_OPT,
@@ -39,8 +40,10 @@ __all__ = ["lint"]
 @click.option("--no-cache", is_flag=True, help="Compile every program even if an identical one was compiled before.")
 @click.option("--cache-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Driver result cache folder.")
 @click.option("--keep-unused", is_flag=True, help="Compile unused functions too (Iris removes them before compiling).")
+@click.option("--portability", type=click.Choice(PORTABILITY_MODES), default="warn", show_default=True,
+              help="What NVIDIA-only GLSL (EP316–EP319: runs in Iris on NVIDIA, rejected by Mesa and AMD) costs.")
 def lint(pack: Path, profile, defines, sub_bundle, dimension, fmt, no_driver, all_profiles, options_mode,
-         max_errors, no_cache, cache_dir, keep_unused) -> None:
+         max_errors, no_cache, cache_dir, keep_unused, portability) -> None:
     opts = LintOptions(
         selection=selection(profile, defines, sub_bundle, dimension),
         driver=not no_driver,
@@ -49,6 +52,7 @@ def lint(pack: Path, profile, defines, sub_bundle, dimension, fmt, no_driver, al
         cache_dir=cache_dir,
         use_cache=not no_cache,
         iris_unused=not keep_unused,
+        portability=portability,
     )
     err = console.stderr()
     with progress_bar(err) as bar:

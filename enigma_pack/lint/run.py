@@ -21,6 +21,7 @@ from ..core.glsl.prepare import prepare_stage
 from ..resolve.resolver import Selection, resolve_pack
 from .cache import DriverCache
 from .combos import changed_from_default, combinations, describe
+from .portability import rule_portability
 from .driver import Driver, DriverUnavailable, ProgramResult, StageResult
 from .rules import run_rules
 
@@ -43,6 +44,7 @@ class LintOptions:
     cache_dir: Path | None = None
     use_cache: bool = True
     iris_unused: bool = True  # remove unused functions before compiling, as Iris does
+    portability: str = "warn"  # NVIDIA-only constructs (EP316–EP319): off | warn | error
 
 
 @dataclass
@@ -213,6 +215,7 @@ def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, in
     t1 = time.perf_counter()
     timings["front_end"] += t1 - t0
     run_rules(base, diags)
+    rule_portability(base, diags, opts.portability)
     timings["rules"] += time.perf_counter() - t1
     variants = _variants(base, opts)
     base_keys = set()

@@ -64,3 +64,52 @@ EP315:
     uniform sampler2D colortex0;
     #extension GL_ARB_shader_texture_lod : enable
   fix: Move the `#extension` line right after `#version`, before any declaration.
+EP316:
+  name: gpu-shader4-without-extension
+  severity: warning
+  summary: A `GL_EXT_gpu_shader4` function or type in a GLSL 1.x program that does not enable the extension
+  what: >-
+    A `#version` 110/120 program calls a function `GL_EXT_gpu_shader4` adds (`texelFetch2D`, `textureSize2D`, `texture2DArray`, `texture2DLodOffset`, `shadowCube`, …) or declares `unsigned int`, without `#extension GL_EXT_gpu_shader4 : enable`.
+  why: NVIDIA's compiler accepts these in any 1.x program, so the pack runs in Iris on NVIDIA; Mesa and AMD reject the program ("no function with name 'texelFetch2D'"). enigma-pack renders it anyway (the compat rewrite maps each name onto GLSL 3.30 core), so this is a portability warning, not a render failure.
+  example: |
+    #version 120
+    uniform sampler2D colortex0;
+    void main() { gl_FragData[0] = texelFetch2D(colortex0, ivec2(gl_FragCoord.xy), 0); }
+  fix: >-
+    Add `#extension GL_EXT_gpu_shader4 : enable` right after `#version`, or move the program to `#version 130` and call the core names (`texelFetch`, `textureSize`, `uint`).
+EP317:
+  name: integer-operator-before-130
+  severity: warning
+  summary: Integer `%` or a bit operator in a GLSL 1.x program
+  what: A `#version` 110/120 program uses `%`, `<<`, `>>`, `&`, `|`, `^`, `~` (or their assignment forms), which GLSL 1.30 introduced, without enabling `GL_EXT_gpu_shader4`. Reported once per line.
+  why: NVIDIA accepts the operators in any version; Mesa and AMD reject the program ("operator '%' is reserved in GLSL 1.20").
+  example: |
+    #version 120
+    int cell = int(gl_FragCoord.x) % 4;
+  fix: >-
+    Add `#extension GL_EXT_gpu_shader4 : enable`, or use `#version 130`; `mod()` on floats works in every version.
+EP318:
+  name: interpolation-qualifier-before-130
+  severity: warning
+  summary: A `flat` or `noperspective` qualifier in a GLSL 1.x program
+  what: A `#version` 110/120 program declares a `flat varying` (or `noperspective varying`) without enabling `GL_EXT_gpu_shader4`.
+  why: NVIDIA accepts the qualifier; Mesa and AMD reject the declaration as a syntax error.
+  example: |
+    #version 120
+    flat varying float blockId;
+  fix: >-
+    Add `#extension GL_EXT_gpu_shader4 : enable`, or use `#version 130` with `flat in` / `flat out`.
+EP319:
+  name: explicit-lod-in-fragment-before-130
+  severity: warning
+  summary: An explicit-LOD texture lookup in a GLSL 1.x fragment shader
+  what: >-
+    A `#version` 110/120 fragment shader calls `texture2DLod`, `texture3DLod`, `textureCubeLod`, `shadow2DLod`, … without `#extension GL_ARB_shader_texture_lod : enable` (or `GL_EXT_gpu_shader4`). GLSL 1.20 allows these in vertex shaders only.
+  why: NVIDIA accepts them in fragment shaders; Mesa and AMD reject the program ("no matching function").
+  example: |
+    #version 120
+    uniform sampler2D colortex0;
+    varying vec2 uv;
+    void main() { gl_FragData[0] = texture2DLod(colortex0, uv, 2.0); }
+  fix: >-
+    Add `#extension GL_ARB_shader_texture_lod : enable` after `#version`, or use `#version 130` and `textureLod`.

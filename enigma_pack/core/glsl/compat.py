@@ -59,15 +59,47 @@ _FOG = {
     "gl_Fog.end": ("fogEnd", ("uniform float fogEnd;",)),
     "gl_Fog.scale": ("(1.0 / (fogEnd - fogStart))", ("uniform float fogStart;", "uniform float fogEnd;")),
 }
-# Legacy texture functions -> their overloaded core names.
-_FUNCTIONS = {
-    "texture1D": "texture", "texture2D": "texture", "texture3D": "texture", "textureCube": "texture",
-    "texture2DLod": "textureLod", "texture3DLod": "textureLod", "textureCubeLod": "textureLod",
-    "texture2DGrad": "textureGrad", "texture2DGradARB": "textureGrad", "texture2DProj": "textureProj",
-    "texture2DProjLod": "textureProjLod", "texture2DLodARB": "textureLod", "texture2DRect": "texture",
+# Legacy texture functions -> their overloaded core names: GLSL 1.10/1.20's, the `…ARB` forms of
+# ARB_shader_texture_lod, and EXT_gpu_shader4's (texelFetch2D, textureSize2D, texture2DArray, the
+# `…Offset` forms). NVIDIA's compiler accepts all of them in any 1.x program, with or without the
+# extension line, so packs written on NVIDIA use them freely.
+LEGACY_FUNCTIONS = {
+    **{f"texture{d}": "texture" for d in ("1D", "2D", "3D", "Cube", "2DRect", "1DArray", "2DArray")},
+    **{f"texture{d}Lod": "textureLod" for d in ("1D", "2D", "3D", "Cube", "1DArray", "2DArray")},
+    **{f"texture{d}LodARB": "textureLod" for d in ("1D", "2D", "3D", "Cube")},
+    **{f"texture{d}Grad{a}": "textureGrad" for d in ("1D", "2D", "3D", "Cube", "2DRect", "1DArray", "2DArray")
+       for a in ("", "ARB")},
+    **{f"texture{d}Proj": "textureProj" for d in ("1D", "2D", "3D", "2DRect")},
+    **{f"texture{d}ProjLod{a}": "textureProjLod" for d in ("1D", "2D", "3D") for a in ("", "ARB")},
+    **{f"texture{d}ProjGrad{a}": "textureProjGrad" for d in ("1D", "2D", "3D", "2DRect") for a in ("", "ARB")},
+    **{f"texture{d}Offset": "textureOffset" for d in ("1D", "2D", "3D", "2DRect", "1DArray", "2DArray")},
+    **{f"texture{d}LodOffset": "textureLodOffset" for d in ("1D", "2D", "3D", "1DArray", "2DArray")},
+    **{f"texture{d}GradOffset": "textureGradOffset" for d in ("1D", "2D", "3D", "2DRect", "1DArray", "2DArray")},
+    **{f"texture{d}ProjOffset": "textureProjOffset" for d in ("1D", "2D", "3D", "2DRect")},
+    **{f"texture{d}ProjLodOffset": "textureProjLodOffset" for d in ("1D", "2D", "3D")},
+    **{f"texelFetch{d}": "texelFetch" for d in ("1D", "2D", "3D", "2DRect", "1DArray", "2DArray", "Buffer")},
+    **{f"texelFetch{d}Offset": "texelFetchOffset" for d in ("1D", "2D", "3D", "2DRect", "1DArray", "2DArray")},
+    **{f"textureSize{d}": "textureSize" for d in ("1D", "2D", "3D", "Cube", "2DRect", "1DArray", "2DArray",
+                                                   "Buffer")},
 }
-# shadow2D returned a vec4 (the comparison in every channel); texture() on a shadow sampler a float.
-_SHADOW_FUNCTIONS = {"shadow2D": "texture", "shadow2DLod": "textureLod", "shadow2DProj": "textureProj"}
+# shadow*() returned a vec4 (the comparison in every channel); texture() on a shadow sampler a float.
+LEGACY_SHADOW_FUNCTIONS = {
+    **{f"shadow{d}": "texture" for d in ("1D", "2D", "2DRect", "1DArray", "2DArray", "Cube")},
+    **{f"shadow{d}Lod{a}": "textureLod" for d in ("1D", "2D", "1DArray") for a in ("", "ARB")},
+    **{f"shadow{d}Proj": "textureProj" for d in ("1D", "2D", "2DRect")},
+    **{f"shadow{d}ProjLod{a}": "textureProjLod" for d in ("1D", "2D") for a in ("", "ARB")},
+    **{f"shadow{d}Grad{a}": "textureGrad" for d in ("1D", "2D", "2DRect", "1DArray", "2DArray", "Cube")
+       for a in ("", "ARB")},
+    **{f"shadow{d}Offset": "textureOffset" for d in ("1D", "2D", "2DRect", "1DArray")},
+    **{f"shadow{d}LodOffset": "textureLodOffset" for d in ("1D", "2D", "1DArray")},
+}
+# Extensions whose features GLSL 3.30 core has built in: after the rewrite their `#extension` line
+# only earns a warning (`enable`) or an error (`require`) on drivers that do not list them in core.
+_SUBSUMED_EXTENSIONS = re.compile(
+    r"^[ \t]*#[ \t]*extension[ \t]+GL_(?:EXT_gpu_shader4|ARB_shader_texture_lod|EXT_texture_array|"
+    r"ARB_texture_rectangle|ARB_explicit_attrib_location|ARB_draw_buffers|EXT_draw_buffers2|"
+    r"ARB_texture_query_lod_disabled)\b.*$"
+)
 
 
 @dataclass(slots=True)
@@ -186,6 +218,9 @@ def to_core(text: str, stage: str) -> CoreText:
             depth += 1
         elif _ENDIF.match(line):
             depth = max(0, depth - 1)
+        if _SUBSUMED_EXTENSIONS.match(line):
+            rewrites.append(f"{line.strip()} -> (part of GLSL 3.30)")
+            lines[i] = ""
         elif depth == 0 and _EXTENSION.match(line):
             extensions.append(line.strip())
             lines[i] = ""
@@ -220,11 +255,17 @@ def to_core(text: str, stage: str) -> CoreText:
         body = texture_var.sub("gtexture", body)
         rewrites.append("sampler `texture` -> gtexture")
 
-    # Storage qualifiers of 1.20.
+    # Storage qualifiers of 1.20 (and EXT_gpu_shader4's `varying out` fragment outputs, `unsigned int`).
+    if "unsigned" in present and re.search(r"\bunsigned\s+int\b", body):
+        body = re.sub(r"\bunsigned\s+int\b", "uint", body)
+        rewrites.append("unsigned int -> uint")
     if stage == "vertex":
         sub("attribute", "in")
         sub("varying", "out")
     elif stage == "fragment":
+        if "varying" in present and re.search(r"\bvarying\s+out\b", body):
+            body = re.sub(r"\bvarying(\s+)out\b", lambda m: "out" + m.group(1) + " " * 7, body)
+            rewrites.append("varying out -> out")
         sub("varying", "in")
 
     # Fixed-function vertex inputs and legacy varyings.
@@ -278,10 +319,10 @@ def to_core(text: str, stage: str) -> CoreText:
             rewrites.append(f"{name} -> {rep}")
 
     # Texture functions.
-    for name, inner in _SHADOW_FUNCTIONS.items():
+    for name, inner in LEGACY_SHADOW_FUNCTIONS.items():
         if name in present:
             body = _wrap_calls(body, name, inner, rewrites)
-    for name, rep in _FUNCTIONS.items():
+    for name, rep in LEGACY_FUNCTIONS.items():
         sub(name, rep)
 
     # Declarations (after the hoisted #extension lines) go between #version and the body, and a

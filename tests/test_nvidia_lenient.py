@@ -1,0 +1,97 @@
+"""Packs written against NVIDIA's lenient GLSL compiler render the way Iris on NVIDIA renders them, and lint
+agrees with render on each: `texelFetch2D` / `texture2DLod` / `textureSize2D` in `#version 120` fragment
+shaders with or without `#extension GL_EXT_gpu_shader4`, integer `%` and bit operators, `flat varying`,
+`unsigned int` and `varying out`. Mesa rejects all of them in GLSL 1.20; the compat rewrite of the one
+source preparation maps them onto GLSL 3.30 core, so every fixture computes a constant colour and the
+test reads exact pixels."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from enigma_pack.build import build_pack
+from enigma_pack.core.glsl.compat import to_core
+from enigma_pack.core.manifest import load
+from enigma_pack.lint.run import LintOptions, lint_pack
+
+VS = ("#version 120\nvarying vec2 uv;\n"
+      "void main() {\n    gl_Position = ftransform();\n    uv = gl_MultiTexCoord0.xy;\n}\n")
+
+
+def _fs(body: str, head: str = "", extension: str = "") -> str:
+    return (f"#version 120\n{extension}uniform sampler2D gcolor;\nvarying vec2 uv;\n{head}"
+            f"void main() {{\n{body}\n/* DRAWBUFFERS:0 */\n}}\n")
+
+
+#: name -> (composite.vsh, composite.fsh, expected RGB of every pixel, portability codes lint reports)
+CASES = {
+    "texelFetch2D": (VS, _fs("    vec4 t = texelFetch2D(gcolor, ivec2(0, 0), 0);\n"
+                             "    gl_FragData[0] = vec4(0.25, 0.5, 0.75, 1.0) + t * 0.0;"),
+                     (64, 128, 191), {"EP316"}),
+    "texelFetch2D-with-extension": (VS, _fs("    vec4 t = texelFetch2D(gcolor, ivec2(0, 0), 0);\n"
+                                            "    gl_FragData[0] = vec4(0.25, 0.5, 0.75, 1.0) + t * 0.0;",
+                                            extension="#extension GL_EXT_gpu_shader4 : enable\n"),
+                                    (64, 128, 191), set()),
+    "texture2DLod-in-fragment": (VS, _fs("    vec4 t = texture2DLod(gcolor, uv, 0.0);\n"
+                                         "    gl_FragData[0] = vec4(0.5, 0.25, 0.0, 1.0) + t * 0.0;"),
+                                 (128, 64, 0), {"EP319"}),
+    "integer-operators": (VS, _fs("    int a = 7 % 4;\n    int b = (a << 2) | 1;\n    int c = b ^ 6;\n"
+                                  "    int d = ~c & 15;\n"
+                                  "    gl_FragData[0] = vec4(float(b), float(c), float(d), 255.0) / 255.0;"),
+                          (13, 11, 4), {"EP317"}),
+    "flat-varying": ("#version 120\nflat varying float level;\n"
+                     "void main() {\n    gl_Position = ftransform();\n    level = 0.5;\n}\n",
+                     _fs("    gl_FragData[0] = vec4(level, 1.0 - level, 0.0, 1.0);", head="flat varying float level;\n"),
+                     (128, 128, 0), {"EP318"}),
+    "unsigned-int-and-textureSize2D": (VS, _fs("    unsigned int u = 5u;\n    ivec2 size = textureSize2D(gcolor, 0);\n"
+                                               "    gl_FragData[0] = vec4(float(u) / 255.0, size.x > 0 ? 1.0 : 0.0, 0.0, 1.0);",
+                                               extension="#extension GL_EXT_gpu_shader4 : require\n"),
+                                       (5, 255, 0), set()),
+}
+
+
+def _pack(make_pack, name: str):
+    vs, fs, _, _ = CASES[name]
+    return make_pack({"shaders/composite.vsh": vs, "shaders/composite.fsh": fs}, name=name.replace(" ", "_"))
+
+
+def test_the_rewrite_leaves_no_legacy_name_behind():
+    for name, (vs, fs, _, _) in CASES.items():
+        out = to_core(fs, "fragment").text
+        for legacy in ("texelFetch2D", "texture2DLod", "textureSize2D", "unsigned", "varying", "gl_FragData",
+                       "GL_EXT_gpu_shader4"):
+            assert legacy not in out, (name, legacy, out)
+        assert out.startswith("#version 330 core\n"), name
+
+
+def test_varying_out_becomes_a_fragment_output():
+    src = "#version 120\nvarying out vec4 extra;\nvoid main() { extra = vec4(1.0); }\n"
+    out = to_core(src, "fragment").text
+    assert "out         vec4 extra;" in out and "in out" not in out
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_renders_the_constant_and_lint_agrees(make_pack, tmp_path, gl, name):
+    from enigma_runtime.pipeline import Pipeline
+    from enigma_runtime.scene import load_scene
+
+    pack = _pack(make_pack, name)
+    expected, portability = CASES[name][2], CASES[name][3]
+    linted = lint_pack(pack, LintOptions(use_cache=False))
+    errors = [d.concise() for d in linted.diagnostics if d.severity.value == "error"]
+    assert not errors, errors  # "renders here": the same prepared text the runtime compiles
+    codes = {d.code for d in linted.diagnostics if d.code in {"EP316", "EP317", "EP318", "EP319"}}
+    assert codes == portability, [d.concise() for d in linted.diagnostics]
+
+    out = tmp_path / "built"
+    built = build_pack(pack, out)
+    assert built.ok, [d.concise() for d in built.errors]
+    pipe = Pipeline.from_manifest(load(out), out, gl, (16, 9))
+    try:
+        image = pipe.render(load_scene(None), meshes={}, atlas=np.full((4, 4, 4), 255, np.uint8))
+        assert "composite" in pipe.compat_programs
+    finally:
+        pipe.release()
+    assert np.all(np.abs(image[..., :3].astype(int) - np.array(expected)) <= 1), (name, image[0, 0])
