@@ -265,10 +265,21 @@ def discover_layout(source: PackSource, known_programs: set[str], diags: Diagnos
                 dimension_map[dim] = folder
         kind = "iris"
     if not base.programs and not base.computes and not sub_bundles and not dimensions:
-        diags.emit(
-            "EP102",
-            Span(f"{ROOT}", 1, 1),
-            "The pack has no program files",
-            help="Add programs such as `composite.fsh` (Iris layout) or `program/composite.fsh` (Enigma layout)",
-        )
+        settings = f"{ROOT}/shaders.properties"
+        if settings in files:
+            # A pack of settings alone: every pass falls through to the engine pack, the fallback
+            # chain's last layer, which exists for exactly this (Iris loads such a pack too).
+            diags.emit(
+                "EP108",
+                Span(settings, 1, 1),
+                "The pack has no program files: every pass uses the engine pack's program",
+                help="Add programs such as `composite.fsh` (Iris layout) or `program/composite.fsh` (Enigma layout)",
+            )
+        else:
+            diags.emit(
+                "EP102",
+                Span(source.name, 1, 1),
+                "The pack has no program files",
+                help="Add programs such as `composite.fsh` (Iris layout) or `program/composite.fsh` (Enigma layout)",
+            )
     return PackLayout(source, kind, bundle, bundle_span, base, sub_bundles, dimensions, dimension_map, files)

@@ -54,3 +54,12 @@ EP107:
   why: Iris logs an error and uses the base programs for that dimension (OptiFine disables shaders there).
   example: "dimension.world7 = minecraft:the_nether   (shaders/world7/ is empty)"
   fix: Add the programs to the folder or remove the mapping.
+EP108:
+  name: settings-only-pack
+  severity: warning
+  summary: The pack has settings but no program files
+  what: The pack's `shaders/` folder holds a `shaders.properties` (and perhaps textures or `block.properties`) but no program files, so every pass resolves to the engine pack's program (the last layer of the fallback chain).
+  why: Iris loads such a pack and renders it with its built-in programs; enigma-pack does the same, and says so because a pack without programs is more often a mistake (programs in the wrong folder) than a choice.
+  example: |
+    MyPack/shaders/shaders.properties   (no .vsh/.fsh files)
+  fix: Add the programs the pack should override, or keep it as a settings-only pack and ignore the warning.
