@@ -35,3 +35,16 @@ def test_settings_only_pack_renders_the_engine_pipeline(make_pack, gl):
     assert result.ok and result.image is not None
     rgb = result.image[..., :3].astype(int)
     assert rgb.std() > 3.0  # the engine's sky and terrain, not a flat frame
+
+
+def test_build_prints_errors_and_a_count_of_warnings_unless_asked(make_pack, tmp_path, runner):
+    from enigma_pack.cli import main
+
+    pack = make_pack({"shaders/shaders.properties": "sun=false\n"})
+    quiet = runner.invoke(main, ["build", str(pack), "-o", str(tmp_path / "a"), "--format", "concise"])
+    assert quiet.exit_code == 0, quiet.output
+    assert "EP108" not in quiet.stderr and "1 warning not shown" in quiet.stderr
+    loud = runner.invoke(main, ["build", str(pack), "-o", str(tmp_path / "b"), "--format", "concise", "--warnings"])
+    assert loud.exit_code == 0 and "EP108" in loud.stderr and "not shown" not in loud.stderr
+    machine = runner.invoke(main, ["build", str(pack), "-o", str(tmp_path / "c"), "--format", "json"])
+    assert "EP108" in machine.stdout  # machine formats always carry every diagnostic

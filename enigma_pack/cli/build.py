@@ -11,7 +11,7 @@ from rich.tree import Tree
 
 from .. import console
 from ..build import build_pack, resolve
-from .common import FORMAT_OPT, PACK_ARG, command, output_format, report, selection, with_selection
+from .common import FORMAT_OPT, PACK_ARG, WARNINGS_OPT, command, output_format, report, selection, with_selection
 
 __all__ = ["build", "graph"]
 
@@ -21,9 +21,10 @@ __all__ = ["build", "graph"]
 @click.option("-o", "--out", "out", type=click.Path(path_type=Path), required=True, help="Output folder.")
 @with_selection
 @FORMAT_OPT
-def build(pack: Path, out: Path, profile, defines, sub_bundle, dimension, fmt) -> None:
+@WARNINGS_OPT
+def build(pack: Path, out: Path, profile, defines, sub_bundle, dimension, fmt, show_warnings) -> None:
     result = build_pack(pack, out, selection(profile, defines, sub_bundle, dimension))
-    report(result.diagnostics, pack, output_format(fmt))
+    report(result.diagnostics, pack, output_format(fmt), warnings=show_warnings)
     if not result.ok:
         n = len(result.errors)
         console.stderr().print(f"[diag.error]build failed[/]: {n} error{'s' if n != 1 else ''}; `{out}` left untouched")

@@ -23,6 +23,7 @@ from ..resolve.resolver import Selection
 from . import COMMANDS
 
 __all__ = [
+    "WARNINGS_OPT",
     "command",
     "FORMAT_OPT",
     "PACK_ARG",
@@ -96,11 +97,18 @@ def _line_reader(pack: Path):
     return read_line
 
 
-def report(diags, pack: Path, fmt: str, max_errors: int | None = None) -> None:
+def report(diags, pack: Path, fmt: str, max_errors: int | None = None, warnings: bool = True) -> None:
     """Print ``diags`` of ``pack`` in format ``fmt`` (json and sarif on stdout, the others on stderr),
-    keeping the first ``max_errors`` errors."""
+    keeping the first ``max_errors`` errors. With ``warnings=False`` the human formats (full,
+    concise) print errors only and one line counting the rest (``build`` and ``render``; ``lint``
+    shows everything)."""
     err = console.stderr()
     items = list(diags)
+    quiet = 0
+    if not warnings and fmt in ("full", "concise"):
+        kept = [d for d in items if d.severity.value == "error"]
+        quiet = sum(1 for d in items if d.severity.value == "warning")
+        items = kept
     if max_errors is not None:
         errors = [d for d in items if d.severity.value == "error"]
         if len(errors) > max_errors:
@@ -114,9 +122,16 @@ def report(diags, pack: Path, fmt: str, max_errors: int | None = None) -> None:
                            anchor="shaders/shaders.properties")
     else:
         RENDERERS[fmt](items, err if fmt != "json" else console.stdout(), display)
-    hidden = len(list(diags)) - len(items)
+    hidden = sum(1 for d in diags if d.severity.value == "error") - sum(1 for d in items if d.severity.value == "error")
     if hidden and fmt in ("full", "concise"):
         err.print(f"… and {hidden} more error{'s' if hidden != 1 else ''} (--max-errors)", markup=False)
+    if quiet:
+        err.print(f"{quiet} warning{'s' if quiet != 1 else ''} not shown (`--warnings` shows them; "
+                  "`enigma-pack lint` lists every diagnostic)", markup=False, highlight=False)
+
+
+WARNINGS_OPT = click.option("--warnings", "show_warnings", is_flag=True,
+                            help="Print warnings too (by default only errors and a count of warnings).")
 
 
 def report_failure(diags: Diagnostics, pack: Path, fmt: str, what: str, verb: str = "render") -> None:
