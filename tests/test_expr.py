@@ -232,7 +232,7 @@ def test_resolve_orders_by_dependency_and_records_names():
         ("uniform.float.x = gbufferModelView.4.x", "EP159", "error", "`.4`", None),
         ("uniform.float.my-x = 1", "EP160", "warning", "`my-x`", None),
         ("uniform.float = 1", "EP160", "warning", "no name", None),
-        ("uniform.float.rainStrength = 1", "EP161", "error", "built-in", None),
+        ("uniform.float.rainStrength = 1", "EP161", "warning", "built-in", None),
         ("uniform.float.x = sin", "EP154", "error", "function", "`sin(...)`"),
         ("uniform.float.x = (1 +", "EP150", "error", "operand", None),
     ],
@@ -252,6 +252,15 @@ def test_resolve_reports(text, code, severity, fragment, help_fragment):
     assert fragment in found[0].message
     if help_fragment:
         assert help_fragment in (found[0].help or "")
+
+
+def test_a_custom_uniform_shadowing_a_builtin_is_dropped_and_its_name_reads_the_builtin():
+    """Complementary v4: `rainStrength = clamp(rainStrength, …)` loads in Iris; no cycle, no error, and a
+    later uniform using `rainStrength` reads the built-in."""
+    result, diags = resolve("uniform.float.rainStrength = clamp(rainStrength, 0.0, 1.0)\n"
+                            "uniform.float.wet = rainStrength * 2.0")
+    assert [u.name for u in result] == ["wet"] and result[0].depends == ()
+    assert [(d.code, d.severity) for d in diags] == [("EP161", Severity.WARNING)]
 
 
 def test_unknown_name_points_at_the_name():

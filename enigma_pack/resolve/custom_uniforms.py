@@ -556,6 +556,16 @@ def resolve_custom_uniforms(entries: Sequence[PropEntry], diags: Diagnostics) ->
         if split is None:
             continue
         kind, type_, name = split
+        if name in IRIS_UNIFORMS:
+            # Iris refuses a custom uniform that shadows a built-in one and keeps loading the pack
+            # (Complementary v4 has `uniform.float.rainStrength = clamp(rainStrength, 0.0, 1.0)`):
+            # the definition is dropped, and every use of the name reads the built-in value.
+            diags.emit(
+                "EP161", entry.key_span,
+                f"`{name}` is a built-in uniform; this custom {kind} is ignored and the built-in value is used",
+                help="Rename the custom uniform and use the new name in the shaders",
+            )
+            continue
         if name in definitions:
             first = definitions[name].entry.key_span
             diags.emit(
@@ -572,13 +582,6 @@ def resolve_custom_uniforms(entries: Sequence[PropEntry], diags: Diagnostics) ->
     types = {d.name: d.type for d in definitions.values()}
     broken: set[str] = set()
     for d in definitions.values():
-        if d.name in IRIS_UNIFORMS:
-            diags.emit(
-                "EP161", d.entry.key_span,
-                f"`{d.name}` is a built-in uniform; a custom {d.kind} cannot reuse the name",
-                help="Rename the custom uniform and use the new name in the shaders",
-            )
-            broken.add(d.name)
         checker = _Checker(d.parsed, d.entry.value_span, types, unparsed, diags)
         result = checker.check(d.parsed.ast)
         d.depends, d.uses = tuple(sorted(checker.depends)), tuple(sorted(checker.uses))

@@ -92,10 +92,10 @@ EP160:
   fix: Write the key as `uniform.<type>.<identifier>`.
 EP161:
   name: custom-uniform-shadows-builtin
-  severity: error
+  severity: warning
   summary: A custom uniform reuses the name of a built-in Iris uniform
   what: The name of a `uniform.*`/`variable.*` line is already a uniform that Iris provides (`rainStrength`, `frameTime`, …).
-  why: Iris refuses custom uniforms that shadow built-in ones, so the definition is dropped.
+  why: Iris refuses custom uniforms that shadow built-in ones and keeps loading the pack, so the definition is dropped and every use of the name (its own expression included) reads the built-in value.
   example: uniform.float.rainStrength = wetness
   fix: Pick a new name and use it in the shaders.
 EP162:
