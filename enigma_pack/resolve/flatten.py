@@ -5,6 +5,18 @@ it (Mesa rejects an ``#extension`` after code), the environment macros the progr
 active body. Numeric ``#line N S`` markers keep driver line numbers meaningful — GLSL < 330 numbers the
 directive's own line N, ≥ 330 (and ES) the next line — and a source map of segments
 ``(generated_line, file_id, source_line)`` maps any output line back to pack file:line regardless.
+
+Conditionals span include boundaries, as in Iris, which splices every ``#include`` first and then
+preprocesses the whole result once: an included file's ``#endif`` may close an ``#if`` opened in its
+includer, and an ``#if`` may open in one file and close in another, so the active lines are the
+ones Iris would compile. An ``#include`` on an inactive line is spliced too (its lines start
+inactive, but its ``#else``/``#endif`` count), except where the file and everything it includes
+balance their own conditionals: there splicing changes nothing and is skipped.
+
+Iris layout packs expand every occurrence of an include. Enigma packs (include-once) keep the same
+single conditional stack: a file is spliced at its first include on an active line and later
+includes of it add nothing; an include on an inactive line splices the file's conditionals without
+counting as that first include.
 """
 
 from __future__ import annotations
@@ -17,7 +29,7 @@ from typing import Callable, Mapping
 from ..core.diagnostics import Diagnostics
 from ..parse.ast import SourceLine
 from .cpp import Preprocessor
-from .includes import MAX_FLAT_LINES, IncludeGraph
+from .includes import MAX_FLAT_LINES, IncludeGraph, IncludeSite
 
 GENERATED = "<generated>"
 _VERSION_RE = re.compile(r"^\s*#\s*version\s+(\d+)(?:\s+(\w+))?")
@@ -80,10 +92,32 @@ def flatten_stage(
         budget[0] -= len(raw)
         return [SourceLine(t, path, i) for i, t in enumerate(raw, start=1)]
 
-    def on_include(target: str, at: SourceLine) -> list[SourceLine] | None:
+    def site_of(at: SourceLine) -> IncludeSite | None:
+        """The resolved include site of a directive line (None: unresolved, reported with the graph)."""
         node = graph.nodes.get(at.path)
         site = node.site_at(at.line) if node is not None else None
-        if site is None or site.resolved is None:
+        return site if site is not None and site.resolved is not None else None
+
+    def splice(site: IncludeSite) -> list[SourceLine] | None:
+        resolved = site.resolved
+        if resolved not in included:
+            included.append(resolved)
+        if budget[0] <= 0:
+            return None
+        out = load(resolved)
+        if budget[0] <= 0:
+            diags.emit(
+                "EP205",
+                site.span,
+                f"Program `{entry}` grows beyond {MAX_FLAT_LINES} lines while splicing includes",
+                help="Add include guards or set `\"include_mode\": \"once\"` in `bundle.json`",
+            )
+            return None
+        return out
+
+    def on_include(target: str, at: SourceLine) -> list[SourceLine] | None:
+        site = site_of(at)
+        if site is None:
             return None  # reported while building the graph
         if include_once and site.resolved in seen:
             return []
@@ -95,22 +129,19 @@ def flatten_stage(
             # lines are not repeated.
             return []
         seen.add(site.resolved)
-        if site.resolved not in included:
-            included.append(site.resolved)
-        if budget[0] <= 0:
-            return None
-        out = load(site.resolved)
-        if budget[0] <= 0:
-            diags.emit(
-                "EP205",
-                site.span,
-                f"Program `{entry}` grows beyond {MAX_FLAT_LINES} lines while splicing includes",
-                help="Add include guards or set `\"include_mode\": \"once\"` in `bundle.json`",
-            )
-            return None
-        return out
+        return splice(site)
 
-    pp = Preprocessor(defines, diags, mode="glsl", include=on_include)
+    def on_skipped_include(target: str, at: SourceLine) -> list[SourceLine] | None:
+        # An include on an inactive line: only its conditional directives can matter (Iris splices
+        # it all the same), and they matter only when some file it reaches is unbalanced.
+        site = site_of(at)
+        if site is None or graph.conditionals_balanced(site.resolved):
+            return None
+        if include_once and site.resolved in seen:
+            return None
+        return splice(site)
+
+    pp = Preprocessor(defines, diags, mode="glsl", include=on_include, skipped_include=on_skipped_include)
     result = pp.process(load(entry))
 
     version, profile = 110, None

@@ -2,8 +2,10 @@
 
 Detection is textual, as in Iris: a line whose trimmed text starts with ``#include`` is an include even
 inside an inactive ``#if`` branch or a block comment, so the graph (and change invalidation) is a
-superset of what any one option combination uses. Flattening (``flatten.py``) splices only *active*
-includes. networkx stays inside this module: callers get plain types.
+superset of what any one option combination uses. Flattening (``flatten.py``) splices active
+includes, and inactive ones only where the file's conditionals reach outside it
+(:meth:`IncludeGraph.conditionals_balanced`). networkx stays inside this module: callers get plain
+types.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import networkx as nx
 
 from ..core.diagnostics import Diagnostics, Span
 from ..pack import PackPathError, normalize
+from .cpp import conditionals_balanced
 
 ROOT = "shaders"
 ENGINE_PREFIX = "engine:"
@@ -118,11 +121,18 @@ class FileNode:
     includes: list[IncludeSite] = field(default_factory=list)
     _sites: dict[int, IncludeSite] | None = None
     _guard: str | None | bool = False  # False: not computed yet
+    _balanced: bool | None = None  # None: not computed yet
 
     def site_at(self, line: int) -> IncludeSite | None:
         if self._sites is None:
             self._sites = {s.line: s for s in self.includes}
         return self._sites.get(line)
+
+    def balanced(self) -> bool:
+        """Whether this file's own conditional directives close exactly what they open."""
+        if self._balanced is None:
+            self._balanced = conditionals_balanced(self.lines)
+        return self._balanced
 
     def guard(self) -> str | None:
         """The include-guard macro when the whole file is ``#ifndef G / #define G … #endif``.
@@ -163,6 +173,7 @@ class IncludeGraph:
         self.graph = nx.DiGraph()
         self.nodes: dict[str, FileNode] = {}
         self.cycles: list[list[str]] = []
+        self._balanced: dict[str, bool] = {}
 
     # -- construction -------------------------------------------------------------------------
     @classmethod
@@ -301,6 +312,19 @@ class IncludeGraph:
     def guard_of(self, path: str) -> str | None:
         node = self.nodes.get(path)
         return node.guard() if node is not None else None
+
+    def conditionals_balanced(self, path: str) -> bool:
+        """Whether ``path`` and every file it reaches balance their own conditionals.
+
+        Such a file spliced on an inactive line changes nothing (all its lines stay inactive and the
+        stack of open conditionals is the same after it), so the flattener need not splice it there.
+        A file missing from the graph counts as balanced: it cannot be spliced anyway.
+        """
+        if path not in self._balanced:
+            self._balanced[path] = all(
+                self.nodes[p].balanced() for p in self.closure(path) if p in self.nodes
+            )
+        return self._balanced[path]
 
     def closure(self, path: str) -> set[str]:
         """Every file reachable from ``path`` (including itself)."""

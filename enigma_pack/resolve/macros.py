@@ -53,6 +53,10 @@ def standard_macros() -> dict[str, str]:
         "MC_RENDER_QUALITY": "1.0",
         "MC_SHADOW_QUALITY": "1.0",
         "MC_HAND_DEPTH": "0.125",
+        # Iris always binds the atlas's normal and specular maps (defaults where the resource pack
+        # has none) and says so to every program; packs declare their PBR varyings under these.
+        "MC_NORMAL_MAP": "",
+        "MC_SPECULAR_MAP": "",
         "PPT_NONE": "0",
         "PPT_RAIN": "1",
         "PPT_SNOW": "2",

@@ -196,23 +196,28 @@ EP192:
   fix: Guard the division (`STEPS > 0 && 64 / STEPS > 4`).
 EP193:
   name: conditional-without-if
-  severity: error
+  severity: warning
   summary: '`#elif`, `#else` or `#endif` without a matching `#if`'
-  what: A conditional directive appears where no `#if`, `#ifdef` or `#ifndef` is open.
-  why: The directive is ignored; the lines around it are probably not in the branch that was intended.
+  what: A conditional directive appears where no `#if`, `#ifdef` or `#ifndef` is open. In a program the count spans includes, so an included file's `#endif` that closes an `#if` of the file including it is not this problem; this is a closer with nothing to close anywhere in the program, or in the properties file.
+  why: Iris ignores such a directive and goes on, and enigma-pack does the same, so the pack builds; but the lines around it are probably not in the branch that was intended, and a stricter preprocessor or a later edit that adds the missing `#if` changes what is compiled.
   example: |
+    // shaders/lib/common.glsl, included by programs that open no conditional before it
+    float luma(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
     #endif
-  fix: Remove the directive or add the `#if` it belongs to.
+  fix: Remove the stray directive, or add the `#if` it was meant to close.
 EP194:
   name: unterminated-conditional
-  severity: error
+  severity: warning
   summary: An `#if` is never closed
-  what: The input ends while an `#if`, `#ifdef` or `#ifndef` is still open.
-  why: The GLSL compiler rejects the program; the conditional's state extends to the end of input.
+  what: The input ends while an `#if`, `#ifdef` or `#ifndef` is still open. For a program the input is the whole program with its includes spliced in (a conditional may close in another file); for a properties file (`shaders.properties`, `block.properties`, `item.properties`, `entity.properties`, …) it is that file.
+  why: Iris's preprocessors close an open conditional at the end of input, as if `#endif` were the last line, so the lines of the branch that was being taken are kept and the others dropped; enigma-pack gives the same outcome and the pack builds. A missing `#endif` is still usually a mistake, and a real C preprocessor rejects it.
   example: |
-    #ifdef BLOOM
-    vec3 bloom(vec3 c) { return c; }
-  fix: Add the missing `#endif`.
+    # block.properties
+    #if MC_VERSION >= 11300
+    block.10=minecraft:grass_block
+    #else
+    block.10=minecraft:grass
+  fix: Add the missing `#endif` where the conditional should end.
 EP195:
   name: conditional-after-else
   severity: error

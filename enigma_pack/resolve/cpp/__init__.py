@@ -19,6 +19,11 @@ Only directive lines and ``#if`` expressions go through lark (``grammars/ppline.
 ``grammars/ppexpr.lark``, both cached by text); ordinary text is scanned with compiled regexes, and a
 line is tokenized only when it names a macro or holds a comment that can change the comment state.
 
+Conditionals span includes, as in Iris (which splices every ``#include`` first): one stack of open
+conditionals serves the whole run, and an ``#include`` on an inactive line can still be spliced so
+its conditional directives count (see :mod:`.engine`). A stray ``#elif``/``#else``/``#endif`` is
+ignored and a conditional open at the end of input is closed there, each with a warning.
+
 Macro expansion follows the C rules: arguments are fully expanded before substitution (except
 operands of ``#`` and ``##``), the result is rescanned together with the rest of the line, and each
 token carries the set of macro names that produced it (a "hide set"), so a macro never expands
@@ -33,7 +38,7 @@ Modules: :mod:`.tokens` (lexing and comment scanning), :mod:`.directives` (direc
 
 from __future__ import annotations
 
-from .directives import DirectiveLine, parse_directive
+from .directives import DirectiveLine, conditionals_balanced, parse_directive
 from .directives import _ppline_parser as _ppline_parser  # grammar loaders: tests/test_grammars.py
 from .engine import Preprocessor, PreprocessResult
 from .ifexpr import _ppexpr_parser as _ppexpr_parser
@@ -44,5 +49,6 @@ __all__ = [
     "Macro",
     "PreprocessResult",
     "Preprocessor",
+    "conditionals_balanced",
     "parse_directive",
 ]

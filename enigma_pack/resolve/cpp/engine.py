@@ -4,6 +4,15 @@
 owns a :class:`~.macros.MacroTable` for definitions and expansion and calls the include callback for
 ``#include``. Its result is a :class:`PreprocessResult`: active lines with origins and their
 expanded text.
+
+Conditionals follow Iris, which splices every ``#include`` before it preprocesses the program once:
+the stack of open conditionals is one stack for the whole run, so an included file's ``#endif`` may
+close an ``#if`` of its includer (and an ``#if`` may open in one file and close in another). An
+``#include`` on an inactive line is handed to the ``skipped_include`` callback, whose lines are spliced
+inactive: their conditional directives still count, as they do in Iris. What has nothing to close
+or is never closed is tolerated as Iris's preprocessors tolerate it, with a warning: a stray
+``#elif``/``#else``/``#endif`` is ignored (EP193), and a conditional still open at the end of input is
+closed there (EP194), so the lines of the branch taken so far are kept.
 """
 
 from __future__ import annotations
@@ -43,11 +52,14 @@ class PreprocessResult:
 
 @dataclass(slots=True)
 class _Cond:
+    word: str
     opener: Span
     parent_active: bool
     taking: bool
     taken: bool
     seen_else: bool = False
+    #: The directive that opened the current branch (`#elif`/`#else`), None while in the first one.
+    branch: tuple[str, Span] | None = None
 
 
 class Preprocessor:
@@ -61,6 +73,10 @@ class Preprocessor:
         include: Called for an active ``#include`` with the target (quotes or angle brackets
             removed) and the directive line; returns the lines to splice in, or None when the
             include failed and the callback already reported it.
+        skipped_include: Called the same way for an ``#include`` on an inactive line (glsl mode);
+            the lines it returns are spliced with the conditional state as it stands, so they start
+            inactive but their conditional directives count (None or ``[]``: nothing to splice).
+            Without it, an inactive ``#include`` is dropped.
         max_expansion_depth: Deepest macro nesting allowed before EP133.
 
     The macro table survives :meth:`process`, so a header can be processed before a program.
@@ -73,6 +89,7 @@ class Preprocessor:
         *,
         mode: str = "glsl",
         include: IncludeFn | None = None,
+        skipped_include: IncludeFn | None = None,
         max_expansion_depth: int = 64,
     ) -> None:
         if mode not in MODES:
@@ -80,6 +97,7 @@ class Preprocessor:
         self.diags = diags
         self.mode = mode
         self.include = include
+        self.skipped_include = skipped_include
         self._glsl = mode == "glsl"
         self._table = MacroTable(diags, glsl=self._glsl, max_expansion_depth=max_expansion_depth)
         self._reset_run()
@@ -110,11 +128,7 @@ class Preprocessor:
         self._reset_run()
         self._table.version = None
         self._process(lines, 0)
-        for cond in self._conds:
-            self.diags.emit(
-                "EP194", cond.opener, "Unterminated conditional: no `#endif` before the end of input",
-                help="Add the missing `#endif`",
-            )
+        self._close_unterminated()
         result = PreprocessResult(
             lines=self._out_lines,
             expanded=self._out_expanded,
@@ -217,6 +231,8 @@ class Preprocessor:
             self._conditional(word, clean, clean[word_match.end():].strip(), span)
             return open_comment
         if not self._on:
+            if word == "include" and self.skipped_include is not None:
+                self._skipped_include(group, clean[word_match.end():].strip(), depth)
             return open_comment
         handler = _HANDLERS.get(word)
         if (
@@ -231,6 +247,23 @@ class Preprocessor:
 
     # ---------------------------------------------------------------------------- conditionals
 
+    def _close_unterminated(self) -> None:
+        """EP194 for each conditional still open at the end of input; Iris closes them there."""
+        where = "program (includes spliced)" if self._glsl else "file"
+        for cond in self._conds:
+            branch = f"`#{cond.branch[0]}` at {cond.branch[1]}" if cond.branch else f"`#{cond.word}`"
+            taken, kept = ("taken", "kept") if cond.taking else ("not taken", "dropped")
+            self.diags.emit(
+                "EP194", cond.opener,
+                f"`#{cond.word}` is never closed: no `#endif` before the end of the {where}; "
+                "Iris closes it at the end of input",
+                help="Add the missing `#endif` where the conditional should end",
+                notes=[(
+                    f"The branch open at the end (from {branch}) is {taken}: its lines up to the end "
+                    f"are {kept}, as if `#endif` were the last line"
+                )],
+            )
+
     def _set_on(self) -> None:
         self._on = not self._conds or self._conds[-1].taking
 
@@ -240,13 +273,16 @@ class Preprocessor:
             value = False
             if parent:
                 value = self._eval_if(rest, span) if word == "if" else self._eval_ifdef(word, clean, span)
-            self._conds.append(_Cond(span, parent, parent and value, parent and value))
+            self._conds.append(_Cond(word, span, parent, parent and value, parent and value))
             self._set_on()
             return
         if not self._conds:
+            scope = "program, includes counted" if self._glsl else "file"
             self.diags.emit(
-                "EP193", span, f"`#{word}` without a matching `#if`",
-                help=f"Remove the `#{word}` or add the `#if` it belongs to",
+                "EP193", span,
+                f"`#{word}` without a matching `#if` (none is open at this point of the {scope}); "
+                "it is ignored, as Iris ignores it",
+                help=f"Remove the `#{word}`, or add the `#if` it belongs to",
             )
             return
         cond = self._conds[-1]
@@ -256,6 +292,7 @@ class Preprocessor:
             self._conds.pop()
             self._set_on()
             return
+        cond.branch = (word, span)
         if cond.seen_else:
             self.diags.emit(
                 "EP195", span, f"`#{word}` after `#else`",
@@ -362,10 +399,17 @@ class Preprocessor:
         self._table.check_reserved(parsed.name, span, "undef")
         self._table.undefine(parsed.name)
 
+    def _skipped_include(self, group: list[SourceLine], rest: str, depth: int) -> None:
+        """Splice an inactive ``#include`` (silently: its line is not compiled, only its conditionals count)."""
+        target = _include_target(rest)
+        if not target or depth >= _MAX_INCLUDE_DEPTH or self.skipped_include is None:
+            return
+        included = self.skipped_include(target, group[0])
+        if included:
+            self._process(included, depth + 1)
+
     def _do_include(self, group, clean, rest, span, depth) -> None:
-        target = rest
-        if len(target) >= 2 and (target[0], target[-1]) in (('"', '"'), ("<", ">")):
-            target = target[1:-1].strip()
+        target = _include_target(rest)
         if not target:
             self.diags.emit(
                 "EP137", span, "`#include` needs a file name", help='Write `#include "path/to/file.glsl"`'
@@ -435,6 +479,13 @@ class Preprocessor:
             "EP128", span, f"Unknown preprocessor directive `#{word}`; the line is dropped",
             help=f"Use `#{close[0]}`, the closest directive" if close else "Make the line a comment",
         )
+
+
+def _include_target(rest: str) -> str:
+    """The file an ``#include`` names: its operand without the quotes or angle brackets."""
+    if len(rest) >= 2 and (rest[0], rest[-1]) in (('"', '"'), ("<", ">")):
+        return rest[1:-1].strip()
+    return rest
 
 
 _HANDLERS: dict[str, Callable] = {

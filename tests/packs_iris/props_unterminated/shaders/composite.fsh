@@ -1,0 +1,8 @@
+#version 330 core
+uniform sampler2D colortex0;
+in vec2 texcoord;
+/* RENDERTARGETS: 0 */
+layout(location = 0) out vec4 out0;
+void main() {
+    out0 = texture(colortex0, texcoord);
+}

@@ -1,0 +1,2 @@
+float half_() { return 0.5; }
+#endif
