@@ -6,7 +6,8 @@ camera position that was subtracted. :func:`build_scene_meshes` builds every geo
 
 * the terrain layers from the world's blocks (:mod:`enigma_runtime.terrain`), grouped into culling
   regions of 4 × 4 chunks;
-* the sky sphere, sun and moon, clouds and rain (:mod:`enigma_runtime.sky`).
+* the sky dome (with vanilla's sky colours as vertex colour, and the stars at night), sun and moon,
+  clouds and rain (:mod:`enigma_runtime.sky`).
 
 The vertex record and the :class:`Mesh`/:class:`Region` types are in :mod:`enigma_runtime.vertices`
 and re-exported here. :func:`visible_regions` culls a mesh's regions against a view frustum.
@@ -14,7 +15,7 @@ and re-exported here. :func:`visible_regions` culls a mesh's regions against a v
 
 from __future__ import annotations
 
-from typing import Callable, Mapping
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
@@ -63,7 +64,7 @@ def build_scene_meshes(
         scene: The scene; its world is generated (and cached) from ``scene.world``.
         block_id: Material ID for a block name and states (``-1`` when unmapped), stamped into
             ``mc_Entity.x`` of terrain vertices.
-        sun_path_rotation: The pack's ``sunPathRotation`` in degrees, for the sun and moon quads.
+        sun_path_rotation: The pack's ``sunPathRotation`` in degrees, for the sun, moon and stars.
 
     Returns:
         ``{geometry: Mesh}`` for every name in :data:`GEOMETRIES`; ``weather`` is empty without rain.
@@ -71,8 +72,8 @@ def build_scene_meshes(
     world = generate_world(scene.world)
     camera = np.asarray(scene.camera.position, dtype=np.float64)
     meshes = build_terrain_meshes(world, block_id, tuple(camera))
-    meshes["sky"] = sky_mesh(0.5 * scene.camera.far)
-    meshes["sky_textured"] = celestial_mesh(scene.time_ticks, sun_path_rotation, scene.camera.far)
+    meshes["sky"] = sky_mesh(scene, sun_path_rotation)
+    meshes["sky_textured"] = celestial_mesh(scene.time_ticks, sun_path_rotation, scene.camera.far, scene.rain)
     meshes["clouds"] = cloud_mesh(scene, camera)
     meshes["weather"] = rain_mesh(scene, world, camera)
     for name in ("sky", "sky_textured"):

@@ -31,6 +31,7 @@ from .binding import read_side
 from .programs import CompiledProgram
 from .regions import camera_world_to_clip
 from .state_cache import layout_for_geometry
+from .uploads import FULLSCREEN_VERTEX_COUNT
 from .uniforms import pass_uniforms, translation
 
 __all__ = [
@@ -324,7 +325,7 @@ def run_fullscreen(pipe, index: int, spec: dict, frame, gpu: dict) -> None:
     overlay, _ = pass_uniforms(frame, spec)
     apply_uniforms(pipe, cp, frame, overlay)
     pipe.binder.bind(index, cp, spec, pipe.progress.latest)
-    state.vertex_array(pipe.resources.fullscreen_buffer()).render(moderngl.TRIANGLES, vertices=3)
+    state.vertex_array(pipe.resources.fullscreen_buffer()).render(moderngl.TRIANGLES, vertices=FULLSCREEN_VERTEX_COUNT)
     _mark_written(pipe, colors)
     if final:
         pipe.progress.final_done = True

@@ -1,12 +1,24 @@
-"""Turn a scene's sky, time of day and weather into meshes: the sky sphere, sun and moon quads, clouds and rain.
+"""Turn a scene's sky, time of day and weather into meshes: the sky dome, stars, sun and moon quads, clouds and rain.
 
 Each is built in player space around the scene camera (:mod:`enigma_runtime.vertices`), with
 ``mc_Entity`` -1 and one region; clouds follow the world's noise and grow with rain, and rain streaks
 fill the columns around the camera while it rains.
+
+The sky carries what vanilla Minecraft feeds ``gbuffers_skybasic`` as vertex colour, so a pack that
+outputs ``gl_Color`` there sees the game's sky (:func:`sky_dome_colors`): the sky colour overhead
+fading into the fog colour towards the horizon (vanilla's sky disc hangs 16 blocks above the eye and
+is fogged over the render distance), the fog colour below the horizon, and at sunrise and sunset the
+orange glow vanilla draws as a fan on the sun's side (:func:`sunrise_glow`). The sky pass draws
+without blending, so the glow is composited into the dome's colours here, as vanilla's alpha blend
+would; at night the stars (small quads turning with the sun's path, :func:`star_brightness`) are
+added onto the dome colour behind them, as vanilla's additive blend would. Sky and fog colours come
+from :func:`enigma_runtime.uniforms.sky_colors`, the one definition the uniforms use too. The sun and
+moon quads carry vanilla's colour: white, fading out with rain.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -14,18 +26,179 @@ import numpy as np
 from . import world as _world
 from .atlas import TILES
 from .scene import Scene, sun_direction
+from .uniforms import celestial, sky_colors
 from .vertices import CUBE, Mesh, empty_mesh, plain_mesh, quad, uv_in_tiles
 from .world import FACE_NORMALS, World
 
-__all__ = ["celestial_mesh", "cloud_mesh", "rain_mesh", "sky_mesh"]
+__all__ = [
+    "SKY_DISC_HEIGHT",
+    "celestial_mesh",
+    "cloud_mesh",
+    "rain_mesh",
+    "sky_dome_colors",
+    "sky_mesh",
+    "star_brightness",
+    "sunrise_glow",
+]
+
+#: Height of vanilla's sky disc above the eye: overhead it is barely fogged, near the horizon
+#: (where it lies beyond the render distance) it is the fog colour.
+SKY_DISC_HEIGHT = 16.0
+
+# Latitude rings of the dome, in degrees: sparse below the horizon (the fog colour only), dense
+# just above it, where the fog fade and the sunrise glow change fastest.
+_DOME_LATITUDES = np.concatenate([[-90.0, -60.0, -30.0, -10.0, -3.0], 90.0 * (np.arange(17) / 16.0) ** 2])
+_DOME_SLICES = 48
+
+# The sunrise glow fan (vanilla's geometry, in blocks): its opaque centre sits on the horizon 100
+# blocks towards the sun's side; its transparent rim is a ring of radius 120 around the eye, raised
+# by 40 × the glow's opacity on the sun's side and lowered opposite.
+_GLOW_CENTRE, _GLOW_RING, _GLOW_RISE, _GLOW_SEGMENTS = 100.0, 120.0, 40.0, 16
+
+_STAR_COUNT = 1500
+_STAR_SEED = 0x5EED
 
 
-def sky_mesh(radius: float, stacks: int = 16, slices: int = 32) -> Mesh:
-    """A UV sphere around the camera, facing inwards; vertex colour white (packs colour the sky)."""
-    lat = np.linspace(-math.pi / 2.0, math.pi / 2.0, stacks + 1)
-    lon = np.linspace(0.0, 2.0 * math.pi, slices + 1)
+def sunrise_glow(sky_angle: float) -> tuple[float, float, float, float] | None:
+    """The colour and opacity at the centre of vanilla's sunrise/sunset glow, or None without one.
+
+    The glow shows while the sun's height (the sine of its elevation) is within 0.4 of the horizon;
+    it turns from red (sun below) to yellow (sun above), and is most opaque with the sun on the
+    horizon.
+
+    Examples:
+        >>> sunrise_glow(0.0) is None           # noon
+        True
+        >>> r, g, b, a = sunrise_glow(0.25)     # the sun on the horizon at sunset
+        >>> round(r, 3), round(g, 3), round(b, 3), round(a, 3)
+        (0.85, 0.375, 0.2, 1.0)
+    """
+    height = math.cos(sky_angle * 2.0 * math.pi)
+    if abs(height) > 0.4:
+        return None
+    t = height / 0.8 + 0.5  # 0 with the sun 0.4 below the horizon, 1 with it 0.4 above
+    alpha = (1.0 - 0.99 * (1.0 - math.sin(t * math.pi))) ** 2
+    return (0.7 + 0.3 * t, 0.2 + 0.7 * t * t, 0.2, alpha)
+
+
+def star_brightness(sky_angle: float, rain: float = 0.0) -> float:
+    """Vanilla's star brightness: 0 by day, rising through dusk to 0.5 at night, dimmed by rain.
+
+    Examples:
+        >>> star_brightness(0.0), star_brightness(0.5)
+        (0.0, 0.5)
+    """
+    s = min(1.0, max(0.0, 1.0 - (math.cos(sky_angle * 2.0 * math.pi) * 2.0 + 0.25)))
+    return s * s * 0.5 * (1.0 - min(1.0, max(0.0, rain)))
+
+
+def _glow_fan(side: float, alpha: float) -> np.ndarray:
+    """The glow fan's triangles ``(16, 3, 3)`` (centre first), on the east (``side`` 1) or west (-1)."""
+    theta = np.linspace(0.0, 2.0 * math.pi, _GLOW_SEGMENTS + 1)
+    ring = np.stack([_GLOW_RING * side * np.cos(theta), _GLOW_RISE * alpha * np.cos(theta),
+                     _GLOW_RING * np.sin(theta)], axis=-1)
+    centre = np.broadcast_to([_GLOW_CENTRE * side, 0.0, 0.0], (_GLOW_SEGMENTS, 3))
+    return np.stack([centre, ring[:-1], ring[1:]], axis=1)
+
+
+def _fan_weight(dirs: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """Per direction ``(n, 3)``, the weight of the fan's centre vertex where the ray from the eye
+    first meets the fan (its interpolated share of the centre's opacity), 0 where it misses."""
+    v0 = tris[:, 0]
+    e1, e2 = tris[:, 1] - v0, tris[:, 2] - v0
+    p = np.cross(dirs[:, None, :], e2[None])
+    det = np.einsum("nkj,kj->nk", p, e1)
+    ok = np.abs(det) > 1e-9
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    s = -v0  # the eye relative to each triangle's first vertex
+    u = np.einsum("nkj,kj->nk", p, s) * inv
+    q = np.cross(s, e1)
+    v = (dirs @ q.T) * inv
+    t = np.einsum("kj,kj->k", e2, q)[None] * inv
+    hit = ok & (u >= 0.0) & (v >= 0.0) & (u + v <= 1.0) & (t > 0.0)
+    first = np.argmin(np.where(hit, t, np.inf), axis=1)
+    rows = np.arange(len(dirs))
+    weight = 1.0 - u[rows, first] - v[rows, first]
+    return np.where(hit[rows, first], np.clip(weight, 0.0, 1.0), 0.0)
+
+
+def sky_dome_colors(directions: np.ndarray, world_time: float, rain: float = 0.0, far: float = 256.0) -> np.ndarray:
+    """Vanilla's sky colour ``(n, 4)`` in the player-space ``directions`` ``(n, 3)`` from the eye.
+
+    Args:
+        directions: View directions (any length but zero).
+        world_time: Time of day in ticks (``worldTime``).
+        rain: Rain strength 0..1.
+        far: The render distance in blocks (the sky disc is fogged over it).
+
+    Returns:
+        RGBA, alpha 1: ``skyColor`` mixed towards ``fogColor`` by a smoothstep of
+        ``SKY_DISC_HEIGHT / (far * elevation sine)`` (all fog at and below the horizon), then the
+        sunrise glow blended over by its interpolated opacity where its fan covers the direction.
+    """
+    d = np.asarray(directions, dtype=np.float64)
+    d = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+    sky, fog = (np.asarray(c, dtype=np.float64) for c in sky_colors(world_time, rain))
+    up = d[:, 1]
+    x = np.clip(SKY_DISC_HEIGHT / (max(far, 1e-6) * np.maximum(up, 1e-12)), 0.0, 1.0)
+    fade = np.where(up > 0.0, x * x * (3.0 - 2.0 * x), 1.0)
+    rgb = sky + (fog - sky) * fade[:, None]
+    sky_angle = celestial(world_time).sky_angle
+    glow = sunrise_glow(sky_angle)
+    if glow is not None:
+        # The fan lies on the side the sun is on: east (+X) in the morning, west in the evening.
+        side = 1.0 if math.sin(sky_angle * 2.0 * math.pi) < 0.0 else -1.0
+        # The fan never rises above 40 blocks in 100 from the eye: only low directions can meet it.
+        low = np.abs(up) < 0.4
+        weight = np.zeros(len(d))
+        weight[low] = glow[3] * _fan_weight(d[low], _glow_fan(side, glow[3]))
+        rgb = rgb + (np.asarray(glow[:3]) - rgb) * weight[:, None]
+    return np.concatenate([rgb, np.ones((len(d), 1))], axis=1)
+
+
+@functools.lru_cache(maxsize=1)
+def _star_field() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fixed star directions ``(n, 3)`` (uniform over the sphere), half-sizes (at distance 1) and spins."""
+    rng = np.random.default_rng(_STAR_SEED)
+    dirs = rng.normal(size=(_STAR_COUNT, 3))
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    return dirs, (0.15 + 0.1 * rng.random(_STAR_COUNT)) / 100.0, rng.random(_STAR_COUNT) * 2.0 * math.pi
+
+
+def _star_quads(radius: float, world_time: float, sun_path_rotation: float):
+    """Corners ``(n, 4, 3)`` on the sphere of ``radius``, normals and tangents of the stars now."""
+    cel = celestial(world_time, sun_path_rotation)
+    # The stars turn with the sun: their frame maps x to the path's axis and y to the sun.
+    frame = np.stack([cel.path_axis, cel.sun, np.cross(cel.path_axis, cel.sun)], axis=1)
+    base, half, spin = _star_field()
+    dirs = base @ frame.T
+    ref = np.where(np.abs(dirs[:, 1:2]) < 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
+    a = np.cross(ref, dirs)
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    b = np.cross(dirs, a)
+    c, s = np.cos(spin)[:, None], np.sin(spin)[:, None]
+    right = (a * c + b * s) * (half * radius)[:, None]
+    up = (b * c - a * s) * (half * radius)[:, None]
+    centre = dirs * radius
+    # Seen from the eye (normal -dir): BL, BR, TR, TL counter-clockwise.
+    corners = np.stack([centre - right - up, centre + right - up, centre + right + up, centre - right + up], axis=1)
+    corners *= radius / np.linalg.norm(corners, axis=2, keepdims=True)
+    tangents = right / np.linalg.norm(right, axis=1, keepdims=True)
+    return corners, -dirs, tangents
+
+
+def sky_mesh(scene: Scene, sun_path_rotation: float = 0.0) -> Mesh:
+    """The sky dome around the camera (radius half the far plane), facing inwards, and the stars.
+
+    Vertex colours are vanilla's sky (:func:`sky_dome_colors`) for the scene's time and rain; stars
+    (present while :func:`star_brightness` is above 0) follow the dome's quads in the index buffer.
+    """
+    radius = 0.5 * scene.camera.far
+    world_time = scene.time_ticks % 24000
+    lat = np.radians(_DOME_LATITUDES)
+    lon = np.linspace(0.0, 2.0 * math.pi, _DOME_SLICES + 1)
     la0, lo0 = np.meshgrid(lat[:-1], lon[:-1], indexing="ij")
-    la1, lo1 = la0 + (lat[1] - lat[0]), lo0 + (lon[1] - lon[0])
+    la1, lo1 = np.meshgrid(lat[1:], lon[1:], indexing="ij")
 
     def point(la, lo):
         return np.stack([np.cos(la) * np.cos(lo), np.sin(la), np.cos(la) * np.sin(lo)], axis=-1)
@@ -42,12 +215,26 @@ def sky_mesh(radius: float, stacks: int = 16, slices: int = 32) -> Mesh:
     bad = np.linalg.norm(corners[:, 1] - corners[:, 0], axis=1) < 1e-9
     edge = corners[bad, 2] - corners[bad, 3]
     tangents[bad] = edge / np.linalg.norm(edge, axis=1, keepdims=True)
+    corners = corners * radius
+    brightness = star_brightness(celestial(world_time).sky_angle, scene.rain)
+    if brightness > 0.0:
+        star_corners, star_normals, star_tangents = _star_quads(radius, world_time, sun_path_rotation)
+        corners = np.concatenate([corners, star_corners])
+        normals = np.concatenate([normals, star_normals])
+        tangents = np.concatenate([tangents, star_tangents])
+    colour = sky_dome_colors(corners.reshape(-1, 3), world_time, scene.rain, scene.camera.far).reshape(-1, 4, 4)
+    if brightness > 0.0:
+        # Stars add onto the sky behind them, as vanilla's additive blend does.
+        colour[-_STAR_COUNT:, :, :3] = np.minimum(colour[-_STAR_COUNT:, :, :3] + brightness, 1.0)
     uv, _ = uv_in_tiles(np.full(len(corners), TILES["white"]), np.full((4, 2), 0.5))
-    colour = np.ones((len(corners), 4, 4))
-    return plain_mesh(corners * radius, normals, tangents, uv, colour)
+    return plain_mesh(corners, normals, tangents, uv, colour)
 
 
-def celestial_mesh(time_ticks: int, sun_path_rotation: float, far: float) -> Mesh:
+def celestial_mesh(time_ticks: int, sun_path_rotation: float, far: float, rain: float = 0.0) -> Mesh:
+    """The sun and moon quads (sun first), textured with the atlas's ``sun`` and ``moon`` tiles.
+
+    Vertex colour is vanilla's: white, with alpha ``1 - rain`` (the sky pass blends it away in rain).
+    """
     distance = min(100.0, 0.5 * far)
     sun = np.asarray(sun_direction(time_ticks, sun_path_rotation))
     phi = math.radians(sun_path_rotation)
@@ -60,7 +247,9 @@ def celestial_mesh(time_ticks: int, sun_path_rotation: float, far: float) -> Mes
     uv = np.stack([uv_in_tiles(np.array([TILES[q[4]]]), q[1])[0][0] for q in quads])
     normals = np.stack([q[2] for q in quads])
     tangents = np.stack([q[3] for q in quads])
-    return plain_mesh(corners, normals, tangents, uv, np.ones((2, 4, 4)))
+    colour = np.ones((2, 4, 4))
+    colour[..., 3] = 1.0 - min(1.0, max(0.0, rain))
+    return plain_mesh(corners, normals, tangents, uv, colour)
 
 
 _CLOUD_CELL = 12.0

@@ -3,7 +3,9 @@
 Values are computed once per frame (:func:`frame_uniforms`), overlaid per pass and per draw
 (:func:`pass_uniforms`), and written by name into every program that declares them
 (:class:`UniformWriter`). A program that declares a built-in name with another type gets the value
-converted when the component count matches, and is reported otherwise.
+converted when the component count matches, and is reported otherwise. What the built-in scene
+has no counterpart for (a player, held items, entities, thunder, biomes) is written as a fixed
+placeholder (:data:`FIXED_UNIFORMS`).
 
 Conventions: view space is right-handed with the camera at the origin looking
 down -Z; ``gbufferModelView`` is the camera rotation only (player space has world axes and the
@@ -22,7 +24,9 @@ from __future__ import annotations
 
 import ctypes
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 
@@ -32,6 +36,7 @@ from .context import proc_address_loader
 from .expr import EvalState, evaluate_all
 
 __all__ = [
+    "FIXED_UNIFORMS",
     "RENDER_STAGES",
     "FrameState",
     "FrameUniforms",
@@ -40,9 +45,9 @@ __all__ = [
     "daylight",
     "frame_uniforms",
     "pass_uniforms",
-    "sky_colors",
-    "shadow_matrices",
     "perspective_planes",
+    "shadow_matrices",
+    "sky_colors",
 ]
 
 _GL_LINEAR, _GL_EXP, _GL_EXP2 = 9729, 2048, 2049
@@ -255,6 +260,60 @@ def shadow_matrices(camera_position, cel: Celestial, shadow: dict) -> tuple[np.n
     return view, proj
 
 
+#: Uniforms the runtime writes as a fixed value because the built-in scene does not model what they
+#: describe (a player and their status, held items, entities, thunder, biomes, the wall clock):
+#: renders stay reproducible, and ``render --inputs`` lists them (:mod:`enigma_runtime.inputs`).
+FIXED_UNIFORMS: Mapping[str, object] = MappingProxyType({
+    # A fixed date keeps renders reproducible (Iris reads the wall clock).
+    "currentDate": (2024, 6, 21),
+    "currentTime": (12, 0, 0),
+    "currentYearTime": (14817600, 16804800),
+    "thunderStrength": 0.0,
+    "biome": 1,
+    "biome_category": 5,
+    "biome_precipitation": 1,
+    "rainfall": 0.4,
+    "temperature": 0.8,
+    "lightningBoltPosition": (0.0, 0.0, 0.0, 0.0),
+    "blindness": 0.0,
+    "darknessFactor": 0.0,
+    "darknessLightFactor": 0.0,
+    "nightVision": 0.0,
+    "screenBrightness": 1.0,
+    "playerMood": 0.0,
+    "constantMood": 0.0,
+    "hideGUI": True,
+    "isRightHanded": True,
+    "is_sneaking": False,
+    "is_sprinting": False,
+    "is_hurt": False,
+    "is_invisible": False,
+    "is_burning": False,
+    "is_on_ground": True,
+    "isSpectator": False,
+    "currentPlayerHealth": 20.0,
+    "maxPlayerHealth": 20.0,
+    "currentPlayerHunger": 20.0,
+    "maxPlayerHunger": 20.0,
+    "currentPlayerArmor": 0.0,
+    "maxPlayerArmor": 20.0,
+    "currentPlayerAir": 300.0,
+    "maxPlayerAir": 300.0,
+    "entityColor": (0.0, 0.0, 0.0, 0.0),
+    "entityId": -1,
+    "blockEntityId": -1,
+    "currentRenderedItemId": -1,
+    "heldItemId": -1,
+    "heldItemId2": -1,
+    "heldBlockLightValue": 0,
+    "heldBlockLightValue2": 0,
+    "heldBlockLightColor": (0.0, 0.0, 0.0),
+    "heldBlockLightColor2": (0.0, 0.0, 0.0),
+    "currentSelectedBlockId": -1,
+    "currentSelectedBlockPos": (0.0, 0.0, 0.0),
+})
+
+
 # -- per-frame values -----------------------------------------------------------------------------
 
 
@@ -304,6 +363,10 @@ def _fog(far: float, eye_in_water: int, fog_color, rain: float) -> dict:
     if eye_in_water == 2:
         return {"fogMode": _GL_EXP, "fogStart": 0.0, "fogEnd": 2.0, "fogDensity": 2.0,
                 "fogColor": (0.6, 0.1, 0.0)}
+    if eye_in_water == 3:
+        # Inside powder snow vanilla's fog closes in to two blocks, pale blue-grey.
+        return {"fogMode": _GL_LINEAR, "fogStart": 0.0, "fogEnd": 2.0, "fogDensity": 0.5,
+                "fogColor": (0.623, 0.734, 0.785)}
     # Vanilla terrain fog: linear over the last tenth of the render distance (4..64 blocks),
     # pulled in by rain.
     band = min(64.0, max(4.0, far / 10.0)) * (1.0 + 2.0 * max(0.0, min(1.0, rain)))
@@ -410,10 +473,6 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
         "frameTime": _FRAME_TIME,
         "frameTimeCounter": frame_time_counter,
         "cloudTime": float(ticks),
-        # A fixed date keeps renders reproducible (Iris reads the wall clock).
-        "currentDate": (2024, 6, 21),
-        "currentTime": (12, 0, 0),
-        "currentYearTime": (14817600, 16804800),
         "sunAngle": cel.sun_angle,
         "shadowAngle": cel.shadow_angle,
         "sunPosition": view_dir(cel.sun),
@@ -422,7 +481,6 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
         "upPosition": view_dir(np.array([0.0, 1.0, 0.0])),
         "rainStrength": rain,
         "wetness": float(state.wetness),
-        "thunderStrength": 0.0,
         "skyColor": sky,
         "ambientLight": 0.0,
         "cloudHeight": float(getattr(getattr(scene, "world", None), "cloud_height", 192.0)),
@@ -431,60 +489,18 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
         "logicalHeightLimit": 384,
         "hasCeiling": False,
         "hasSkylight": True,
-        "biome": 1,
-        "biome_category": 5,
-        "biome_precipitation": 1,
-        "rainfall": 0.4,
-        "temperature": 0.8,
-        "lightningBoltPosition": (0.0, 0.0, 0.0, 0.0),
         "fogShape": 0,
         "isEyeInWater": eye_in_water,
         "eyeBrightness": brightness,
         "eyeBrightnessSmooth": brightness,
         "centerDepthSmooth": float(state.center_depth if state.center_depth is not None else 1.0),
-        "blindness": 0.0,
-        "darknessFactor": 0.0,
-        "darknessLightFactor": 0.0,
         # The End's sky flashes; the built-in world is the overworld, where they never happen.
         "endFlashIntensity": 0.0,
         "previousEndFlashIntensity": 0.0,
         "endFlashPosition": (0.0, 0.0, 0.0),
-        "nightVision": 0.0,
-        "screenBrightness": 1.0,
-        "playerMood": 0.0,
-        "constantMood": 0.0,
-        "hideGUI": True,
-        "isRightHanded": True,
-        "is_sneaking": False,
-        "is_sprinting": False,
-        "is_hurt": False,
-        "is_invisible": False,
-        "is_burning": False,
-        "is_on_ground": True,
-        "isSpectator": False,
-        "currentPlayerHealth": 20.0,
-        "maxPlayerHealth": 20.0,
-        "currentPlayerHunger": 20.0,
-        "maxPlayerHunger": 20.0,
-        "currentPlayerArmor": 0.0,
-        "maxPlayerArmor": 20.0,
-        "currentPlayerAir": 300.0,
-        "maxPlayerAir": 300.0,
         "pi": math.pi,
         "renderStage": 0,
         "blendFunc": (0, 0, 0, 0),
-        "entityColor": (0.0, 0.0, 0.0, 0.0),
-        "entityId": -1,
-        "blockEntityId": -1,
-        "currentRenderedItemId": -1,
-        "heldItemId": -1,
-        "heldItemId2": -1,
-        "heldBlockLightValue": 0,
-        "heldBlockLightValue2": 0,
-        "heldBlockLightColor": (0.0, 0.0, 0.0),
-        "heldBlockLightColor2": (0.0, 0.0, 0.0),
-        "currentSelectedBlockId": -1,
-        "currentSelectedBlockPos": (0.0, 0.0, 0.0),
         "currentColorSpace": 0,
         "dhNearPlane": near,
         "dhFarPlane": far,
@@ -492,6 +508,7 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
         "alphaTestRef": 0.0,
         "chunkOffset": (0.0, 0.0, 0.0),
     }
+    values.update(FIXED_UNIFORMS)
     values.update(_fog(far, eye_in_water, fog_color, rain))
     values.update(_custom_uniforms(manifest, values, state))
     state.previous_model_view, state.previous_projection, state.previous_camera = model_view, proj, cam_pos

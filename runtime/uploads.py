@@ -4,7 +4,7 @@ A scene's meshes are uploaded once (:meth:`SceneMeshes.upload`) and kept until a
 rendered. Vertex fields that are not 32 bits wide are converted to 32-bit ones, the only kinds
 moderngl's vertex formats name; :attr:`GpuMesh.fields` records the resulting layout, which
 :mod:`enigma_runtime.state_cache` matches against the layouts programs declare.
-:func:`fullscreen_vertices` is the one triangle a fullscreen pass draws.
+:func:`fullscreen_vertices` is the quad (two triangles) a fullscreen pass draws.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 
 from .vertices import VERTEX_DTYPE
 
-__all__ = ["GpuMesh", "SceneMeshes", "fullscreen_vertices", "mesh_layout", "upload_mesh"]
+__all__ = ["FULLSCREEN_VERTEX_COUNT", "GpuMesh", "SceneMeshes", "fullscreen_vertices", "mesh_layout", "upload_mesh"]
 
 
 @dataclass
@@ -90,10 +90,21 @@ class SceneMeshes:
                 gm.release()
 
 
+#: Vertices a fullscreen pass draws (two triangles of :func:`fullscreen_vertices`).
+FULLSCREEN_VERTEX_COUNT = 6
+
+
 def fullscreen_vertices() -> np.ndarray:
-    """The triangle a fullscreen pass draws: (0, 0), (2, 0), (0, 2), covering the unit square."""
-    v = np.zeros(3, VERTEX_DTYPE)
-    v["vaPosition"] = [(0.0, 0.0, 0.0), (2.0, 0.0, 0.0), (0.0, 2.0, 0.0)]
+    """The quad a fullscreen pass draws, as two triangles: the unit square, positions = texture coordinates.
+
+    A quad, as Iris draws, not one oversized triangle: packs rescale ``gl_Position`` in their
+    vertex shaders to draw a fullscreen pass into part of the screen (half-resolution volumetric
+    light: ``gl_Position.xy = (gl_Position.xy * 0.5 + 0.5) * 0.5 * 2.0 - 1.0``), and a rescaled
+    triangle covers only half of the part they meant.
+    """
+    v = np.zeros(FULLSCREEN_VERTEX_COUNT, VERTEX_DTYPE)
+    v["vaPosition"] = [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (1.0, 1.0, 0.0),
+                       (0.0, 0.0, 0.0), (1.0, 1.0, 0.0), (0.0, 1.0, 0.0)]
     v["vaUV0"] = v["vaPosition"][:, :2]
     v["vaColor"] = 1.0
     v["vaNormal"] = (0.0, 0.0, 1.0)

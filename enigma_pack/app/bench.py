@@ -38,7 +38,7 @@ from ..core.diagnostics import Diagnostics, Span
 from ..core.manifest import load
 from ..resolve.resolver import Selection
 from .imagediff import PIXEL_TOL, Tolerance, compare, psnr
-from .render import DEFAULT_SIZE, NO_GL_HELP, error_diagnostics, load_scene
+from .render import DEFAULT_SIZE, NO_GL_HELP, error_diagnostics, load_scene, presented
 
 __all__ = ["PIXEL_TOL", "BenchCase", "BenchFailure", "BenchOutcome", "BenchResult", "ImageError", "bench_pack",
            "contact_sheet", "image_error", "pack_profiles", "profile_label", "run_bench", "tradeoff_plot",
@@ -298,7 +298,7 @@ def _measure(pipe, scene, meshes, profile, frames: int, warmup: int) -> BenchCas
         for key, ms in (pipe.last_timings or {}).items():
             samples.setdefault(key, []).append(ms)
     passes = {key: statistics.median(v) for key, v in samples.items()}
-    return BenchCase(profile, scene.name, passes, statistics.median(walls), image)
+    return BenchCase(profile, scene.name, passes, statistics.median(walls), presented(image))
 
 
 # -- pictures ------------------------------------------------------------------------------------

@@ -1,6 +1,6 @@
 """The render service: a pack (or a built manifest), a scene and debug options turn into one frame — the
-image, the runtime's diagnostics, per-pass timings, target dumps, culling statistics — or the reason
-there is none (:class:`RenderFailure`).
+image, the runtime's diagnostics, per-pass timings, target dumps, culling statistics, the inputs the
+preview does not model — or the reason there is none (:class:`RenderFailure`).
 
 Nothing here prints or ends the process; ``enigma-pack render``, ``watch``, ``check`` and ``bench`` use
 it. Every failure a user can cause (a missing scene, a broken pack, a shader the driver rejects, no GL
@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from enigma_runtime.capture import write_png
 from enigma_runtime.context import ContextError, create_context
+from enigma_runtime.inputs import ProgramInputs, unmodelled_inputs
 from enigma_runtime.scene import Scene, SceneError
 from enigma_runtime.scene import load_scene as _runtime_load_scene
 
@@ -41,6 +42,7 @@ __all__ = [
     "error_diagnostics",
     "load_scene",
     "open_context",
+    "presented",
     "render_frame",
     "render_manifest",
     "render_pack",
@@ -74,6 +76,8 @@ class DebugOptions:
         check_finite: Stop at the first pass and float target holding NaN or Inf (EP444).
         regions: Draw the terrain culling boxes over the image.
         cull_camera: Cull terrain with the scene's ``cull_camera`` instead of its camera.
+        inputs: List, per program, the uniforms, samplers and attributes the runtime supplies only
+            as a stand-in (:mod:`enigma_runtime.inputs`).
     """
 
     frames: int = 1
@@ -82,6 +86,7 @@ class DebugOptions:
     check_finite: bool = False
     regions: bool = False
     cull_camera: bool = False
+    inputs: bool = False
 
 
 @dataclass
@@ -103,6 +108,7 @@ class RenderResult:
         timings: Per-pass GPU times as a table (``DebugOptions.timings``).
         cull_stats: Terrain culling statistics (``DebugOptions.regions``).
         dumps: ``(image count, contact sheet)`` of every target dump written.
+        inputs: The programs' unmodelled inputs (``DebugOptions.inputs``; only programs with any).
     """
 
     image: np.ndarray | None = None
@@ -118,6 +124,7 @@ class RenderResult:
     timings: Table | None = None
     cull_stats: CullStats | None = None
     dumps: list[tuple[int, Path]] = field(default_factory=list)
+    inputs: list[ProgramInputs] | None = None
 
     @property
     def ok(self) -> bool:
@@ -131,6 +138,14 @@ def load_scene(spec: str | None, diags: Diagnostics) -> Scene | None:
     except (SceneError, OSError, ValueError) as exc:
         diags.emit("EP439", Span(str(spec), 1, 1) if spec else None, f"Scene `{spec or 'default'}` cannot be loaded: {exc}")
     return None
+
+
+def presented(image: np.ndarray) -> np.ndarray:
+    """The frame as the game's window shows it: opaque. The window has no alpha, so what ``final``
+    writes there is never seen, and packs leave it at 0 (a PNG of that would be transparent)."""
+    out = image.copy()
+    out[..., 3] = 255
+    return out
 
 
 def error_diagnostics(exc) -> list[Diagnostic]:
@@ -174,6 +189,8 @@ def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int,
         if options.regions:
             image = debug.region_overlay(pipe, image)
             result.cull_stats = pipe.cull_stats()
+        if options.inputs:
+            result.inputs = unmodelled_inputs(pipe)
     except pipeline.PipelineError as exc:
         result.failure, result.error = RenderFailure.PIPELINE, exc
         result.error_diagnostics = error_diagnostics(exc)
@@ -184,7 +201,7 @@ def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int,
     finally:
         if pipe is not None:
             pipe.release()
-    result.image = image
+    result.image = presented(image)
     result.nonfinite = checker.finding if checker is not None else None
     result.dumps = [(len(d.images), d.sheet) for d in dumpers if d.sheet is not None]
     return result

@@ -19,11 +19,24 @@ from ..app.render import DebugOptions, RenderFailure, RenderResult, render_pack,
 from ..core.diagnostics import Diagnostics
 from .common import command, fail, output_format, report, selection, size_option
 
-__all__ = ["render", "show_debug"]
+__all__ = ["input_lines", "render", "show_debug"]
+
+
+def input_lines(programs) -> list[str]:
+    """``render --inputs`` as text: per program a header, then one aligned row per unmodelled input."""
+    lines: list[str] = ["inputs the preview does not model:"] if programs else []
+    for entry in programs:
+        passes = "" if list(entry.passes) == [entry.program] else f" (passes: {', '.join(entry.passes)})"
+        lines.append(f"{entry.program}{passes}")
+        rows = [(u.kind.value, u.type, u.name, f"{u.supply.value}: {u.value}" if u.value else u.supply.value)
+                for u in entry.inputs]
+        widths = [max(len(r[i]) for r in rows) for i in range(3)]
+        lines.extend("  " + "  ".join(c.ljust(w) for c, w in zip(r[:3], widths)) + "  " + r[3] for r in rows)
+    return lines
 
 
 def show_debug(result: RenderResult, debug: DebugOptions) -> None:
-    """Print what the debugging options found: the timings table, culling statistics, dumps."""
+    """Print what the debugging options found: the timings table, culling statistics, dumps, inputs."""
     out = console.stdout()
     if result.timings is not None:
         out.print(result.timings)
@@ -33,6 +46,8 @@ def show_debug(result: RenderResult, debug: DebugOptions) -> None:
                   + (" (culled by `cull_camera`)" if debug.cull_camera else ""), highlight=False)
     for count, sheet in result.dumps:
         out.print(f"[result.ok]dumped[/] {count} images → [result.path]{sheet}[/]", highlight=False)
+    for line in input_lines(result.inputs or []):
+        out.print(line, markup=False, highlight=False)
 
 
 @command("render")
@@ -60,13 +75,15 @@ def show_debug(result: RenderResult, debug: DebugOptions) -> None:
               help="Debug overlay: `regions` draws terrain culling boxes (green visible, red culled).")
 @click.option("--cull-camera", is_flag=True,
               help="Cull terrain with the scene's `cull_camera` instead of its camera.")
+@click.option("--inputs", "inputs", is_flag=True,
+              help="List, per program, the uniforms, samplers and attributes the preview does not model.")
 @click.option("--fullscreen", "fullscreen", type=click.Choice(["auto", "fragment", "compute"]), default="auto",
               show_default=True, help="Run eligible fullscreen passes as compute dispatches (auto: on NVIDIA only).")
 def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, ticks, fmt, frames, timings, dump_dir,
-           check_finite, debug_views, cull_camera, fullscreen) -> None:
+           check_finite, debug_views, cull_camera, inputs, fullscreen) -> None:
     fmt = output_format(fmt)
     pack = pack or default_pack()
-    debug = DebugOptions(frames, timings, dump_dir, check_finite, "regions" in debug_views, cull_camera)
+    debug = DebugOptions(frames, timings, dump_dir, check_finite, "regions" in debug_views, cull_camera, inputs)
     result = render_pack(pack, scene_spec, size=size, selection=selection(profile, defines, None, None),
                          ticks=ticks, debug=debug, fullscreen=fullscreen)
     if result.failure in (RenderFailure.NO_SCENE, RenderFailure.NO_CULL_CAMERA):
