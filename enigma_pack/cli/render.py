@@ -17,7 +17,7 @@ from .. import console
 from ..app.options import default_pack
 from ..app.render import DebugOptions, RenderFailure, RenderResult, render_pack, save_png
 from ..core.diagnostics import Diagnostics
-from .common import command, fail, output_format, report, selection, size_option
+from .common import WARNINGS_OPT, command, fail, output_format, report, selection, size_option
 
 __all__ = ["input_lines", "render", "show_debug"]
 
@@ -79,8 +79,9 @@ def show_debug(result: RenderResult, debug: DebugOptions) -> None:
               help="List, per program, the uniforms, samplers and attributes the preview does not model.")
 @click.option("--fullscreen", "fullscreen", type=click.Choice(["auto", "fragment", "compute"]), default="auto",
               show_default=True, help="Run eligible fullscreen passes as compute dispatches (auto: on NVIDIA only).")
+@WARNINGS_OPT
 def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, ticks, fmt, frames, timings, dump_dir,
-           check_finite, debug_views, cull_camera, inputs, fullscreen) -> None:
+           check_finite, debug_views, cull_camera, inputs, fullscreen, show_warnings) -> None:
     fmt = output_format(fmt)
     pack = pack or default_pack()
     debug = DebugOptions(frames, timings, dump_dir, check_finite, "regions" in debug_views, cull_camera, inputs)
@@ -88,7 +89,7 @@ def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, tic
                          ticks=ticks, debug=debug, fullscreen=fullscreen)
     if result.failure in (RenderFailure.NO_SCENE, RenderFailure.NO_CULL_CAMERA):
         fail(result.diagnostics, pack, fmt, result.failure.value)
-    report(result.build_diagnostics, pack, fmt)
+    report(result.build_diagnostics, pack, fmt, warnings=show_warnings)
     if result.failure is RenderFailure.BUILD:
         n = sum(1 for d in result.build_diagnostics if d.severity.value == "error")
         console.stderr().print(f"[diag.error]render failed[/]: the pack has {n} error{'s' if n != 1 else ''}")
@@ -96,7 +97,7 @@ def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, tic
     if result.failure is not None:
         fail(result.diagnostics, pack, fmt, result.failure.value)
     show_debug(result, debug)
-    report(result.diagnostics.sorted(), pack, fmt)
+    report(result.diagnostics.sorted(), pack, fmt, warnings=show_warnings)
     diags = Diagnostics()
     if not save_png(result.image, out, diags):
         fail(diags, pack, fmt, "no image written")
