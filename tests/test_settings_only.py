@@ -48,3 +48,13 @@ def test_build_prints_errors_and_a_count_of_warnings_unless_asked(make_pack, tmp
     assert loud.exit_code == 0 and "EP108" in loud.stderr and "not shown" not in loud.stderr
     machine = runner.invoke(main, ["build", str(pack), "-o", str(tmp_path / "c"), "--format", "json"])
     assert "EP108" in machine.stdout  # machine formats always carry every diagnostic
+
+
+@pytest.mark.gl
+def test_lint_agrees_a_settings_only_pack_renders(make_pack, gl):
+    from enigma_pack.lint.run import LintOptions, lint_pack
+
+    pack = make_pack({"shaders/shaders.properties": "sun=false\n"})
+    linted = lint_pack(pack, LintOptions(use_cache=False))
+    assert not linted.errors, [d.concise() for d in linted.errors]
+    assert linted.programs > 0  # the engine's programs were compiled

@@ -250,3 +250,15 @@ def test_render_result_carries_inputs_only_when_asked(gl):
     assert {u.name for u in final.inputs} == {"dhDepthTex0", "thunderStrength", "heldItemId", "inputsTestUnset",
                                               "at_velocity"}
     np.testing.assert_array_equal(plain.image, asked.image)
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", ["skycolor", "inputs"])
+def test_lint_and_render_agree_on_the_vanilla_fixtures(gl, name):
+    """What renders lints clean: no driver error on the prepared text the runtime compiled."""
+    from enigma_pack.lint.run import LintOptions, lint_pack
+
+    linted = lint_pack(PACKS / name, LintOptions(use_cache=False))
+    assert not [d for d in linted.diagnostics if d.severity.value == "error"], \
+        [d.concise() for d in linted.diagnostics]
+    assert linted.programs > 0
