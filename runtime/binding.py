@@ -25,7 +25,7 @@ from .programs import CompiledProgram
 from .resources import Resources
 from .targets import RenderTargets
 
-__all__ = ["Binder", "read_side", "target_for", "written_before"]
+__all__ = ["Binder", "history_targets", "read_side", "target_for", "written_before"]
 
 # GL sampler-type enums that need a non-2D dummy texture.
 _SAMPLER_3D = {0x8B5F, 0x8DCB, 0x8DD3}
@@ -67,6 +67,23 @@ def written_before(passes: list[dict]) -> list[set[str]]:
         for a in spec.get("attachments") or []:
             written.add(a.get("target", ""))
     return out
+
+
+def history_targets(passes: list[dict], targets: dict[str, dict]) -> list[str]:
+    """Colour targets a frame reads before it writes them and never clears: state carried over from
+    the previous frame (auto-exposure, temporal anti-aliasing, accumulation), sorted.
+
+    Examples:
+        >>> passes = [{"samples": ["colortex4"], "attachments": [{"target": "colortex4"}]},
+        ...           {"samples": ["colortex4", "colortex0"], "attachments": []}]
+        >>> history_targets(passes, {"colortex4": {"clear": False}, "colortex0": {"clear": True}})
+        ['colortex4']
+    """
+    seen = written_before(passes)
+    found = {name for index, spec in enumerate(passes) for name in spec.get("samples") or ()
+             if name.startswith("colortex") and (targets.get(name) or {}).get("clear") is False
+             and name not in seen[index]}
+    return sorted(found)
 
 
 class Binder:

@@ -10,6 +10,8 @@ Passes run in manifest order and dispatch on their ``kind`` through :data:`RUNNE
   ``fullscreen="compute"`` (or ``auto`` on NVIDIA) an eligible pass runs as a compute dispatch
   instead (:mod:`enigma_runtime.lowering`);
 * ``compute``: a dispatch sized by ``work_groups`` or ``work_groups_render``, then a memory barrier;
+  a program whose ``shared`` arrays were moved to storage buffers (over the driver's shared-memory
+  limit) gets a zeroed buffer of one slice per work group bound at each array's binding first;
 * ``copy``: depth snapshots and the end-of-frame alt -> main copies.
 
 Targets a pass lists under ``mipmaps`` get their mip chain just before it, on the side it reads,
@@ -28,7 +30,7 @@ import numpy as np
 
 from . import mesh as meshing
 from .binding import read_side
-from .programs import CompiledProgram
+from .programs import CompiledProgram, RenderError
 from .regions import camera_world_to_clip
 from .state_cache import layout_for_geometry
 from .uploads import FULLSCREEN_VERTEX_COUNT
@@ -351,8 +353,25 @@ def run_compute(pipe, index: int, spec: dict, frame, gpu: dict) -> None:
         z = 1
     # Bound the dispatch: a hostile manifest must not hang the driver for minutes.
     x, y, z = min(x, 65535), min(y, 65535), min(z, 65535)
+    if cp.shared is not None:
+        _bind_shared(pipe, spec, cp, x * y * z)
     cp.program.run(x, y, z)
     pipe.ctx.memory_barrier()
+    if cp.shared is not None:
+        pipe.resources.restore_bindings(a.binding for a in cp.shared.arrays)
+
+
+def _bind_shared(pipe, spec: dict, cp: CompiledProgram, groups: int) -> None:
+    """Bind the storage buffers of ``cp``'s moved shared arrays for ``groups`` work groups."""
+    largest = max(a.slice_bytes for a in cp.shared.arrays) * groups
+    limit = int(pipe.ctx.info.get("GL_MAX_SHADER_STORAGE_BLOCK_SIZE") or 1 << 27)
+    if largest > limit:
+        names = ", ".join(f"`{a.name}`" for a in cp.shared.arrays)
+        raise RenderError(
+            f"Pass `{spec.get('id')}` runs {groups} work groups of `{cp.key}`, whose shared arrays {names} "
+            f"do not fit this driver's shared memory ({cp.shared.limit} bytes); their storage buffer would "
+            f"be {largest} bytes, over the driver's {limit}")
+    pipe.resources.bind_shared(cp.key, cp.shared, groups)
 
 
 #: Pass kind -> ``runner(pipeline, index, spec, frame, gpu_meshes)``; other kinds are skipped.

@@ -27,7 +27,7 @@ import numpy as np
 
 from enigma_pack.core.diagnostics import Diagnostics, Span
 
-from .binding import Binder
+from .binding import Binder, history_targets
 from .capture import read_rgba8, read_texture
 from .context import IndexedGL
 from .lowering import FULLSCREEN_MODES, FullscreenLowering, LoweringEntry
@@ -286,6 +286,12 @@ class Pipeline:
                                "This driver offers no GL timer queries; pass timings are empty")
         self.state.frame += 1
         return read_rgba8(self.output.ensure())
+
+    def history_targets(self) -> list[str]:
+        """Targets that carry state from one frame to the next
+        (:func:`enigma_runtime.binding.history_targets`): a pack with any renders its steady state only
+        after a few frames."""
+        return history_targets(self.passes, self.manifest.get("targets") or {})
 
     def cull_stats(self) -> CullStats:
         """Terrain regions of the last frame kept and dropped by the culling camera.

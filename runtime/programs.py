@@ -5,7 +5,9 @@
 compatibility-profile stages rewritten for the core context, every line kept) and compiles it on the
 pipeline's context: a ``compute`` stage as a compute shader (its work-group size parsed from the
 text), otherwise vertex + fragment (+ geometry and tessellation) as one program whose fragment
-outputs ``outColorN`` are bound to draw buffer ``N``.
+outputs ``outColorN`` are bound to draw buffer ``N``. A compute stage is prepared with the context's
+``GL_MAX_COMPUTE_SHARED_MEMORY_SIZE`` (:func:`shared_memory_limit`): ``shared`` arrays over it move to
+storage buffers, which :class:`CompiledProgram` records (``shared``) for the compute runner to bind.
 
 A failing compile or link raises :class:`ProgramError`, which carries the driver log and turns it
 into coded diagnostics at the pack file and line each error came from. :class:`PipelineError` (a
@@ -15,6 +17,8 @@ other errors the pipeline raises.
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,7 +28,9 @@ import moderngl
 from enigma_pack.core.diagnostics import Diagnostic, Diagnostics, Span
 from enigma_pack.core.driverlog import DriverInfo, log_diagnostics, parse_log
 from enigma_pack.core.glsl.prepare import prepare_stage
+from enigma_pack.core.glsl.shared import SharedSpill
 
+from .context import proc_address_loader
 from .uniforms import UniformWriter
 
 __all__ = [
@@ -34,7 +40,9 @@ __all__ = [
     "RenderError",
     "compile_program",
     "driver_info",
+    "gl_integer",
     "read_stage",
+    "shared_memory_limit",
 ]
 
 _STAGE_ARGS = {
@@ -156,7 +164,11 @@ _OUT_COLOR = re.compile(r"\bout\s+(?:(?:highp|mediump|lowp)\s+)?\w+\s+(outColor(
 
 @dataclass
 class CompiledProgram:
-    """One compiled manifest program and the state the pipeline keeps for it."""
+    """One compiled manifest program and the state the pipeline keeps for it.
+
+    ``shared`` is set for a compute program whose ``shared`` arrays were moved to storage buffers
+    (one per :attr:`~enigma_pack.core.glsl.shared.SharedSpill.arrays` entry, a slice per work group).
+    """
 
     key: str
     program: object
@@ -164,6 +176,38 @@ class CompiledProgram:
     compute: bool = False
     patches: bool = False
     local_size: tuple[int, int, int] = (1, 1, 1)
+    shared: SharedSpill | None = None
+
+
+_GL_MAX_COMPUTE_SHARED_MEMORY_SIZE = 0x8262
+
+
+@functools.lru_cache(maxsize=1)
+def _get_integerv():
+    loader = proc_address_loader()
+    address = loader("glGetIntegerv") if loader is not None else None
+    if not address:
+        return None
+    return ctypes.CFUNCTYPE(None, ctypes.c_uint, ctypes.POINTER(ctypes.c_int))(address)
+
+
+def gl_integer(ctx, name: str, enum: int) -> int | None:
+    """A GL integer limit of ``ctx``: from ``ctx.info`` when moderngl lists it, else ``glGetIntegerv``
+    on the current context (moderngl keeps its context current); None when unknown."""
+    value = ctx.info.get(name)
+    if isinstance(value, int) and value > 0:
+        return value
+    get = _get_integerv()
+    if get is None:
+        return None
+    out = ctypes.c_int(0)
+    get(enum, ctypes.byref(out))
+    return out.value if out.value > 0 else None
+
+
+def shared_memory_limit(ctx) -> int | None:
+    """``GL_MAX_COMPUTE_SHARED_MEMORY_SIZE`` of ``ctx`` (moderngl does not list it), or None."""
+    return gl_integer(ctx, "GL_MAX_COMPUTE_SHARED_MEMORY_SIZE", _GL_MAX_COMPUTE_SHARED_MEMORY_SIZE)
 
 
 def driver_info(ctx) -> dict:
@@ -199,16 +243,21 @@ def compile_program(ctx, root: Path, key: str, record: dict) -> tuple[CompiledPr
     """
     stages = record.get("stages") or {}
     # The one source preparation lint compiles too (unused functions removed as Iris does,
-    # compatibility-profile stages rewritten for the core context), every line kept.
-    prepared = {stage: prepare_stage(read_stage(root, rec), stage) for stage, rec in stages.items()}
+    # compatibility-profile stages rewritten for the core context, shared arrays over this driver's
+    # limit moved to storage buffers), every line kept.
+    limit = shared_memory_limit(ctx) if "compute" in stages else None
+    prepared = {stage: prepare_stage(read_stage(root, rec), stage, shared_limit=limit)
+                for stage, rec in stages.items()}
     texts = {stage: p.text for stage, p in prepared.items()}
     numbered = {stage: p.numbered() for stage, p in prepared.items()}
     rewritten = [stage for stage, p in prepared.items() if p.rewritten]
     try:
         if "compute" in texts:
             program = ctx.compute_shader(texts["compute"])
+            spill = prepared["compute"].shared
             return CompiledProgram(key, program, UniformWriter(program), compute=True,
-                                   local_size=_local_size(texts["compute"])), rewritten
+                                   local_size=_local_size(texts["compute"]),
+                                   shared=spill if spill is not None and spill.arrays else None), rewritten
         if "vertex" not in texts or "fragment" not in texts:
             raise ProgramError(key, None, "the manifest gives no vertex and fragment stage", stages, texts)
         outputs = {m.group(1): int(m.group(2)) for m in _OUT_COLOR.finditer(texts["fragment"])}

@@ -13,6 +13,9 @@
   created and, with ``clear=true``, at the start of every frame;
 * shader storage buffers (``bufferObject.<index>``): created zeroed once; their contents persist
   across frames, as in Iris;
+* the storage buffers that hold a compute program's ``shared`` arrays moved out of shared memory
+  (:mod:`enigma_pack.core.glsl.shared`): one per program and binding, a slice per work group,
+  zeroed before every dispatch (shared memory starts undefined; zero keeps frames reproducible);
 * the vertex buffer of the fullscreen triangle.
 """
 
@@ -30,6 +33,7 @@ from PIL import Image, UnidentifiedImageError
 
 from enigma_pack.core.diagnostics import Span
 from enigma_pack.core.formats import FORMATS, canonical_format
+from enigma_pack.core.glsl.shared import SharedSpill
 from enigma_pack.core.vocabulary import BUFFER_ALIASES
 
 from .atlas import block_atlas
@@ -96,6 +100,8 @@ class Resources:
         self.image_samplers: dict[str, object] = {}
         # Shader storage buffers (`bufferObject.<index>`): index -> buffer, made and zeroed once.
         self._buffers: dict[int, object] | None = None
+        # Moved shared arrays: (program key, binding) -> buffer of the size of the last dispatch.
+        self._shared: dict[tuple[str, int], object] = {}
         self._fullscreen_vbo = None
         self._frame = None
 
@@ -343,6 +349,27 @@ class Resources:
         for index, buf in self._buffers.items():
             buf.bind_to_storage_buffer(binding=index)
 
+    def bind_shared(self, key: str, spill: SharedSpill, groups: int) -> None:
+        """Bind, for a dispatch of ``groups`` work groups of program ``key``, a zeroed buffer of
+        ``groups`` slices at the binding of each of its moved ``shared`` arrays."""
+        for array in spill.arrays:
+            size = max(1, groups) * array.slice_bytes
+            buf = self._shared.get((key, array.binding))
+            if buf is None or buf.size != size:
+                if buf is not None:
+                    buf.release()
+                buf = self.ctx.buffer(reserve=size)
+                self._shared[(key, array.binding)] = buf
+            buf.clear()
+            buf.bind_to_storage_buffer(binding=array.binding)
+
+    def restore_bindings(self, bindings: Iterable[int]) -> None:
+        """Bind the manifest's storage buffers back at ``bindings`` (a moved shared array used them)."""
+        for binding in bindings:
+            buf = (self._buffers or {}).get(binding)
+            if buf is not None:
+                buf.bind_to_storage_buffer(binding=binding)
+
     # -- release --------------------------------------------------------------------------------
 
     def release(self) -> None:
@@ -357,6 +384,9 @@ class Resources:
         for buf in (self._buffers or {}).values():
             buf.release()
         self._buffers = None
+        for buf in self._shared.values():
+            buf.release()
+        self._shared.clear()
         shared = {id(t) for t in self._aux.values()} | {id(self.atlas)}
         for ct in self._custom.values():
             # The lightmap and atlas resources are the runtime's own textures, released with them.

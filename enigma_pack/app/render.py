@@ -47,10 +47,15 @@ __all__ = [
     "render_manifest",
     "render_pack",
     "save_png",
+    "warm_up",
 ]
 
 #: Image size when neither the request nor the scene sets one.
 DEFAULT_SIZE = (320, 180)
+#: Auto warm-up stops once the mean colour of the image moves by at most this (0..255) twice in a row…
+WARMUP_SETTLED = 0.25
+#: … or after this many frames.
+WARMUP_MAX = 48
 
 NO_GL_HELP = "Install `libegl1` and `libgl1-mesa-dri`"
 
@@ -78,6 +83,9 @@ class DebugOptions:
         cull_camera: Cull terrain with the scene's ``cull_camera`` instead of its camera.
         inputs: List, per program, the uniforms, samplers and attributes the runtime supplies only
             as a stand-in (:mod:`enigma_runtime.inputs`).
+        warmup: Frames rendered first and thrown away; ``None`` (auto): none for a pack without
+            state across frames, else until the image settles (:data:`WARMUP_SETTLED`, at most
+            :data:`WARMUP_MAX`) — auto-exposure and temporal filters start from empty history.
     """
 
     frames: int = 1
@@ -87,6 +95,7 @@ class DebugOptions:
     regions: bool = False
     cull_camera: bool = False
     inputs: bool = False
+    warmup: int | None = None
 
 
 @dataclass
@@ -124,6 +133,7 @@ class RenderResult:
     timings: Table | None = None
     cull_stats: CullStats | None = None
     dumps: list[tuple[int, Path]] = field(default_factory=list)
+    warmup_frames: int = 0
     inputs: list[ProgramInputs] | None = None
 
     @property
@@ -165,6 +175,37 @@ def open_context(diags: Diagnostics):
         return None
 
 
+def warm_up(pipe, scene: Scene, frames: int | None) -> int:
+    """Render and discard frames before the one shown; returns how many.
+
+    ``frames=None`` decides from the pack: a pack that reads a target before writing it and never
+    clears it (:meth:`enigma_runtime.pipeline.Pipeline.history_targets`) gets frames until its mean
+    colour settles (:data:`WARMUP_SETTLED`, at most :data:`WARMUP_MAX` frames); any other pack none (its first frame is its
+    steady state, so it costs nothing).
+    """
+    if frames is not None:
+        for _ in range(frames):
+            pipe.render(scene)
+        return max(0, frames)
+    if not pipe.history_targets():
+        return 0
+    # Settled is judged on the mean colour, not per pixel: temporal anti-aliasing jitters every
+    # pixel from frame to frame for good, while what warms up (exposure, accumulation) moves the
+    # whole image.
+    previous = _mean_rgb(pipe.render(scene))
+    count, calm = 1, 0
+    while count < WARMUP_MAX and calm < 2:
+        mean = _mean_rgb(pipe.render(scene))
+        count += 1
+        calm = calm + 1 if float(np.abs(mean - previous).max()) <= WARMUP_SETTLED else 0
+        previous = mean
+    return count
+
+
+def _mean_rgb(image: np.ndarray) -> np.ndarray:
+    return image[..., :3].reshape(-1, 3).mean(axis=0)
+
+
 def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int, int],
                  options: DebugOptions = DebugOptions(), fullscreen: str = "auto") -> RenderResult:
     """Render ``scene`` with a fresh pipeline of the built ``manifest`` (at ``root``) on ``ctx``."""
@@ -181,6 +222,7 @@ def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int,
                                                fullscreen=fullscreen)
         if options.cull_camera:
             pipe.cull_camera = scene.cull_camera
+        result.warmup_frames = warm_up(pipe, scene, options.warmup)
         image = debug.render_frames(pipe, scene, options.frames, timings=options.timings,
                                     observers=[checker] if checker is not None else [],
                                     last_frame_observers=dumpers)

@@ -50,6 +50,18 @@ def show_debug(result: RenderResult, debug: DebugOptions) -> None:
         out.print(line, markup=False, highlight=False)
 
 
+def _warmup_option(value: str) -> int | None:
+    if value == "auto":
+        return None
+    try:
+        frames = int(value)
+    except ValueError:
+        raise click.BadParameter(f"`{value}` is not `auto` or a frame count") from None
+    if not 0 <= frames <= 1000:
+        raise click.BadParameter("give 0 to 1000 frames, or `auto`")
+    return frames
+
+
 @command("render")
 @click.argument("pack", required=False, type=click.Path(exists=True, path_type=Path))
 @click.option("--scene", "scene_spec", metavar="NAME|FILE", help="Built-in scene name or scene YAML file (default: the default scene).")
@@ -79,12 +91,17 @@ def show_debug(result: RenderResult, debug: DebugOptions) -> None:
               help="List, per program, the uniforms, samplers and attributes the preview does not model.")
 @click.option("--fullscreen", "fullscreen", type=click.Choice(["auto", "fragment", "compute"]), default="auto",
               show_default=True, help="Run eligible fullscreen passes as compute dispatches (auto: on NVIDIA only).")
+@click.option("--warmup", "warmup", default="auto", show_default=True, metavar="auto|N",
+              callback=lambda _c, _p, v: _warmup_option(v),
+              help="Frames rendered and discarded first; auto: until the image settles, for packs that carry "
+                   "state across frames (auto-exposure, temporal filters), else none.")
 @WARNINGS_OPT
 def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, ticks, fmt, frames, timings, dump_dir,
-           check_finite, debug_views, cull_camera, inputs, fullscreen, show_warnings) -> None:
+           check_finite, debug_views, cull_camera, inputs, fullscreen, warmup, show_warnings) -> None:
     fmt = output_format(fmt)
     pack = pack or default_pack()
-    debug = DebugOptions(frames, timings, dump_dir, check_finite, "regions" in debug_views, cull_camera, inputs)
+    debug = DebugOptions(frames, timings, dump_dir, check_finite, "regions" in debug_views, cull_camera, inputs,
+                         warmup)
     result = render_pack(pack, scene_spec, size=size, selection=selection(profile, defines, None, None),
                          ticks=ticks, debug=debug, fullscreen=fullscreen)
     if result.failure in (RenderFailure.NO_SCENE, RenderFailure.NO_CULL_CAMERA):
@@ -102,7 +119,8 @@ def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, tic
     if not save_png(result.image, out, diags):
         fail(diags, pack, fmt, "no image written")
     width, height = result.size
-    console.stdout().print(f"[result.ok]rendered[/] {width}x{height} `{result.scene.name or 'scene'}` → "
+    warmed = f" after {result.warmup_frames} warm-up frames" if result.warmup_frames else ""
+    console.stdout().print(f"[result.ok]rendered[/] {width}x{height} `{result.scene.name or 'scene'}`{warmed} → "
                            f"[result.path]{out}[/]", highlight=False)
     n = len(result.diagnostics.errors)
     if n:

@@ -8,6 +8,10 @@ context, and ``MESA_SHADER_CACHE_DISABLE=true`` because a shader-cache hit skips
 returns an empty log (warnings vanish on every compile after the first). When this process already
 has GL state made without them, the driver runs in a child process that sets them first.
 
+The driver also reports its ``GL_MAX_COMPUTE_SHARED_MEMORY_SIZE`` (:attr:`Driver.shared_limit`):
+stages are prepared with it, as the runtime prepares them on its context, so a compute program
+whose ``shared`` arrays exceed it is compiled with them in storage buffers, exactly as it renders.
+
 moderngl is imported inside functions only, so importing this module never loads GL.
 """
 
@@ -48,6 +52,7 @@ INSTALL_FIX = (
 _GL_VENDOR, _GL_RENDERER, _GL_VERSION = 0x1F00, 0x1F01, 0x1F02
 _GL_SHADING_LANGUAGE_VERSION = 0x8B8C
 _GL_COMPILE_STATUS, _GL_LINK_STATUS, _GL_INFO_LOG_LENGTH = 0x8B81, 0x8B82, 0x8B84
+_GL_MAX_COMPUTE_SHARED_MEMORY_SIZE = 0x8262
 _STAGE_ENUMS = {
     "vertex": 0x8B31,
     "tess_control": 0x8E88,
@@ -164,6 +169,7 @@ class _GL:
             return ctypes.CFUNCTYPE(restype, *argtypes)(addr)
 
         self.get_string = fn("glGetString", ctypes.c_char_p, e)
+        self.get_integer = fn("glGetIntegerv", None, e, p(i))
         self.create_shader = fn("glCreateShader", u, e)
         self.shader_source = fn("glShaderSource", None, u, i, p(ctypes.c_char_p), p(i))
         self.compile_shader = fn("glCompileShader", None, u)
@@ -184,6 +190,12 @@ class _GL:
             return value.decode("utf-8", "replace") if value else ""
 
         return DriverInfo(s(_GL_VENDOR), s(_GL_RENDERER), s(_GL_VERSION), s(_GL_SHADING_LANGUAGE_VERSION))
+
+    def shared_limit(self) -> int | None:
+        """``GL_MAX_COMPUTE_SHARED_MEMORY_SIZE`` (None when the driver gives none)."""
+        value = ctypes.c_int(0)
+        self.get_integer(_GL_MAX_COMPUTE_SHARED_MEMORY_SIZE, ctypes.byref(value))
+        return value.value if value.value > 0 else None
 
     def _log(self, get_iv, get_log, obj: int) -> str:
         n = ctypes.c_int(0)
@@ -249,6 +261,7 @@ class _InProcess:
         with ctx:
             self.gl = _GL()
             self.info = self.gl.info()
+            self.shared_limit = self.gl.shared_limit()
 
     def run(self, stages: list[tuple[str, str]]) -> dict:
         with self.ctx:
@@ -265,8 +278,9 @@ class _InProcess:
 class _Worker:
     """The GL context lives in a child process that set Mesa's environment before any GL was loaded.
 
-    Protocol: one JSON object per line each way. The child's first line is ``{"info": …}`` or
-    ``{"error": …}``; then each request ``{"stages": [[stage, text], …]}`` gets one reply.
+    Protocol: one JSON object per line each way. The child's first line is
+    ``{"info": …, "shared_limit": …}`` or ``{"error": …}``; then each request
+    ``{"stages": [[stage, text], …]}`` (with ``"prepare"`` options: the child prepares them) gets one reply.
     """
 
     def __init__(self, compat: bool) -> None:
@@ -296,6 +310,8 @@ class _Worker:
             self.close()
             raise DriverUnavailable(hello["error"])
         self.info = DriverInfo(**hello["info"])
+        limit = hello.get("shared_limit")
+        self.shared_limit: int | None = int(limit) if limit else None
 
     def _receive(self) -> dict:
         line = self.proc.stdout.readline() if self.proc.stdout else ""
@@ -381,7 +397,7 @@ def _worker_main() -> None:
     except Exception as exc:  # any failure to bring GL up is reported, not raised, to the parent
         send({"error": _reason(exc)})
         return
-    send({"info": backend.info.to_json()})
+    send({"info": backend.info.to_json(), "shared_limit": backend.shared_limit})
     for line in sys.stdin:
         if line.strip():
             request = json.loads(line)
@@ -390,7 +406,8 @@ def _worker_main() -> None:
             if prep is not None:
                 # Preparing here (not in the parent) lets the parent go on preprocessing the next
                 # program while this process prepares and compiles: two cores, one pipeline.
-                stages = [(st, prepare_stage(text, st, remove_unused=bool(prep.get("remove_unused"))).text)
+                stages = [(st, prepare_stage(text, st, remove_unused=bool(prep.get("remove_unused")),
+                                             shared_limit=prep.get("shared_limit")).text)
                           for st, text in stages]
             send(backend.run(stages))
     backend.close()
@@ -421,6 +438,7 @@ class Driver:
     Attributes:
         info: The driver's vendor, renderer, version and GLSL version.
         isolated: Whether the driver runs in a child process.
+        shared_limit: Its ``GL_MAX_COMPUTE_SHARED_MEMORY_SIZE`` in bytes (None when it gives none).
     """
 
     def __init__(self, *, compat: bool = True, isolated: bool | None = None) -> None:
@@ -443,6 +461,7 @@ class Driver:
                 self._backend = backend
         self.isolated = isinstance(self._backend, _Worker)
         self.info: DriverInfo = self._backend.info
+        self.shared_limit: int | None = self._backend.shared_limit
 
     def compile_program(self, stages: Mapping[str, str]) -> ProgramResult:
         """Compile every stage, then link them into one program if all compiled.
@@ -489,14 +508,16 @@ class Driver:
     def submit(self, stages: Mapping[str, str], *, prepare: bool = False, remove_unused: bool = False) -> Future:
         """Like :meth:`compile_program` but returns at once with a future of the
         :class:`ProgramResult`. With a child-process driver the caller keeps working while the child
-        prepares (``prepare=True``: :func:`~enigma_pack.core.glsl.prepare.prepare_stage` there) and compiles; in process it runs now.
+        prepares (``prepare=True``: :func:`~enigma_pack.core.glsl.prepare.prepare_stage` there, with
+        this driver's :attr:`shared_limit`) and compiles; in process it runs now.
         """
         if self._backend is None:
             raise DriverUnavailable("the driver was closed")
         named = self._named(stages)
         outer: Future = Future()
         if isinstance(self._backend, _Worker):
-            inner = self._backend.submit(named, {"remove_unused": remove_unused} if prepare else None)
+            options = {"remove_unused": remove_unused, "shared_limit": self.shared_limit}
+            inner = self._backend.submit(named, options if prepare else None)
 
             def done(f: Future) -> None:
                 try:
@@ -507,7 +528,8 @@ class Driver:
             inner.add_done_callback(done)
             return outer
         if prepare:
-            named = [(st, prepare_stage(text, st, remove_unused=remove_unused).text) for st, text in named]
+            named = [(st, prepare_stage(text, st, remove_unused=remove_unused, shared_limit=self.shared_limit).text)
+                     for st, text in named]
         outer.set_result(self._result(self._backend.run(named)))
         return outer
 

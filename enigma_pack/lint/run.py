@@ -4,6 +4,11 @@ resolved program through the real GL driver, for one selection or many (profiles
 Driver line numbers are never trusted on their own: sources are compiled with their ``#line`` lines
 blanked (:func:`enigma_pack.core.glsl.prepare.prepare_stage`, the same preparation the runtime compiles), so every driver reports lines of the flattened file, which the
 manifest's source map turns into pack file:line — the same on Mesa, NVIDIA and AMD.
+
+Stages are prepared with the driver's ``GL_MAX_COMPUTE_SHARED_MEMORY_SIZE``, as the runtime prepares
+them: a compute program whose ``shared`` arrays exceed it is compiled with the largest of them in
+storage buffers (:mod:`enigma_pack.core.glsl.shared`), and EP406 tells, for every compute program over
+the GL minimum of 32768 bytes, how much it declares, what this driver and NVIDIA allow, and what moved.
 """
 
 from __future__ import annotations
@@ -18,6 +23,8 @@ from ..build import open_source
 from ..core.diagnostics import Diagnostic, Diagnostics, Severity, Span
 from ..core.driverlog import log_diagnostics, parse_log
 from ..core.glsl.prepare import prepare_stage
+from ..core.glsl.shared import GL_MINIMUM_SHARED, NVIDIA_SHARED
+from ..core.sourcemap import map_line
 from ..resolve.resolver import Selection, resolve_pack
 from .cache import DriverCache
 from .combos import changed_from_default, combinations, describe
@@ -32,6 +39,7 @@ GL_CODES = {
     "link_error": "EP403",
     "link_warning": "EP404",
     "unavailable": "EP400",
+    "shared_memory": "EP406",
 }
 
 
@@ -104,6 +112,43 @@ def _driver_diagnostics(program_key: str, pb, result, prepared: dict, family: st
         diags.emit(GL_CODES["link_error"], program_span, f"`{program_key}` failed to compile or link without a log")
 
 
+def _shared_memory_diagnostic(program_key: str, pb, limit: int | None, remove_unused: bool,
+                              diags: Diagnostics) -> None:
+    """EP406 for a compute program declaring more ``shared`` data than the GL minimum guarantees (or
+    than this driver's ``limit``): how much, what the drivers allow, and which arrays move where."""
+    fs = pb.stages.get("compute")
+    if fs is None or "shared" not in fs.text:
+        return
+    spill = prepare_stage(fs.text, "compute", remove_unused=remove_unused,
+                          shared_limit=limit or GL_MINIMUM_SHARED).shared
+    here = limit is not None and spill is not None  # the runtime moves arrays on this driver
+    if spill is None and limit is not None and limit > GL_MINIMUM_SHARED:
+        # Fits this driver (NVIDIA's 48 KiB): still over what every driver offers?
+        spill = prepare_stage(fs.text, "compute", remove_unused=remove_unused,
+                              shared_limit=GL_MINIMUM_SHARED).shared
+    if spill is None:
+        return
+    allows = f"this driver allows {limit}, " if limit else ""
+    message = (f"Compute program `{program_key}` declares {spill.declared} bytes of shared memory; {allows}"
+               f"NVIDIA {NVIDIA_SHARED}, the GL minimum {GL_MINIMUM_SHARED}")
+    names = ", ".join(f"`{a.name}`" for a in spill.arrays)
+    arrays = f"{'arrays' if len(spill.arrays) > 1 else 'array'} {names}"
+    if here and spill.arrays:
+        message += f"; enigma-pack moves {arrays} to a storage buffer to render it here"
+    elif here:
+        message += f"; enigma-pack cannot move its arrays to a storage buffer ({spill.reason}), so it does not link here"
+    elif spill.arrays:
+        message += f"; where a driver allows less, enigma-pack moves {arrays} to a storage buffer"
+    else:
+        message += f"; drivers with the minimum cannot link it (enigma-pack cannot move its arrays: {spill.reason})"
+    where = map_line(fs.source_map(), spill.line)
+    entry = pb.entry_files.get("compute")
+    span = Span(where[0], where[1], 1) if where is not None else Span(entry, 1, 1) if entry else None
+    diags.emit(GL_CODES["shared_memory"], span, message,
+               help=f"Keep `shared` data within {GL_MINIMUM_SHARED} bytes to link on every GL 4.3 driver "
+                    "(move large arrays to a `bufferObject` or an image)")
+
+
 class _Compiler:
     """Compiles resolved programs once per distinct source (memory + disk cache), pipelined: a program
     is handed to the driver's child process as soon as it is flattened, so llvmpipe compiles on one
@@ -127,7 +172,8 @@ class _Compiler:
 
     def _key(self, pb) -> str:
         raw = {stage: fs.text for stage, fs in pb.stages.items()}
-        return DriverCache.key(self.driver.info.identity(), raw, f"prepared-core;unused={self.opts.iris_unused}")
+        return DriverCache.key(self.driver.info.identity(), raw,
+                               f"prepared-core;unused={self.opts.iris_unused};shared={self.driver.shared_limit}")
 
     def submit(self, pb) -> None:
         """Start compiling ``pb`` (or find it in the cache) without waiting."""
@@ -172,7 +218,8 @@ class _Compiler:
                 link_entries=tuple(parse_log(data["link_log"], fam)),
             )
         # Columns are read from the line exactly as compiled (the same preparation the driver ran).
-        texts = {stage: prepare_stage(fs.text, stage, remove_unused=self.opts.iris_unused).numbered()
+        texts = {stage: prepare_stage(fs.text, stage, remove_unused=self.opts.iris_unused,
+                                      shared_limit=self.driver.shared_limit).numbered()
                  for stage, fs in pb.stages.items()} if not result.ok or any(st.entries for st in result.stages) else {}
         return texts, result
 
@@ -230,6 +277,10 @@ def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, in
                 resolved = resolve_pack(source, sel, vdiags, on_program=hook)
                 timings["front_end"] += time.perf_counter() - tv
             td = time.perf_counter()
+            if resolved is not None:
+                limit = compiler.driver.shared_limit if compiler is not None else None
+                for key in sorted(resolved.programs):
+                    _shared_memory_diagnostic(key, resolved.programs[key], limit, opts.iris_unused, vdiags)
             if resolved is not None and compiler is not None:
                 keys = sorted(resolved.programs)
                 for i, key in enumerate(keys):

@@ -48,3 +48,11 @@ EP405:
   why: Software rasterisers such as llvmpipe have smaller limits than the GPUs packs target (32 KiB of compute shared memory on llvmpipe, 48 KiB or more on desktop GPUs), so this is not necessarily a bug of the pack.
   example: "Linking `deferred4_a`: Too much shared memory used (36860/32768)"
   fix: Check the limit on the GPUs you support; lower the usage if it is close to theirs too.
+EP406:
+  name: compute-shared-memory
+  severity: warning
+  summary: A compute program declares more shared memory than every driver allows
+  what: "The program's `shared` variables take more than 32768 bytes, the GL_MAX_COMPUTE_SHARED_MEMORY_SIZE every OpenGL 4.3 driver must offer (NVIDIA offers 49152, Mesa's llvmpipe 32768). enigma-pack renders it anyway where the driver allows less: the largest `shared` arrays move to a per-work-group slice of a shader storage buffer, with `memoryBarrierBuffer()` beside every `barrier()`."
+  why: "Drivers with the minimum refuse to link the program (\"Too much shared memory used\"), so the pack fails there in game; storage buffers are slower than shared memory, so the render here costs more than it would in shared memory."
+  example: "shaders/program/d4a_generate_sky_sh.csh:22:1: EP406 Compute program `deferred4_a` declares 36864 bytes of shared memory; this driver allows 32768, NVIDIA 49152, the GL minimum 32768; enigma-pack moves array `shared_memory` to a storage buffer to render it here"
+  fix: "Keep `shared` data within 32768 bytes: smaller work groups, fewer or narrower elements (a `vec3` array element takes 16 bytes), or a `bufferObject`/image for the large array."

@@ -14,7 +14,10 @@ manifest's source map (:mod:`enigma_pack.core.sourcemap`) turns into pack lines:
    function …"); real packs keep helpers naming uniforms a program never declares
    (:mod:`.unused`);
 4. compatibility-profile stages (``#version 120``, ``#version 400 compatibility``) are rewritten for
-   the core context the runtime renders with (:mod:`.compat`).
+   the core context the runtime renders with (:mod:`.compat`);
+5. given the driver's ``GL_MAX_COMPUTE_SHARED_MEMORY_SIZE``, a compute stage whose ``shared`` arrays
+   exceed it keeps the largest of them in storage buffers instead (:mod:`.shared`), so a pack
+   written for NVIDIA's 48 KiB links on llvmpipe's 32 KiB.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ import re
 from dataclasses import dataclass
 
 from .compat import to_core
+from .shared import SharedSpill, spill_shared
 from .unused import remove_unused_functions
 
 __all__ = ["PreparedStage", "prepare_stage", "prepare_text"]
@@ -42,12 +46,16 @@ class PreparedStage:
         removed: Names of the unused functions that were removed, sorted.
         rewritten: Whether the stage was rewritten from the compatibility profile.
         rewrites: What that rewrite changed, one short phrase each.
+        shared: For a compute stage over the driver's shared-memory limit, what was moved to storage
+            buffers (the runtime binds one per :attr:`SharedSpill.arrays` entry); None when it fits
+            or no limit was given.
     """
 
     text: str
     removed: tuple[str, ...] = ()
     rewritten: bool = False
     rewrites: tuple[str, ...] = ()
+    shared: SharedSpill | None = None
 
     def numbered(self) -> str:
         """The text with line ``i`` being what the driver calls line ``i``.
@@ -108,7 +116,8 @@ def prepare_text(text: str) -> str:
     return _INCLUDE_WORD.sub(lambda m: f"#{m.group(1)}_nclude", "\n".join(lines))
 
 
-def prepare_stage(text: str, stage: str, *, remove_unused: bool = True, core: bool = True) -> PreparedStage:
+def prepare_stage(text: str, stage: str, *, remove_unused: bool = True, core: bool = True,
+                  shared_limit: int | None = None) -> PreparedStage:
     """Prepare one flattened ``stage`` (``vertex``, ``fragment``, ``compute``, …) for compiling.
 
     Args:
@@ -116,6 +125,8 @@ def prepare_stage(text: str, stage: str, *, remove_unused: bool = True, core: bo
         stage: Its stage name (the compat rewrite declares stage-specific inputs and outputs).
         remove_unused: Remove functions ``main`` cannot reach (Iris does; ``lint --keep-unused`` not).
         core: Rewrite compatibility-profile GLSL for a core context (the runtime's context).
+        shared_limit: The driver's ``GL_MAX_COMPUTE_SHARED_MEMORY_SIZE``; a compute stage over it
+            gets its largest ``shared`` arrays moved to storage buffers (None: never).
 
     Examples:
         >>> p = prepare_stage("#version 330 core\\n#line 2 1\\nfloat f() { return 1.0; }\\nvoid main() {}\\n",
@@ -132,8 +143,15 @@ def prepare_stage(text: str, stage: str, *, remove_unused: bool = True, core: bo
             # make every mapped diagnostic wrong: a bug in the transform, not in the pack.
             raise RuntimeError("remove_unused_functions changed the line count of the source")
         out = stripped
+    rewritten, rewrites = False, ()
     if core:
         result = to_core(out, stage)
         if result.changed:
-            return PreparedStage(result.text, tuple(sorted(removed)), True, tuple(result.rewrites))
-    return PreparedStage(out, tuple(sorted(removed)))
+            out, rewritten, rewrites = result.text, True, tuple(result.rewrites)
+    shared = None
+    if shared_limit is not None and stage == "compute":
+        out, shared = spill_shared(out, shared_limit)
+        if shared is not None and rewritten:
+            # Lines the compat rewrite added after `#version` (and its `#line`) are not the pack's.
+            shared = shared.shifted(text.count("\n") - out.count("\n"))
+    return PreparedStage(out, tuple(sorted(removed)), rewritten, rewrites, shared)
