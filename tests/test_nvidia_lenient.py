@@ -44,6 +44,11 @@ CASES = {
                      "void main() {\n    gl_Position = ftransform();\n    level = 0.5;\n}\n",
                      _fs("    gl_FragData[0] = vec4(level, 1.0 - level, 0.0, 1.0);", head="flat varying float level;\n"),
                      (128, 128, 0), {"EP318"}),
+    "output-read-before-written": (VS, "#version 450 compatibility\nuniform sampler2D gcolor;\nin vec2 uv;\n"
+                                      "layout(location = 0) out vec4 color;\n"
+                                      "void main() {\n    color.rgb += vec3(0.25, 0.5, 0.0);\n    color.a = 1.0;\n"
+                                      "/* DRAWBUFFERS:0 */\n}\n",
+                                   (64, 128, 0), set()),
     "unsigned-int-and-textureSize2D": (VS, _fs("    unsigned int u = 5u;\n    ivec2 size = textureSize2D(gcolor, 0);\n"
                                                "    gl_FragData[0] = vec4(float(u) / 255.0, size.x > 0 ? 1.0 : 0.0, 0.0, 1.0);",
                                                extension="#extension GL_EXT_gpu_shader4 : require\n"),
@@ -62,7 +67,17 @@ def test_the_rewrite_leaves_no_legacy_name_behind():
         for legacy in ("texelFetch2D", "texture2DLod", "textureSize2D", "unsigned", "varying", "gl_FragData",
                        "GL_EXT_gpu_shader4"):
             assert legacy not in out, (name, legacy, out)
-        assert out.startswith("#version 330 core\n"), name
+        assert out.split("\n")[0] in ("#version 330 core", "#version 450 core"), name
+
+
+def test_fragment_outputs_start_at_zero_on_mains_line():
+    """NVIDIA starts outputs at zero in practice; Mesa leaves them undefined (NaN on llvmpipe in a real
+    pack that passed its output to a function before writing it)."""
+    src = "#version 450 compatibility\nlayout(location = 0) out vec4 color;\n// void main() {\nvoid main() {\n    color.r = 1.0;\n}\n"
+    out = to_core(src, "fragment").text.split("\n")
+    assert out[2] == "// void main() {" and out[3] == "void main() { color = vec4(0);"
+    legacy = to_core("#version 120\nvoid main() { gl_FragData[1] = vec4(1.0); }\n", "fragment").text
+    assert "void main() { iris_FragData1 = vec4(0); iris_FragData1 = vec4(1.0); }" in legacy
 
 
 def test_varying_out_becomes_a_fragment_output():

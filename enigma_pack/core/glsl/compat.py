@@ -23,6 +23,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+from .unused import mask_source
+
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _VERSION = re.compile(r"^[ \t]*#[ \t]*version[ \t]+(\d+)(?:[ \t]+(\w+))?[ \t]*$", re.M)
 _EXTENSION = re.compile(r"^[ \t]*#[ \t]*extension\b.*$")
@@ -325,6 +327,9 @@ def to_core(text: str, stage: str) -> CoreText:
     for name, rep in LEGACY_FUNCTIONS.items():
         sub(name, rep)
 
+    if stage == "fragment":
+        body = _zero_outputs(body, needed, rewrites)
+
     # Declarations (after the hoisted #extension lines) go between #version and the body, and a
     # `#line` puts the body back on its own line numbers (GLSL 3.30+: the line after the directive
     # is the number given), so the driver's messages still match the flattened file.
@@ -333,3 +338,28 @@ def to_core(text: str, stage: str) -> CoreText:
         first_body_line = head.count("\n") + 2
         prelude = "".join("\n" + line for line in extensions + needed) + f"\n#line {first_body_line}"
     return CoreText(head + new_version + prelude + body, True, rewrites)
+
+
+_OUT_DECL = re.compile(
+    r"(?:\blayout\s*\([^)]*\)\s*)?\bout\s+(?:(?:highp|mediump|lowp|flat|smooth|noperspective|centroid)\s+)*"
+    r"((?:[iu]?vec[234])|float|int|uint)\s+([A-Za-z_]\w*)\s*;"
+)
+_MAIN = re.compile(r"\bvoid\s+main\s*\(\s*(?:void)?\s*\)\s*\{")
+
+
+def _zero_outputs(body: str, needed: list[str], rewrites: list[str]) -> str:
+    """Start every fragment output at zero, on the line of ``main``'s ``{``.
+
+    Packs written on NVIDIA read an output before writing it (``vec3 getSky(vec4 color, …)`` passed
+    the output itself) or leave channels unwritten; NVIDIA starts outputs at zero in practice, Mesa
+    leaves them undefined (llvmpipe: whatever the register held, NaN included).
+    """
+    masked = "\n".join(mask_source(body.split("\n")).lines)
+    names = [(t, n) for t, n in (m.groups() for m in _OUT_DECL.finditer(masked))]
+    names += [(t, n) for t, n in (m.groups() for m in (_OUT_DECL.search(d) for d in needed) if m)]
+    main = _MAIN.search(masked)
+    if main is None or not names:
+        return body
+    init = "".join(f" {n} = {t}(0);" for t, n in dict.fromkeys(names))
+    rewrites.append("fragment outputs start at 0")
+    return body[: main.end()] + init + body[main.end():]
