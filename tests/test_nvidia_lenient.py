@@ -110,3 +110,23 @@ def test_renders_the_constant_and_lint_agrees(make_pack, tmp_path, gl, name):
     finally:
         pipe.release()
     assert np.all(np.abs(image[..., :3].astype(int) - np.array(expected)) <= 1), (name, image[0, 0])
+
+
+@pytest.mark.gl
+def test_portable_verdict_compiles_the_text_as_written(make_pack, gl):
+    """A construct no text rule knows (a `switch`, GLSL 1.30, in a 1.20 program) is found by compiling the
+    program as written on the driver's compatibility profile: EP407 at its line, while the render
+    verdict (the core rewrite) has no error, and `--portability off` skips it."""
+    fs = _fs("    int k = 1;\n    vec4 c = vec4(0.0);\n    switch (k) {\n        case 1: c = vec4(1.0, 0.0, 0.0, 1.0); break;\n"
+             "        default: c = vec4(0.0);\n    }\n    gl_FragData[0] = c;")
+    pack = make_pack({"shaders/composite.vsh": VS, "shaders/composite.fsh": fs}, name="switch120")
+    linted = lint_pack(pack, LintOptions(use_cache=False))
+    assert not linted.errors, [d.concise() for d in linted.errors]
+    portable = [d for d in linted.diagnostics if d.code == "EP407"]
+    switch_line = fs.split("\n").index("    switch (k) {") + 1
+    assert portable and portable[0].span.path == "shaders/composite.fsh", [d.concise() for d in linted.diagnostics]
+    assert any(d.span.line == switch_line for d in portable), [d.concise() for d in portable]
+    off = lint_pack(pack, LintOptions(use_cache=False, portability="off"))
+    assert not [d for d in off.diagnostics if d.code in {"EP407", "EP316", "EP317", "EP318", "EP319"}]
+    strict = lint_pack(pack, LintOptions(use_cache=False, portability="error"))
+    assert [d.code for d in strict.errors] and all(d.code == "EP407" for d in strict.errors)

@@ -407,7 +407,8 @@ def _worker_main() -> None:
                 # Preparing here (not in the parent) lets the parent go on preprocessing the next
                 # program while this process prepares and compiles: two cores, one pipeline.
                 stages = [(st, prepare_stage(text, st, remove_unused=bool(prep.get("remove_unused")),
-                                             shared_limit=prep.get("shared_limit")).text)
+                                             shared_limit=prep.get("shared_limit"),
+                                             core=bool(prep.get("core", True))).text)
                           for st, text in stages]
             send(backend.run(stages))
     backend.close()
@@ -505,18 +506,20 @@ class Driver:
         ok = bool(results) and all(r.ok for r in results) and bool(raw["linked"])
         return ProgramResult(ok, results, link_log, tuple(parse_log(link_log, dialect)))
 
-    def submit(self, stages: Mapping[str, str], *, prepare: bool = False, remove_unused: bool = False) -> Future:
+    def submit(self, stages: Mapping[str, str], *, prepare: bool = False, remove_unused: bool = False,
+               core: bool = True) -> Future:
         """Like :meth:`compile_program` but returns at once with a future of the
         :class:`ProgramResult`. With a child-process driver the caller keeps working while the child
         prepares (``prepare=True``: :func:`~enigma_pack.core.glsl.prepare.prepare_stage` there, with
-        this driver's :attr:`shared_limit`) and compiles; in process it runs now.
+        this driver's :attr:`shared_limit`; ``core=False`` keeps compatibility-profile text as
+        written, for the portable verdict) and compiles; in process it runs now.
         """
         if self._backend is None:
             raise DriverUnavailable("the driver was closed")
         named = self._named(stages)
         outer: Future = Future()
         if isinstance(self._backend, _Worker):
-            options = {"remove_unused": remove_unused, "shared_limit": self.shared_limit}
+            options = {"remove_unused": remove_unused, "shared_limit": self.shared_limit, "core": core}
             inner = self._backend.submit(named, options if prepare else None)
 
             def done(f: Future) -> None:
@@ -528,7 +531,8 @@ class Driver:
             inner.add_done_callback(done)
             return outer
         if prepare:
-            named = [(st, prepare_stage(text, st, remove_unused=remove_unused, shared_limit=self.shared_limit).text)
+            named = [(st, prepare_stage(text, st, remove_unused=remove_unused, shared_limit=self.shared_limit,
+                                        core=core).text)
                      for st, text in named]
         outer.set_result(self._result(self._backend.run(named)))
         return outer

@@ -22,13 +22,14 @@ from typing import Callable
 from ..build import open_source
 from ..core.diagnostics import Diagnostic, Diagnostics, Severity, Span
 from ..core.driverlog import log_diagnostics, parse_log
+from ..core.glsl.compat import needs_core_rewrite
 from ..core.glsl.prepare import prepare_stage
 from ..core.glsl.shared import GL_MINIMUM_SHARED, NVIDIA_SHARED
 from ..core.sourcemap import map_line
 from ..resolve.resolver import Selection, resolve_pack
 from .cache import DriverCache
 from .combos import changed_from_default, combinations, describe
-from .portability import rule_portability
+from .portability import PORTABILITY_CODES, rule_portability
 from .driver import Driver, DriverUnavailable, ProgramResult, StageResult
 from .rules import run_rules
 
@@ -149,6 +150,27 @@ def _shared_memory_diagnostic(program_key: str, pb, limit: int | None, remove_un
                     "(move large arrays to a `bufferObject` or an image)")
 
 
+def _portable_diagnostics(program_key: str, pb, result, prepared: dict, family: str, diags: Diagnostics,
+                          renderer: str, mode: str) -> None:
+    """EP407 for each error of the as-written compile on the driver's compatibility profile, except at
+    lines a portability rule (EP316–EP319) already explains."""
+    explained = {(d.span.path, d.span.line) for d in diags if d.code in PORTABILITY_CODES and d.span}
+    severity = Severity.ERROR if mode == "error" else None
+    for st in result.stages:
+        fs = pb.stages.get(st.stage)
+        entry = pb.entry_files.get(st.stage)
+        found = log_diagnostics(
+            st.entries, subject=f"{st.stage} shader of `{program_key}` as written", error_code="EP407",
+            source_map=fs.source_map() if fs is not None else None, text=prepared.get(st.stage, ""),
+            family=family, fallback=Span(entry, 1, 1) if entry else None, renderer=renderer)
+        for d in found:
+            if d.span is not None and (d.span.path, d.span.line) in explained:
+                continue
+            diags.emit(d.code, d.span, d.message, notes=d.notes, severity=severity,
+                       help="Iris on NVIDIA compiles it; Mesa and AMD do not. enigma-pack renders its core-profile "
+                            "rewrite; see the EP316–EP319 diagnostics or port the program to a core profile")
+
+
 class _Compiler:
     """Compiles resolved programs once per distinct source (memory + disk cache), pipelined: a program
     is handed to the driver's child process as soon as it is flattened, so llvmpipe compiles on one
@@ -170,16 +192,27 @@ class _Compiler:
             return False
         return True
 
-    def _key(self, pb) -> str:
+    def _key(self, pb, core: bool = True) -> str:
         raw = {stage: fs.text for stage, fs in pb.stages.items()}
+        kind = "prepared-core" if core else "prepared-as-written"
         return DriverCache.key(self.driver.info.identity(), raw,
-                               f"prepared-core;unused={self.opts.iris_unused};shared={self.driver.shared_limit}")
+                               f"{kind};unused={self.opts.iris_unused};shared={self.driver.shared_limit}")
+
+    def portable_check(self, pb) -> bool:
+        """Whether ``pb`` also gets the portable verdict: some stage is compatibility-profile GLSL,
+        which the render verdict compiles only as rewritten for the core context."""
+        return self.opts.portability != "off" and any(needs_core_rewrite(fs.text) for fs in pb.stages.values())
 
     def submit(self, pb) -> None:
-        """Start compiling ``pb`` (or find it in the cache) without waiting."""
+        """Start compiling ``pb`` (and its as-written text, see :meth:`portable_check`) without waiting."""
         if not pb.stages:
             return
-        key = self._key(pb)
+        self._submit(pb, True)
+        if self.portable_check(pb):
+            self._submit(pb, False)
+
+    def _submit(self, pb, core: bool) -> None:
+        key = self._key(pb, core)
         if key in self._jobs:
             return
         hit = self.cache.get(key)
@@ -190,12 +223,14 @@ class _Compiler:
         self.cache.misses += 1
         self.compiled += 1
         raw = {stage: fs.text for stage, fs in pb.stages.items()}
-        self._jobs[key] = ("future", self.driver.submit(raw, prepare=True, remove_unused=self.opts.iris_unused))
+        self._jobs[key] = ("future", self.driver.submit(raw, prepare=True, remove_unused=self.opts.iris_unused,
+                                                        core=core))
 
-    def result(self, pb):
-        """(ProgramResult, texts to read columns from) for ``pb``, waiting for the driver if needed."""
-        self.submit(pb)
-        key = self._key(pb)
+    def result(self, pb, core: bool = True):
+        """(texts to read columns from, ProgramResult) for ``pb``, waiting for the driver if needed;
+        ``core=False``: the as-written compile of the portable verdict."""
+        self._submit(pb, core)
+        key = self._key(pb, core)
         kind, value = self._jobs[key]
         fam = self.driver.info.family
         if kind == "future":
@@ -219,7 +254,7 @@ class _Compiler:
             )
         # Columns are read from the line exactly as compiled (the same preparation the driver ran).
         texts = {stage: prepare_stage(fs.text, stage, remove_unused=self.opts.iris_unused,
-                                      shared_limit=self.driver.shared_limit).numbered()
+                                      shared_limit=self.driver.shared_limit, core=core).numbered()
                  for stage, fs in pb.stages.items()} if not result.ok or any(st.entries for st in result.stages) else {}
         return texts, result
 
@@ -289,6 +324,10 @@ def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, in
                     pb = resolved.programs[key]
                     prepared, result = compiler.result(pb)
                     _driver_diagnostics(key, pb, result, prepared, compiler.driver.info.family, vdiags, driver_name or "driver")
+                    if compiler.portable_check(pb):
+                        prepared, result = compiler.result(pb, core=False)
+                        _portable_diagnostics(key, pb, result, prepared, compiler.driver.info.family, vdiags,
+                                              driver_name or "driver", opts.portability)
                 programs_total += len(keys)
             timings["driver"] += time.perf_counter() - td
             if vi == 0:

@@ -56,3 +56,18 @@ EP406:
   why: "Drivers with the minimum refuse to link the program (\"Too much shared memory used\"), so the pack fails there in game; storage buffers are slower than shared memory, so the render here costs more than it would in shared memory."
   example: "shaders/program/d4a_generate_sky_sh.csh:22:1: EP406 Compute program `deferred4_a` declares 36864 bytes of shared memory; this driver allows 32768, NVIDIA 49152, the GL minimum 32768; enigma-pack moves array `shared_memory` to a storage buffer to render it here"
   fix: "Keep `shared` data within 32768 bytes: smaller work groups, fewer or narrower elements (a `vec3` array element takes 16 bytes), or a `bufferObject`/image for the large array."
+EP407:
+  name: fails-as-written
+  severity: warning
+  summary: A compatibility-profile program fails to compile as written on this driver
+  what: >-
+    The portable verdict of `lint` compiles each compatibility-profile program (`#version 120`,
+    `#version 450 compatibility`, …) a second time as the pack wrote it, through the driver's
+    compatibility profile, and reports each error the driver gives that no portability rule
+    (EP316–EP319) already explains. The render verdict compiles the core-profile rewrite, which is
+    what `enigma-pack render` runs.
+  why: Iris on NVIDIA compiles such programs; Mesa and AMD reject them, so players on those drivers see the pack fail.
+  example: |
+    #version 120
+    void main() { vec3 c = vec3(1.0) + 1; gl_FragData[0] = vec4(c, 1.0); }   // int + vec3: NVIDIA only
+  fix: Follow the driver's message (it names the construct), or move the program to a core profile (`#version 330 core` and newer).

@@ -198,7 +198,7 @@ def to_core(text: str, stage: str) -> CoreText:
         layout(location = 0) out vec4 iris_FragData0;
         #line 2
         in vec2 uv;
-        void main() { iris_FragData0 = texture(tex, uv); }
+        void main() { iris_FragData0 = vec4(0); iris_FragData0 = texture(tex, uv); }
         <BLANKLINE>
     """
     if not needs_core_rewrite(text):
