@@ -374,3 +374,20 @@ def test_on_a_driver_with_more_shared_memory_nothing_moves_but_lint_warns(shared
     small = Diagnostics()
     _shared_memory_diagnostic("x", resolved.programs["composite"], 32768, True, small)
     assert not list(small)
+
+
+def test_arrays_sized_by_the_work_group_and_array_of_array_types_are_spilled():
+    """Spectrum: `shared vec3[9] coeffs[gl_WorkGroupSize.x * gl_WorkGroupSize.y * gl_WorkGroupSize.z];`."""
+    from enigma_pack.core.glsl.shared import spill_shared
+
+    src = ("#version 440\nlayout(local_size_x = 16, local_size_y = 16) in;\n"
+           "shared vec3[9] coeffs[gl_WorkGroupSize.x * gl_WorkGroupSize.y * gl_WorkGroupSize.z];\n"
+           "shared float small[16];\n"
+           "void main() { coeffs[gl_LocalInvocationIndex][2] = vec3(1.0); barrier(); small[0] = coeffs[0][2].x; }\n")
+    out, spill = spill_shared(src, 32768)
+    assert spill is not None and [a.name for a in spill.arrays] == ["coeffs"]
+    assert spill.arrays[0].slice_bytes == 256 * 9 * 16
+    lines = out.split("\n")
+    assert len(lines) == len(src.split("\n"))
+    assert "enigma_shared_coeffs[][256][9]" in lines[2] and lines[3] == "shared float small[16];"
+    assert "coeffs[" not in lines[4].replace("enigma_shared_coeffs[", "")

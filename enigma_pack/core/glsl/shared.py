@@ -65,6 +65,9 @@ _BARRIER = re.compile(r"barrier[ \t]*\([ \t]*\)[ \t]*;")
 _SHARED_BARRIER = re.compile(r"memoryBarrierShared[ \t]*\([ \t]*\)[ \t]*;")
 _INT_LITERAL = re.compile(r"\b(0[xX][0-9a-fA-F]+|\d+)[uU]?\b")
 _IDENT = re.compile(r"[A-Za-z_]\w*")
+_LOCAL_SIZE = re.compile(r"layout\s*\(([^)]*local_size_[xyz][^)]*)\)\s*in\s*;")
+_LOCAL_AXIS = re.compile(r"local_size_([xyz])\s*=\s*([^,)\s]+)")
+_WORK_GROUP_SIZE = re.compile(r"\bgl_WorkGroupSize\s*\.\s*([xyz])\b")
 # Words that may stand right before a use of a variable (anything else before it declares a name).
 _EXPRESSION_WORDS = frozenset(("return", "else", "case", "do"))
 
@@ -280,6 +283,13 @@ def _scan(text: str, masked: str, directive_lines: list[str]) -> _Scan:
             names[m.group(1)] = m.group(2)
     for m in _CONST.finditer(masked):
         names.setdefault(m.group(1), m.group(2))
+    # `gl_WorkGroupSize` is the declared local size (packs size shared arrays by it).
+    local = {axis: "1" for axis in "xyz"}
+    for m in _LOCAL_SIZE.finditer(masked):
+        for axis, value in _LOCAL_AXIS.findall(m.group(1)):
+            local[axis] = value
+    for axis, value in local.items():
+        names[f"gl_WorkGroupSize_{axis}"] = value
     starts = _line_starts(text)
     statements: list[_Statement] = []
     complete = True
@@ -301,7 +311,8 @@ def _scan(text: str, masked: str, directive_lines: list[str]) -> _Scan:
         variables, declarators = [], []
         for part in d.group(3).split(","):
             p = _DECLARATOR.match(part)
-            dims = [_evaluate(x, names) for x in _DIMENSION.findall(p.group(2) + type_dims)] if p else [None]
+            dims = [_evaluate(_WORK_GROUP_SIZE.sub(r"gl_WorkGroupSize_\1", x), names)
+                    for x in _DIMENSION.findall(p.group(2) + type_dims)] if p else [None]
             if p is None or any(x is None or x < 1 for x in dims):
                 complete = False
                 break
