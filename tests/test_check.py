@@ -259,12 +259,12 @@ def test_size_mismatch_is_a_fail_that_names_both_sizes(check, make_pack, tmp_pat
 
 @pytest.mark.gl
 def test_profiles_of_the_config_get_their_own_goldens(check, make_pack, tmp_path, gl):
-    config = "scenes: [scenes/tiny.yaml]\nprofiles: [LOW, HIGH]\nsize: [64, 36]\ngoldens: ../shared-goldens\n"
+    config = "scenes: [scenes/tiny.yaml]\nprofiles: [LOW, HIGH]\nsize: [64, 36]\ngoldens: ../common-goldens\n"
     props = "profile.LOW = !BRIGHT\nprofile.HIGH = BRIGHT\n"
     pack = make_pack(tiny_files(config=config, **{"shaders/shaders.properties": props}))
     r = check(pack, "--update-goldens", "--no-lint")
     assert r.exit_code == 0, r.output
-    goldens = tmp_path / "shared-goldens"
+    goldens = tmp_path / "common-goldens"
     low, high = png(goldens / "LOW" / "tiny.png"), png(goldens / "HIGH" / "tiny.png")
     assert low[25, 15].tolist() != high[25, 15].tolist()  # inside the box: 0.5 vs 0.8
     assert low[0, 0].tolist() == high[0, 0].tolist()

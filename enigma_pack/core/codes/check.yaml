@@ -30,7 +30,7 @@ EP503:
   summary: A scene file named by `enigma-check.yaml` lies outside the pack
   what: The path climbs above the pack root with `..`, is absolute, or is a symlink that resolves outside the pack.
   why: A pack's checks must be reproducible from the pack alone, and a configuration must not read arbitrary files.
-  example: 'scenes: [../shared/noon.yaml]'
+  example: 'scenes: [../common/noon.yaml]'
   fix: Move the scene file into the pack (for example `scenes/noon.yaml`) and name it relative to the pack root.
 EP504:
   name: check-scene-not-found
