@@ -77,7 +77,10 @@ def test_fragment_outputs_start_at_zero_on_mains_line():
     out = to_core(src, "fragment").text.split("\n")
     assert out[2] == "// void main() {" and out[3] == "void main() { color = vec4(0);"
     legacy = to_core("#version 120\nvoid main() { gl_FragData[1] = vec4(1.0); }\n", "fragment").text
-    assert "void main() { iris_FragData1 = vec4(0); iris_FragData1 = vec4(1.0); }" in legacy
+    # Buffer 0, below the one written, gets an output too (zero: blended, it leaves the target as it
+    # was; undefined, blending turned it into NaN on Mesa in a real pack's rain).
+    assert "layout(location = 0) out vec4 iris_FragData0;" in legacy
+    assert "void main() { iris_FragData1 = vec4(0); iris_FragData0 = vec4(0); iris_FragData1 = vec4(1.0); }" in legacy
 
 
 def test_varying_out_becomes_a_fragment_output():

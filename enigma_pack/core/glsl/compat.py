@@ -298,6 +298,12 @@ def to_core(text: str, stage: str) -> CoreText:
             body = re.sub(r"\bgl_FragData\s*\[\s*" + str(k) + r"\s*\]", f"iris_FragData{k}", body)
             need((f"layout(location = {k}) out vec4 iris_FragData{k};",))
             rewrites.append(f"gl_FragData[{k}] -> iris_FragData{k}")
+        # Draw buffers below the highest one written get an output too (zero, below): a program that
+        # writes only gl_FragData[1] leaves buffer 0 undefined, which blending turns into NaN on Mesa
+        # (Bliss's rain); NVIDIA leaves it unchanged in practice.
+        for k in range(max(slots) if slots else 0):
+            if k not in slots:
+                need((f"layout(location = {k}) out vec4 iris_FragData{k};",))
         if "gl_FragColor" in present:
             body, _ = _replace_words(body, "gl_FragColor", "iris_FragData0")
             need(("layout(location = 0) out vec4 iris_FragData0;",))
