@@ -134,8 +134,8 @@ class ProgramError(PipelineError):
         return diags.sorted()
 
 
-_COMPAT_HELP = ("The runtime compiles core-profile GLSL; port the program to `#version 330 core` or newer "
-                "(compatibility-profile programs are not supported yet)")
+_COMPAT_HELP = ("The runtime rewrites compatibility-profile GLSL for its core context, and this construct is one "
+                "the rewrite does not map; write it the core-profile way (`#version 330 core` or newer)")
 
 
 def _split_moderngl_error(message: str) -> tuple[str | None, str]:
