@@ -10,9 +10,10 @@ ln -sfn "$PWD/runtime" /tmp/site/enigma_runtime
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader
+python3 benchmarks/nvidia_ieee.py 2>&1 | tail -20
 python3 -m enigma_pack render -o "$OUT/enigmadefault.png" --size 640x360 --timings 2>&1 | tail -40
 if [ -d .realpacks/photon ]; then
-  python3 -m enigma_pack render .realpacks/photon -o "$OUT/photon.png" --size 320x180 --check-finite 2>&1 | tail -5
+  python3 -m enigma_pack render .realpacks/photon -o "$OUT/photon.png" --size 320x180 --check-finite 2>&1 | tail -12
   python3 -m enigma_pack lint .realpacks/photon --format concise --warnings 2>&1 | grep -E "EP40[1-7]|lint" | head -5
 fi
 python3 -m pytest -q -p no:cacheprovider tests/test_nvidia_lenient.py tests/test_iris_draw_conventions.py \

@@ -7,7 +7,6 @@ swapped in only when complete, so a failed build never destroys the last good ou
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import tempfile
@@ -16,7 +15,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..core.atomic import replace_dir
-from ..core.manifest import SCHEMA_VERSION, dumps
+from ..core.manifest import SCHEMA_VERSION, dumps, normalise
 
 STAGE_EXT = {"vertex": "vsh", "geometry": "gsh", "fragment": "fsh", "compute": "csh", "tess_control": "tcs", "tess_eval": "tes"}
 
@@ -30,14 +29,6 @@ class Manifest:
     def to_json_text(self) -> str:
         return dumps(self.data)
 
-
-
-def _sort_deep(o):
-    if isinstance(o, dict):
-        return {k: _sort_deep(o[k]) for k in sorted(o)}
-    if isinstance(o, (list, tuple)):
-        return [_sort_deep(x) for x in o]
-    return o
 
 
 def build_manifest(resolved, read_bytes) -> Manifest:
@@ -94,9 +85,7 @@ def build_manifest(resolved, read_bytes) -> Manifest:
         data["images"] = resolved.images
     if getattr(resolved, "buffers", None):
         data["buffers"] = resolved.buffers
-    data = json.loads(dumps(data))  # normalise tuples/sets
-    # Keep list orders (passes are frame order); sort only mapping keys.
-    data = _sort_deep(data)
+    data = normalise(data)
     files = {dest: read_bytes(src) for dest, src in sorted(resolved.texture_files.items())}
     return Manifest(data, texts, files)
 

@@ -21,6 +21,7 @@ counting as that first include.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import re
 from dataclasses import dataclass, field
@@ -29,6 +30,7 @@ from typing import Callable, Mapping
 from ..core.diagnostics import Diagnostics
 from ..parse.ast import SourceLine
 from .cpp import Preprocessor
+from .cpp.scan import SourceLines
 from .includes import MAX_FLAT_LINES, IncludeGraph, IncludeSite
 
 GENERATED = "<generated>"
@@ -79,18 +81,27 @@ def flatten_stage(
     defines: Mapping[str, str],
     include_once: bool,
     diags: Diagnostics,
+    sources: dict[str, SourceLines] | None = None,
 ) -> FlatSource | None:
-    """Flatten ``entry``; returns None when its include closure has a cycle (already reported)."""
+    """Flatten ``entry``; returns None when its include closure has a cycle (already reported).
+
+    ``sources`` (path → loaded lines) may be shared by the stages of one build, so each file is
+    loaded and scanned once (``file_lines`` must then give the same lines for a path every time).
+    """
     if graph.in_cycle(entry):
         return None
     seen: set[str] = {entry}
     budget = [MAX_FLAT_LINES]
     included: list[str] = [entry]
 
-    def load(path: str) -> list[SourceLine]:
-        raw = file_lines(path)
-        budget[0] -= len(raw)
-        return [SourceLine(t, path, i) for i, t in enumerate(raw, start=1)]
+    loaded = sources if sources is not None else {}
+
+    def load(path: str) -> SourceLines:
+        out = loaded.get(path)
+        if out is None:
+            out = loaded[path] = SourceLines(SourceLine(t, path, i) for i, t in enumerate(file_lines(path), start=1))
+        budget[0] -= len(out)
+        return out
 
     def site_of(at: SourceLine) -> IncludeSite | None:
         """The resolved include site of a directive line (None: unresolved, reported with the graph)."""
@@ -178,14 +189,13 @@ def flatten_stage(
     for ext in result.extensions:
         emit(ext.text.strip(), ext.path, ext.line)
     # Environment macros: only the ones the program mentions (model only what the program needs).
-    used = set()
-    for t in result.expanded:
-        used.update(_IDENT_RE.findall(t))
-    for t in result.lines:
-        used.update(_IDENT_RE.findall(t.text))
+    line_texts = {t.text for t in result.lines}
+    used: set[str] = set()
+    for t in line_texts.union(result.expanded):
+        used.update(_identifiers(t))
     in_source = set()
-    for t in result.lines:
-        m = _DEFINE_RE.match(t.text)
+    for t in line_texts:
+        m = _DEFINE_RE.match(t)
         if m:
             in_source.add(m.group(1))
     gen = 1
@@ -222,6 +232,11 @@ def flatten_stage(
         expanded=list(result.expanded),
         included=included,
     )
+
+
+@functools.lru_cache(maxsize=65536)
+def _identifiers(text: str) -> frozenset[str]:
+    return frozenset(_IDENT_RE.findall(text))
 
 
 def _strip_line_comment(text: str) -> str:

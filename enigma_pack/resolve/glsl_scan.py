@@ -72,23 +72,17 @@ def scan(expanded_text: str) -> GlslFacts:
         for name in re.split(r"\s*,\s*", m.group("names").strip()):
             samplers[name] = m.group("type")
         decl_spans.append(m.span())
-    counts: dict[str, int] = {}
-    idents: set[str] = set()
     pos = 0
     rest_parts = []
     for a, b in decl_spans:
         rest_parts.append(code[pos:a])
         pos = b
     rest_parts.append(code[pos:])
-    body = " ".join(rest_parts)
-    for m in _IDENT_RE.finditer(body):
-        w = m.group(0)
-        idents.add(w)
-        if w in samplers:
-            counts[w] = counts.get(w, 0) + 1
+    idents = set(_IDENT_RE.findall(" ".join(rest_parts)))
+    used = frozenset(name for name in samplers if name in idents)
     return GlslFacts(
         samplers=samplers,
-        used=frozenset(counts),
+        used=used,
         identifiers=frozenset(idents),
         uses_derivatives=bool(idents & _DERIVATIVES),
         uses_discard="discard" in idents,

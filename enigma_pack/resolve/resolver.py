@@ -332,6 +332,8 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
             edited[path] = lines if path.startswith(ENGINE_PREFIX) else apply_options(path, lines, options, sel.values)
         return edited[path]
 
+    sources: dict = {}  # path -> the file's lines, loaded and scanned once for every stage
+
     def flatten(entry_files: dict[str, str]) -> dict[str, FlatSource]:
         out = {}
         for stage, path in sorted(entry_files.items()):
@@ -343,7 +345,7 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
             # The engine library is written for include-once (its bundle.json), whatever the pack uses.
             once = include_mode == "once" or full.startswith(ENGINE_PREFIX)
             if cache is None:
-                fs = flatten_stage(full, graph, file_lines, defines, once, diags)
+                fs = flatten_stage(full, graph, file_lines, defines, once, diags, sources)
             else:
                 closure = sorted(graph.closure(full))
                 key = (
@@ -352,7 +354,8 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
                 )
                 fs = cache.memo(
                     key, diags,
-                    lambda d, full=full, defines=defines, once=once: flatten_stage(full, graph, file_lines, defines, once, d),
+                    lambda d, full=full, defines=defines, once=once: flatten_stage(
+                        full, graph, file_lines, defines, once, d, sources),
                 )
             if fs is not None:
                 out[stage] = fs

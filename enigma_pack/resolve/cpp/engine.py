@@ -24,10 +24,11 @@ from typing import Callable, Mapping, Sequence
 
 from ...core.diagnostics import Diagnostics, Span
 from ...parse.ast import SourceLine
-from .directives import _CONDITIONALS, KNOWN_DIRECTIVES, _column_span, _directive_span, parse_directive
+from .directives import _CONDITIONALS, KNOWN_DIRECTIVES, _column_span, parse_directive
 from .ifexpr import evaluate_condition
 from .macros import Macro, MacroTable, _spelling
-from .tokens import _WORD_RE, _body_tokens, _comment_after, _ends_in_backslash, _tokenize
+from .scan import Directive, scan_of
+from .tokens import _body_tokens
 
 IncludeFn = Callable[[str, SourceLine], "list[SourceLine] | None"]
 
@@ -167,83 +168,50 @@ class Preprocessor:
         self._table.new_run()
 
     def _process(self, lines: Sequence[SourceLine], depth: int) -> None:
-        in_comment = False
-        comment_start: SourceLine | None = None
-        after_backslash = False
-        n = len(lines)
-        i = 0
-        while i < n:
-            line = lines[i]
-            text = line.text
-            if self._glsl and "\0" in text:
-                # Iris strips NULs before preprocessing (JcppProcessor).
-                line = SourceLine(text.replace("\0", ""), line.path, line.line)
+        scan = scan_of(lines, self._glsl)
+        table = self._table
+        glsl = self._glsl
+        for item in scan.items:
+            if item.__class__ is not tuple:
+                self._directive(item, depth)
+            elif self._on:
+                line, in_comment, idents = item
                 text = line.text
-            if not in_comment and not after_backslash and text.lstrip().startswith("#"):
-                group = [line]
-                while _ends_in_backslash(group[-1].text) and i + 1 < n:
-                    i += 1
-                    group.append(lines[i])
-                i += 1
-                if self._directive(group, depth):
-                    in_comment, comment_start = True, group[0]
-                continue
-            i += 1
-            after_backslash = _ends_in_backslash(text)
-            if self._on:
-                expanded = self._table.expand_text(text, line, in_comment)
-                if self._glsl:
-                    self._out_lines.append(line)
-                else:
-                    if expanded != text:
-                        line = SourceLine(expanded, line.path, line.line)
-                    self._out_lines.append(line)
+                expanded = table.expand_line(text, idents, line, in_comment)
+                if not glsl and expanded != text:
+                    line = SourceLine(expanded, line.path, line.line)
+                self._out_lines.append(line)
                 self._out_expanded.append(expanded)
-            now = _comment_after(text, in_comment)
-            if now and not in_comment:
-                comment_start = line
-            in_comment = now
-        if in_comment and comment_start is not None:
+        if scan.unterminated is not None:
             self.diags.emit(
-                "EP138", comment_start.span, "Unterminated block comment: `/*` is never closed",
+                "EP138", scan.unterminated.span, "Unterminated block comment: `/*` is never closed",
                 help="Close the comment with `*/`",
             )
 
-    def _emit_kept(self, group: list[SourceLine]) -> None:
+    def _emit_kept(self, group: Sequence[SourceLine]) -> None:
         for line in group:
             self._out_lines.append(line)
             self._out_expanded.append(line.text)
 
-    def _directive(self, group: list[SourceLine], depth: int) -> bool:
-        """Handle one (possibly continued) directive; return whether a block comment stays open."""
-        if len(group) == 1:
-            joined = group[0].text
-        else:
-            joined = "".join(line.text[:-1] for line in group[:-1]) + group[-1].text
-        toks, open_comment = _tokenize(joined, False)
-        if any(tok[0] == "c" for tok in toks):
-            joined = "".join(" " if kind == "c" else text for kind, text, _ in toks)
-        clean = joined.strip()
-        word_match = _WORD_RE.match(clean)
-        word = word_match.group(1) or ""
-        span = _directive_span(group)
+    def _directive(self, d: Directive, depth: int) -> None:
+        """Handle one (possibly continued) directive."""
+        word = d.word
         if word in _CONDITIONALS:
-            self._conditional(word, clean, clean[word_match.end():].strip(), span)
-            return open_comment
+            self._conditional(word, d.clean, d.rest, d.span)
+            return
         if not self._on:
             if word == "include" and self.skipped_include is not None:
-                self._skipped_include(group, clean[word_match.end():].strip(), depth)
-            return open_comment
+                self._skipped_include(d.group, d.rest, depth)
+            return
         handler = _HANDLERS.get(word)
         if (
             handler is None
-            or (not word and clean[1:].strip())  # `#` followed by something that is not a word
+            or (not word and d.clean[1:].strip())  # `#` followed by something that is not a word
             or (not self._glsl and word in ("version", "extension"))
         ):
-            self._unknown_directive(word, clean, span)
+            self._unknown_directive(word, d.clean, d.span)
         else:
-            handler(self, group, clean, clean[word_match.end():].strip(), span, depth)
-        return open_comment
+            handler(self, d.group, d.clean, d.rest, d.span, depth)
 
     # ---------------------------------------------------------------------------- conditionals
 

@@ -144,6 +144,19 @@ class MacroTable:
                 return True
         return False
 
+    def expand_line(self, text: str, idents: tuple[str, ...], at: SourceLine, in_comment: bool) -> str:
+        """:meth:`expand_text` for a scanned line whose identifiers ``idents`` are known."""
+        macros = self.macros
+        for ident in idents:
+            if ident in macros or (self.glsl and ident in _GLSL_BUILTINS):
+                break
+        else:
+            return text
+        toks, _ = _tokenize(text, in_comment)
+        self.line = at.line
+        out = self._expand_top(list(toks), at.span)
+        return text if out is None else "".join(tok[1] for tok in out)
+
     def expand_text(self, text: str, at: SourceLine | None, in_comment: bool) -> str:
         """``text`` with every macro expanded (comments and strings kept); unchanged past a bound."""
         if not self._might_expand(text):

@@ -96,6 +96,7 @@ def _normalize_blanks(toks) -> list[tuple]:
     return out
 
 
+@functools.lru_cache(maxsize=16384)
 def _body_tokens(body: str, params: tuple[str, ...] | None) -> tuple[tuple, ...]:
     toks = _normalize_blanks(_tokenize(body, False)[0])
     index = {p: i for i, p in enumerate(params or ())}

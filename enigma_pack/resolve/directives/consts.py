@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import difflib
+import functools
 import math
 import re
 from dataclasses import dataclass, field
@@ -67,6 +68,7 @@ _TYPE_KINDS = {
 _KEY_RE = re.compile(r"[A-Za-z0-9_]+")
 
 
+@functools.lru_cache(maxsize=65536)
 def _scan_line(text: str) -> tuple[str, str, str] | None:
     """Iris's const-directive test for one line: (type, name, value) or None."""
     if "const" not in text or "=" not in text or ";" not in text:
@@ -270,6 +272,27 @@ def _iris_spelling(kind: str, value: object) -> str:
     return str(value)
 
 
+@functools.lru_cache(maxsize=4096)
+def _near_setting(name: str) -> str | None:
+    """The const-directive setting ``name`` evidently means (case or a near-miss typo), or None."""
+    candidate = _SETTINGS_BY_LOWER.get(name.lower())
+    if candidate is None:
+        lower = name.lower()
+        # A typo keeps the length within one and (nearly always) the first letter: a cheap
+        # prefilter before difflib, which is slow over hundreds of consts.
+        similar = [
+            n for k in (len(name) - 1, len(name), len(name) + 1) for n in _settings_by_length().get(k, ())
+            if n[0].lower() == lower[0]
+        ]
+        for near in difflib.get_close_matches(name, similar, n=3, cutoff=0.9):
+            # Appending to a directive name (`shadowDistanceSq`) is a naming habit, not a typo.
+            near_lower = near.lower()
+            if not (near_lower.startswith(lower) or lower.startswith(near_lower)):
+                candidate = near
+                break
+    return candidate
+
+
 def _check_unknown(directive: ConstDirective, diags: Diagnostics) -> None:
     """Diagnose a name that is no directive but evidently meant one (out-of-range index, near miss)."""
     name = directive.name
@@ -288,21 +311,7 @@ def _check_unknown(directive: ConstDirective, diags: Diagnostics) -> None:
             )
             return
     declared = _TYPE_KINDS.get(directive.type)
-    candidate = _SETTINGS_BY_LOWER.get(name.lower())
-    if candidate is None:
-        lower = name.lower()
-        # A typo keeps the length within one and (nearly always) the first letter: a cheap
-        # prefilter before difflib, which is slow over hundreds of consts.
-        similar = [
-            n for k in (len(name) - 1, len(name), len(name) + 1) for n in _settings_by_length().get(k, ())
-            if n[0].lower() == lower[0]
-        ]
-        for near in difflib.get_close_matches(name, similar, n=3, cutoff=0.9):
-            # Appending to a directive name (`shadowDistanceSq`) is a naming habit, not a typo.
-            near_lower = near.lower()
-            if not (near_lower.startswith(lower) or lower.startswith(near_lower)):
-                candidate = near
-                break
+    candidate = _near_setting(name)
     if candidate is None:
         return
     expected = _SETTINGS[candidate].kind
