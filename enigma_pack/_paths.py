@@ -28,3 +28,36 @@ def grammar_path(name: str) -> Path:
 
 def pack_path(name: str) -> Path:
     return data_dir("packs") / name
+
+
+_FINGERPRINT: str | None = None
+_SOURCE_SUFFIXES = (".py", ".lark", ".yaml", ".json", ".glsl", ".fsh", ".vsh", ".gsh", ".csh", ".properties", ".png")
+
+
+def tool_fingerprint() -> str:
+    """A digest of this installation's compiler: its version and the size and mtime of every source
+    and data file the build reads (the package, the grammars, the engine pack).
+
+    Cache entries are keyed by it, so an upgrade, or an edit of a checkout, never reuses what the
+    old code made. Stat only (no reads): ~200 files, a few milliseconds, once per process.
+    """
+    global _FINGERPRINT
+    if _FINGERPRINT is None:
+        import hashlib
+        import os
+
+        # reason: `enigma_pack/__init__` is this module's own package; read at call time, not import.
+        from . import __version__
+
+        h = hashlib.sha256(__version__.encode())
+        for base in (_HERE, data_dir("grammars"), data_dir("packs") / "engine"):
+            for dirpath, dirnames, filenames in os.walk(base):
+                dirnames[:] = sorted(d for d in dirnames if d not in ("__pycache__", "packs", "grammars"))
+                for name in sorted(filenames):
+                    if not name.endswith(_SOURCE_SUFFIXES):
+                        continue
+                    st = os.stat(os.path.join(dirpath, name))
+                    rel = os.path.relpath(os.path.join(dirpath, name), base)
+                    h.update(f"{rel}\0{st.st_size}\0{st.st_mtime_ns}\n".encode("utf-8", "surrogateescape"))
+        _FINGERPRINT = h.hexdigest()
+    return _FINGERPRINT

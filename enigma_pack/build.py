@@ -15,7 +15,8 @@ from typing import TYPE_CHECKING
 from .core.diagnostics import Diagnostic, Diagnostics, Span
 from .manifest.build import Manifest, build_manifest, dump
 from .pack import PackPathError, PackSource, open_pack
-from .resolve.resolver import Selection, resolve_pack
+from .resolve.cache import BuildCache, BuildEntry, BuildStore
+from .resolve.selection import Selection
 
 if TYPE_CHECKING:
     from .resolve.resolver import ResolvedPack
@@ -34,7 +35,8 @@ class BuildResult:
 
     Attributes:
         diagnostics: Every diagnostic, sorted.
-        resolved: The resolved pack (None when it could not be resolved).
+        resolved: The resolved pack (None when it could not be resolved, or when the whole build
+            came from the on-disk cache: ``cached``).
         manifest: The manifest (None after errors).
         out: The output folder written (None when nothing was written).
         errors: The error diagnostics.
@@ -45,6 +47,7 @@ class BuildResult:
     manifest: Manifest | None = None
     out: Path | None = None
     errors: list[Diagnostic] = field(default_factory=list)
+    cached: bool = False
 
     @property
     def ok(self) -> bool:
@@ -67,6 +70,9 @@ def open_source(pack: str | os.PathLike, diags: Diagnostics) -> PackSource | Non
 def resolve(pack: str | os.PathLike | PackSource, selection: Selection | None = None,
             diags: Diagnostics | None = None, cache=None) -> tuple[ResolvedPack | None, Diagnostics]:
     """Parse + resolve only (no files written). Returns (ResolvedPack | None, Diagnostics)."""
+    # reason: the resolver loads lark and networkx; a build served from the cache never needs them.
+    from .resolve.resolver import resolve_pack
+
     diags = diags or Diagnostics()
     source = pack if isinstance(pack, PackSource) else open_source(pack, diags)
     if source is None:
@@ -76,18 +82,67 @@ def resolve(pack: str | os.PathLike | PackSource, selection: Selection | None = 
 
 
 def build_pack(pack, out: str | os.PathLike | None, selection: Selection | None = None,
-               diags: Diagnostics | None = None, cache=None) -> BuildResult:
+               diags: Diagnostics | None = None, cache=None, persist: bool = True) -> BuildResult:
     """Build ``pack`` (a folder, a .zip or an open :class:`PackSource`) into ``out`` (None: build in
-    memory only)."""
+    memory only).
+
+    ``persist`` uses the on-disk build cache (``resolve/cache.py``; off with
+    ``$ENIGMA_PACK_NO_CACHE``): an unchanged pack and selection restore the whole build, and
+    otherwise unchanged stages are not preprocessed again. A caller's own in-memory ``cache``
+    (``watch``) gets the stage tier only, since it wants the resolved pack back.
+    """
+    fresh = diags is None or len(diags) == 0
     diags = diags or Diagnostics()
+    selection = selection or Selection()
     source = pack if isinstance(pack, PackSource) else open_source(pack, diags)
     if source is None:
         return BuildResult(diags.sorted(), errors=diags.errors)
+    store = BuildStore.default() if persist else None
+    key = None
+    if store is not None and store.enabled:
+        if cache is None and fresh:
+            key = store.key(source, selection)
+            entry = store.load(key) if key is not None else None
+            restored = _restore(entry, source, out, diags) if entry is not None else None
+            if restored is not None:
+                return restored
+            cache = BuildCache()
+        if cache is not None and cache.store is None:
+            cache.store = store.stages
     resolved, diags = resolve(source, selection, diags, cache)
+    if cache is not None:
+        cache.flush()
     result = BuildResult(diags.sorted(), resolved=resolved, errors=diags.errors)
     if resolved is None or diags.has_errors:
+        if key is not None and store.key(source, selection) == key:
+            store.save(key, BuildEntry(result.diagnostics))
         return result
     manifest = build_manifest(resolved, source.read_bytes)
+    manifest.text = manifest.to_json_text()
+    result.manifest = manifest
+    if out is not None:
+        dump(manifest, out)
+        result.out = Path(out)
+    # Saved only when the pack did not change while it was being built (the key is read again:
+    # stat only), so an entry never holds a build of other content than its key says.
+    if key is not None and store.key(source, selection) == key:
+        store.save(key, BuildEntry(result.diagnostics, manifest.text, dict(manifest.programs),
+                                   dict(sorted(resolved.texture_files.items())), manifest.counts()))
+    return result
+
+
+def _restore(entry: BuildEntry, source: PackSource, out, diags: Diagnostics) -> BuildResult | None:
+    """A build from its stored entry: diagnostics replayed, output written as a build writes it.
+    None when a copied file can no longer be read (it changed under us): then the pack is built."""
+    try:
+        files = {dest: source.read_bytes(src) for dest, src in entry.copies.items()}
+    except (OSError, PackPathError):
+        return None
+    diags.extend(entry.diagnostics)
+    result = BuildResult(diags.sorted(), errors=diags.errors, cached=True)
+    if entry.manifest_text is None:
+        return result
+    manifest = Manifest(None, dict(entry.programs), files, text=entry.manifest_text, counts=entry.counts)
     result.manifest = manifest
     if out is not None:
         dump(manifest, out)

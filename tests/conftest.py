@@ -14,6 +14,30 @@ def pytest_addoption(parser):
     parser.addoption("--update-goldens", action="store_true", help="Rewrite golden files from current output")
 
 
+_CACHE_DIR: str | None = None
+
+
+def pytest_configure(config):
+    """The on-disk caches (build, driver) of this test session live in a folder of its own, removed
+    at the end: tests never read what an earlier run or the user's own builds left behind."""
+    global _CACHE_DIR
+    import os
+    import tempfile
+
+    if "ENIGMA_PACK_CACHE" not in os.environ:
+        _CACHE_DIR = tempfile.mkdtemp(prefix="enigma-pack-test-cache-")
+        os.environ["ENIGMA_PACK_CACHE"] = _CACHE_DIR
+
+
+def pytest_unconfigure(config):
+    import os
+    import shutil
+
+    if _CACHE_DIR is not None:
+        os.environ.pop("ENIGMA_PACK_CACHE", None)
+        shutil.rmtree(_CACHE_DIR, ignore_errors=True)
+
+
 @pytest.fixture
 def update_goldens(request) -> bool:
     return request.config.getoption("--update-goldens")

@@ -13,7 +13,7 @@ from rich.table import Table
 from .. import console
 from ..app.bench import PIXEL_TOL, BenchFailure, BenchResult, bench_pack, profile_label, write_outputs
 from ..app.options import default_pack
-from .common import command, defines_option, fail, output_format, progress_bar, report, size_option
+from .common import NO_CACHE_OPT, command, defines_option, fail, output_format, progress_bar, report, size_option
 
 __all__ = ["bench"]
 
@@ -51,6 +51,7 @@ _BEFORE_MEASURING = (BenchFailure.NO_SCENE, BenchFailure.AMBIGUOUS_SCENES, Bench
     "--format", "fmt", type=click.Choice(["full", "concise", "json", "github"]), default=None,
     help="Diagnostic format (default: full on a terminal, concise otherwise).",
 )
+@NO_CACHE_OPT
 def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, reference, method, fullscreen, defines,
           plot, images_dir, json_out, fmt) -> None:
     fmt = output_format(fmt)

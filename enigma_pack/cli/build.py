@@ -11,7 +11,7 @@ from rich.tree import Tree
 
 from .. import console
 from ..build import build_pack, resolve
-from .common import FORMAT_OPT, PACK_ARG, WARNINGS_OPT, command, output_format, report, selection, with_selection
+from .common import NO_CACHE_OPT, FORMAT_OPT, PACK_ARG, WARNINGS_OPT, command, output_format, report, selection, with_selection
 
 __all__ = ["build", "graph"]
 
@@ -22,6 +22,7 @@ __all__ = ["build", "graph"]
 @with_selection
 @FORMAT_OPT
 @WARNINGS_OPT
+@NO_CACHE_OPT
 def build(pack: Path, out: Path, profile, defines, sub_bundle, dimension, fmt, show_warnings) -> None:
     result = build_pack(pack, out, selection(profile, defines, sub_bundle, dimension))
     report(result.diagnostics, pack, output_format(fmt), warnings=show_warnings)
@@ -29,10 +30,10 @@ def build(pack: Path, out: Path, profile, defines, sub_bundle, dimension, fmt, s
         n = len(result.errors)
         console.stderr().print(f"[diag.error]build failed[/]: {n} error{'s' if n != 1 else ''}; `{out}` left untouched")
         sys.exit(1)
-    m = result.manifest
+    n = result.manifest.counts()
     console.stdout().print(
-        f"[result.ok]built[/] {len(m.data['passes'])} passes, {len(m.data['programs'])} programs, "
-        f"{len(m.data['targets'])} targets → [result.path]{out / 'manifest.json'}[/]"
+        f"[result.ok]built[/] {n['passes']} passes, {n['programs']} programs, "
+        f"{n['targets']} targets → [result.path]{out / 'manifest.json'}[/]"
     )
 
 

@@ -18,7 +18,7 @@ from rich.text import Text
 
 from .. import console
 from ..app.check import FAILING, CheckOptions, CheckResult, Status, github_summary, run_check, summary_line
-from .common import command, output_format, progress_bar, report, size_option
+from .common import NO_CACHE_OPT, command, output_format, progress_bar, report, size_option
 
 __all__ = ["check"]
 
@@ -39,6 +39,7 @@ __all__ = ["check"]
 @click.option("--no-lint", is_flag=True, help="Skip the lint step.")
 @click.option("--format", "fmt", type=click.Choice(["full", "concise", "json", "github"]), default=None,
               help="Output format (default: full on a terminal, concise otherwise); json prints results.json.")
+@NO_CACHE_OPT
 def check(pack: Path, scenes, profiles, size, goldens, update_goldens, report_dir, no_lint, fmt) -> None:
     """Settings come from PACK/enigma-check.yaml (`scenes`, `profiles`, `size`, `goldens`, `tolerance`);
     options override them."""

@@ -19,7 +19,7 @@ from ..build import PACK_OPEN_ERRORS
 from ..core.diagnostics import Diagnostics
 from ..pack import PackPathError, open_pack
 from ..report.render import RENDERERS
-from ..resolve.resolver import Selection
+from ..resolve.selection import Selection
 from . import COMMANDS
 
 __all__ = [
@@ -129,6 +129,19 @@ def report(diags, pack: Path, fmt: str, max_errors: int | None = None, warnings:
         err.print(f"{quiet} warning{'s' if quiet != 1 else ''} not shown (`--warnings` shows them; "
                   "`enigma-pack lint` lists every diagnostic)", markup=False, highlight=False)
 
+
+def _no_cache(ctx, param, value: bool) -> bool:
+    if value:
+        # One switch for every on-disk cache of this process (build stages and whole builds, lint's
+        # driver results), whichever layer reads them.
+        os.environ["ENIGMA_PACK_NO_CACHE"] = "1"
+    return value
+
+
+NO_CACHE_OPT = click.option(
+    "--no-cache", is_flag=True, expose_value=False, callback=_no_cache,
+    help="Ignore the build cache (and write nothing to it): preprocess every stage again.",
+)
 
 WARNINGS_OPT = click.option("--warnings", "show_warnings", is_flag=True,
                             help="Print warnings too (by default only errors and a count of warnings).")

@@ -37,7 +37,7 @@ __all__ = ["lint"]
     help="Boolean option combinations to lint (pairwise when exhaustive is too many).",
 )
 @click.option("--max-errors", type=click.IntRange(min=1), default=None, help="Print at most N errors.")
-@click.option("--no-cache", is_flag=True, help="Compile every program even if an identical one was compiled before.")
+@click.option("--no-cache", is_flag=True, help="Ignore the caches: compile every program and preprocess every stage again.")
 @click.option("--cache-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Driver result cache folder.")
 @click.option("--keep-unused", is_flag=True, help="Compile unused functions too (Iris removes them before compiling).")
 @click.option("--portability", type=click.Choice(PORTABILITY_MODES), default="warn", show_default=True,

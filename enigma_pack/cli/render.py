@@ -17,7 +17,7 @@ from .. import console
 from ..app.options import default_pack
 from ..app.render import DebugOptions, RenderFailure, RenderResult, render_pack, save_png
 from ..core.diagnostics import Diagnostics
-from .common import WARNINGS_OPT, command, fail, output_format, report, selection, size_option
+from .common import NO_CACHE_OPT, WARNINGS_OPT, command, fail, output_format, report, selection, size_option
 
 __all__ = ["input_lines", "render", "show_debug"]
 
@@ -96,6 +96,7 @@ def _warmup_option(value: str) -> int | None:
               help="Frames rendered and discarded first; auto: until the image settles, for packs that carry "
                    "state across frames (auto-exposure, temporal filters), else none.")
 @WARNINGS_OPT
+@NO_CACHE_OPT
 def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, ticks, fmt, frames, timings, dump_dir,
            check_finite, debug_views, cull_camera, inputs, fullscreen, warmup, show_warnings) -> None:
     fmt = output_format(fmt)

@@ -14,6 +14,7 @@ from ..app.render import save_png
 from ..app.watch import Watcher, WatchEvent
 from ..core.diagnostics import Diagnostics
 from .common import (
+    NO_CACHE_OPT,
     FORMAT_OPT,
     PACK_ARG,
     command,
@@ -37,6 +38,7 @@ __all__ = ["watch"]
 @click.option("--once", is_flag=True, help="Build once and exit (what a first iteration does).")
 @with_selection
 @FORMAT_OPT
+@NO_CACHE_OPT
 def watch(pack: Path, out, render_to, size, interval, once, profile, defines, sub_bundle, dimension, fmt) -> None:
     try:
         size_wh = parse_size(size)

@@ -26,6 +26,7 @@ from ..core.glsl.compat import needs_core_rewrite
 from ..core.glsl.prepare import prepare_stage
 from ..core.glsl.shared import GL_MINIMUM_SHARED, NVIDIA_SHARED
 from ..core.sourcemap import map_line
+from ..resolve.cache import BuildCache, BuildStore, cache_disabled
 from ..resolve.resolver import Selection, resolve_pack
 from .cache import DriverCache
 from .combos import changed_from_default, combinations, describe
@@ -284,8 +285,13 @@ def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, in
     timings["driver_start"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     hook = compiler.submit if compiler is not None else None
+    # The build cache's stage tier: an unchanged stage is not preprocessed again (nor, in option
+    # combinations, once per combination that leaves its closure's macros alone).
+    lint_cache = BuildCache(store=BuildStore.default().stages) if opts.use_cache and not cache_disabled() else None
     try:
-        base = resolve_pack(source, opts.selection, diags, on_program=hook)
+        base = resolve_pack(source, opts.selection, diags, lint_cache, on_program=hook)
+        if lint_cache is not None:
+            lint_cache.flush()
     except BaseException:
         if compiler is not None:
             compiler.close()
@@ -309,7 +315,9 @@ def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, in
             else:
                 vdiags = Diagnostics()
                 tv = time.perf_counter()
-                resolved = resolve_pack(source, sel, vdiags, on_program=hook)
+                resolved = resolve_pack(source, sel, vdiags, lint_cache, on_program=hook)
+                if lint_cache is not None:
+                    lint_cache.flush()
                 timings["front_end"] += time.perf_counter() - tv
             td = time.perf_counter()
             if resolved is not None:

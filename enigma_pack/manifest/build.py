@@ -7,10 +7,10 @@ swapped in only when complete, so a failed build never destroys the last good ou
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 
 from .. import __version__
@@ -20,15 +20,41 @@ from ..core.manifest import SCHEMA_VERSION, dumps, normalise
 STAGE_EXT = {"vertex": "vsh", "geometry": "gsh", "fragment": "fsh", "compute": "csh", "tess_control": "tcs", "tess_eval": "tes"}
 
 
-@dataclass
 class Manifest:
-    data: dict
-    programs: dict[str, str]  # manifest-relative path -> flattened text
-    files: dict[str, bytes]  # other files to copy (textures)
+    """A built manifest: its JSON data, the flattened program texts and the files to copy.
+
+    Attributes:
+        programs: Manifest-relative path -> flattened text.
+        files: Other files to copy (textures): manifest-relative path -> bytes.
+        text: ``dumps(data)`` when already known (a build restored from the cache): not encoded
+            again, and ``data`` is parsed from it only when read.
+    """
+
+    def __init__(self, data: dict | None, programs: dict[str, str], files: dict[str, bytes],
+                 text: str | None = None, counts: dict[str, int] | None = None) -> None:
+        if data is None and text is None:
+            raise ValueError("a manifest needs its data or its text")
+        self._data = data
+        self.programs = programs
+        self.files = files
+        self.text = text
+        self._counts = counts
+
+    def counts(self) -> dict[str, int]:
+        """How many passes, programs and targets (what ``build`` reports), without parsing a
+        restored manifest's text when they were stored with it."""
+        if self._counts is None:
+            self._counts = {k: len(self.data[k]) for k in ("passes", "programs", "targets")}
+        return dict(self._counts)
+
+    @property
+    def data(self) -> dict:
+        if self._data is None:
+            self._data = json.loads(self.text)
+        return self._data
 
     def to_json_text(self) -> str:
-        return dumps(self.data)
-
+        return self.text if self.text is not None else dumps(self.data)
 
 
 def build_manifest(resolved, read_bytes) -> Manifest:

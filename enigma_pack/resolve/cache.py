@@ -1,27 +1,54 @@
-"""A build cache for incremental rebuilds (``watch``, warm builds): file reads and flattened stages.
+"""The build cache: in memory for ``watch``, on disk across runs, in two tiers.
 
-A flattened stage is reused when its entry, stage, include mode, option values and the content hash
-of every file in its include closure are unchanged, so touching one shared header re-flattens exactly
-the programs whose closure contains it. Diagnostics produced while computing a cached value are stored
-with it and replayed on a hit, so a warm build reports exactly what a cold one does.
+**Flattened stages** (:class:`BuildCache`). A stage is reused when its entry, stage, include mode,
+the macros it starts with, the option values and the options' shape, and the content hash of every
+file in its include closure are unchanged, so touching one shared header re-flattens exactly the
+stages whose closure contains it. Diagnostics produced while computing a cached value are stored
+with it and replayed on a hit, so a warm build reports exactly what a cold one does; the facts the
+plan reads from a stage (``FlatSource.facts``) travel with it. With a :class:`~..core.store.Store`
+the entries also persist: :meth:`BuildCache.flush` writes the new ones at the end of a build, and
+the next process finds them by the digest of their key and the tool's fingerprint.
+
+**Whole builds** (:class:`BuildStore`, used by :func:`enigma_pack.build.build_pack`). The key is
+the digest of every file of the pack (path, bytes; links that leave the root by their target), the
+selection and the tool's fingerprint; the entry holds the manifest text, the flattened programs,
+which pack files were copied where, and every diagnostic. An unchanged pack is then rebuilt by
+writing those files, without loading the resolver at all. A stat index (size, mtime, inode, ctime
+per file) spares re-reading unchanged files to hash them.
+
+Entries are pickles of the compiler's own records, stored checksummed (a damaged entry reads as a
+miss); the cache folder is the user's, trusted as Python trusts its ``__pycache__``. Pack content
+never becomes code: it only ever appears as data inside those records.
 """
 
 from __future__ import annotations
 
 import os
+import pickle
+import zipfile
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+from .._paths import tool_fingerprint
 from ..core.diagnostics import Diagnostic, Diagnostics
+from ..core.store import Store, digest
+from ..pack import PackPathError
+
+#: Bumped when what an entry holds changes shape (the tool fingerprint covers code changes).
+CACHE_VERSION = "1"
 
 
 @dataclass
 class CacheStats:
+    """``hits``: values reused (from memory or disk); ``loaded``: of those, read from disk;
+    ``misses``: values computed (for flattened stages: stages re-preprocessed)."""
+
     hits: int = 0
     misses: int = 0
+    loaded: int = 0
 
     def reset(self) -> None:
-        self.hits = self.misses = 0
+        self.hits = self.misses = self.loaded = 0
 
 
 @dataclass
@@ -30,6 +57,14 @@ class BuildCache:
     values: dict[tuple, tuple[Any, list[Diagnostic]]] = field(default_factory=dict)
     stats: CacheStats = field(default_factory=CacheStats)
     engine_source: Any = None  # the engine pack's source (a DirSource), opened once per cache
+    #: Where entries persist across processes (None: memory only).
+    store: Store | None = None
+    #: The keys of the values computed (not reused) since the cache was made, in order.
+    computed: list[tuple] = field(default_factory=list, repr=False)
+    #: Disk key -> memory key of entries to write at :meth:`flush` (new, or grown facts).
+    _dirty: dict[str, tuple] = field(default_factory=dict, repr=False)
+    #: Disk key -> (memory key, how many facts the stored entry holds).
+    _facts_seen: dict[str, tuple[tuple, int]] = field(default_factory=dict, repr=False)
 
     def engine(self, open_engine: Callable[[], Any]) -> Any:
         """The engine pack's source: ``open_engine()`` on the first call, the same object afterwards."""
@@ -57,15 +92,167 @@ class BuildCache:
         return text
 
     def memo(self, key: tuple, diags: Diagnostics, compute: Callable[[Diagnostics], Any]) -> Any:
+        """``compute(diags)``'s value for ``key`` (a tuple of plain values with a stable ``repr``),
+        reused from memory or the store when present, its diagnostics replayed into ``diags``."""
         hit = self.values.get(key)
+        if hit is None and self.store is not None:
+            hit = self._load(key)
         if hit is not None:
             self.stats.hits += 1
             diags.extend(hit[1])
             return hit[0]
         self.stats.misses += 1
+        self.computed.append(key)
         local = Diagnostics()
         value = compute(local)
         items = list(local)
         diags.extend(items)
         self.values[key] = (value, items)
+        if self.store is not None:
+            self._dirty[self._disk_key(key)] = key
         return value
+
+    @staticmethod
+    def _disk_key(key: tuple) -> str:
+        return digest("stage", CACHE_VERSION, tool_fingerprint(), repr(key))
+
+    def _load(self, key: tuple) -> tuple | None:
+        disk = self._disk_key(key)
+        payload = self.store.get(disk)
+        if payload is None:
+            return None
+        try:
+            hit = pickle.loads(payload)
+        except Exception:  # noqa: BLE001 - a checksummed entry of another build of this code: a miss
+            return None
+        if not (isinstance(hit, tuple) and len(hit) == 2 and isinstance(hit[1], list)):
+            return None
+        self.values[key] = hit
+        self.stats.loaded += 1
+        self._facts_seen[disk] = (key, len(getattr(hit[0], "facts", None) or ()))
+        return hit
+
+    def flush(self) -> int:
+        """Write new entries, and loaded ones whose facts grew, to the store; returns how many."""
+        if self.store is None:
+            return 0
+        for disk, (key, count) in self._facts_seen.items():
+            entry = self.values.get(key)
+            if disk not in self._dirty and entry is not None and len(getattr(entry[0], "facts", None) or ()) > count:
+                self._dirty[disk] = key
+        written = 0
+        for disk, key in self._dirty.items():
+            entry = self.values.get(key)
+            if entry is not None and self.store.put(disk, pickle.dumps(entry, protocol=pickle.HIGHEST_PROTOCOL)):
+                written += 1
+                self._facts_seen[disk] = (key, len(getattr(entry[0], "facts", None) or ()))
+        self._dirty.clear()
+        if written:
+            self.store.evict()
+        return written
+
+
+@dataclass
+class BuildEntry:
+    """One whole build as stored: its diagnostics and, when it had no errors, its output.
+
+    ``copies`` maps manifest-relative destinations to the pack files copied there (textures): the
+    bytes are read from the pack again on a hit (their content is part of the key).
+    """
+
+    diagnostics: list[Diagnostic]
+    manifest_text: str | None = None
+    programs: dict[str, str] = field(default_factory=dict)
+    copies: dict[str, str] = field(default_factory=dict)
+    counts: dict[str, int] | None = None
+
+
+def cache_disabled() -> bool:
+    """Whether ``$ENIGMA_PACK_NO_CACHE`` turns every on-disk cache off (any value but ``""``/``0``)."""
+    return os.environ.get("ENIGMA_PACK_NO_CACHE", "") not in ("", "0")
+
+
+class BuildStore:
+    """The on-disk tiers of the build cache: whole builds, flattened stages, and the stat index."""
+
+    def __init__(self, root=None, enabled: bool = True) -> None:
+        # Whole builds are read back on every unchanged build: raw, since decompressing a large
+        # pack's manifest costs more than reading it.
+        self.builds = Store("build", CACHE_VERSION, root, enabled=enabled, compress=False)
+        self.stages = Store("stage", CACHE_VERSION, root, enabled=enabled)
+        self.index = Store("statindex", CACHE_VERSION, root, enabled=enabled)
+        self.enabled = enabled
+
+    @classmethod
+    def default(cls) -> BuildStore:
+        """The user's cache folder; off when ``$ENIGMA_PACK_NO_CACHE`` says so."""
+        return cls(enabled=not cache_disabled())
+
+    def key(self, source, selection) -> str | None:
+        """The whole-build key of ``source`` (a :class:`~enigma_pack.pack.PackSource`) and
+        ``selection``; None when the pack cannot be listed (the build itself reports why)."""
+        if not self.enabled:
+            return None
+        try:
+            pack = self._pack_digest(source)
+        except (OSError, ValueError, PackPathError, zipfile.BadZipFile):
+            return None
+        return digest("build", CACHE_VERSION, tool_fingerprint(), pack, selection.cache_key())
+
+    def load(self, key: str) -> BuildEntry | None:
+        payload = self.builds.get(key)
+        if payload is None:
+            return None
+        try:
+            entry = pickle.loads(payload)
+        except Exception:  # noqa: BLE001 - an unreadable entry is a miss
+            return None
+        return entry if isinstance(entry, BuildEntry) else None
+
+    def save(self, key: str, entry: BuildEntry) -> None:
+        if self.builds.put(key, pickle.dumps(entry, protocol=pickle.HIGHEST_PROTOCOL)):
+            self.builds.evict()
+
+    # ----------------------------------------------------------------------------- pack digest
+
+    def _pack_digest(self, source) -> str:
+        import hashlib
+
+        parts: list[str] = [type(source).__name__, str(getattr(source, "name", ""))]
+        parts += [f"escape:{v}->{t}" for v, t in sorted(getattr(source, "escapes", []) or [])]
+        root = getattr(source, "root", None)
+        index_key = digest("index", os.path.realpath(root)) if root is not None else None
+        index: dict = {}
+        if index_key is not None:
+            payload = self.index.get(index_key)
+            if payload is not None:
+                try:
+                    index = pickle.loads(payload)
+                except Exception:  # noqa: BLE001
+                    index = {}
+                if not isinstance(index, dict):
+                    index = {}
+        fresh: dict = {}
+        for path in source.files():
+            sig = None
+            if root is not None:
+                try:
+                    st = os.stat(os.path.join(root, path))
+                    sig = (st.st_size, st.st_mtime_ns, st.st_ino, st.st_ctime_ns)
+                except OSError:
+                    sig = None
+            known = index.get(path)
+            if sig is not None and known is not None and known[0] == sig:
+                sha = known[1]
+            else:
+                try:
+                    sha = hashlib.sha256(source.read_bytes(path)).hexdigest()
+                except (OSError, PackPathError) as exc:  # an unreadable file is part of the key
+                    sha = f"unreadable:{type(exc).__name__}:{getattr(exc, 'reason', '')}"
+                    sig = None
+            if sig is not None:
+                fresh[path] = (sig, sha)
+            parts.append(f"{path}\0{sha}")
+        if index_key is not None and fresh != index:
+            self.index.put(index_key, pickle.dumps(fresh, protocol=pickle.HIGHEST_PROTOCOL))
+        return digest(*parts)

@@ -62,6 +62,42 @@ class FlatSource:
         return {"files": list(self.files), "segments": [list(s) for s in self.segments]}
 
 
+def _get_lines(self) -> list[SourceLine]:
+    lines = self.__dict__.get("_lines")
+    if lines is None:
+        paths, index, numbers, texts = self.__dict__.pop("_packed")
+        lines = self.__dict__["_lines"] = [SourceLine(t, paths[i], n) for t, i, n in zip(texts, index, numbers)]
+    return lines
+
+
+def _set_lines(self, lines: list[SourceLine]) -> None:
+    self.__dict__["_lines"] = lines
+    self.__dict__.pop("_packed", None)
+
+
+def _getstate(self) -> dict:
+    state = dict(self.__dict__)
+    lines = state.pop("_lines", None)
+    if lines is not None:
+        ids: dict[str, int] = {}
+        index = [ids.setdefault(sl.path, len(ids)) for sl in lines]
+        state["_packed"] = (list(ids), index, [sl.line for sl in lines], [sl.text for sl in lines])
+    return state
+
+
+def _setstate(self, state: dict) -> None:
+    self.__dict__.update(state)
+
+
+# `lines` is stored packed (four flat lists) when a FlatSource is pickled into the build cache, and
+# only turned back into SourceLine records when read: a build served from the cache reads the facts
+# stored with a stage, not its lines, and unpickling ~100k small records would cost more than the
+# preprocessing it saves.
+FlatSource.lines = property(_get_lines, _set_lines, doc="The active lines, with their origins.")
+FlatSource.__getstate__ = _getstate
+FlatSource.__setstate__ = _setstate
+
+
 def line_directive(version: int, es: bool, next_line: int, file_id: int) -> str:
     """The ``#line`` that makes the *next* line report as ``next_line``.
 

@@ -39,19 +39,9 @@ from .options import apply_options, discover_options, macro_defines, parse_profi
 from .programs import FULLSCREEN_VSH, FallbackRules, Resolution, load_rules, resolve_program
 from .properties import ShaderProperties, feature_macros, interpret_properties
 from .properties_pp import preprocess_properties
+from .selection import Selection
 
 ROOT = "shaders"
-
-
-@dataclass
-class Selection:
-    """What the user selected: a profile, option values, a sub-bundle and a dimension."""
-
-    profile: str | None = None
-    defines: dict[str, str] = field(default_factory=dict)
-    sub_bundle: str | None = None
-    dimension: str | None = None
-    use_selection_file: bool = True
 
 
 @dataclass
@@ -333,6 +323,10 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
         return edited[path]
 
     sources: dict = {}  # path -> the file's lines, loaded and scanned once for every stage
+    options_shape = (
+        tuple(sorted(options.booleans)),
+        tuple(sorted((name, str(opt.default)) for name, opt in options.strings.items())),
+    )
 
     def flatten(entry_files: dict[str, str]) -> dict[str, FlatSource]:
         out = {}
@@ -348,9 +342,13 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
                 fs = flatten_stage(full, graph, file_lines, defines, once, diags, sources)
             else:
                 closure = sorted(graph.closure(full))
+                # Everything the flattened text depends on: the files of the closure (content), the
+                # macros the stage starts with, the option values and which options exist (the
+                # option edits of `file_lines` read both).
                 key = (
                     "flatten", full, stage, once, tuple(sorted(sel.values.items())),
                     tuple((p, graph.nodes[p].sha256) for p in closure if p in graph.nodes),
+                    tuple(sorted(defines.items())), options_shape,
                 )
                 fs = cache.memo(
                     key, diags,

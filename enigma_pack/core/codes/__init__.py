@@ -17,6 +17,10 @@ import yaml
 from ..severity import Severity
 
 
+#: libyaml's loader where PyYAML has it (the registry loads ~10× faster), else the pure-Python one.
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 @dataclass(frozen=True, slots=True)
 class CodeInfo:
     code: str
@@ -37,7 +41,7 @@ def registry() -> dict[str, CodeInfo]:
     for entry in sorted(folder.iterdir(), key=lambda p: p.name):
         if not entry.name.endswith(".yaml"):
             continue
-        data = yaml.safe_load(entry.read_text(encoding="utf-8")) or {}
+        data = yaml.load(entry.read_text(encoding="utf-8"), Loader=_LOADER) or {}
         for code, body in data.items():
             if code in out:
                 raise RuntimeError(f"diagnostic code {code} registered twice ({entry.name})")

@@ -1,0 +1,216 @@
+"""A content-addressed, checksummed, size-bounded store of cache entries on disk.
+
+Every cache that outlives a process (the build cache, lint's driver results) keeps its entries here,
+under ``$ENIGMA_PACK_CACHE`` or ``$XDG_CACHE_HOME/enigma-pack`` (default ``~/.cache/enigma-pack``),
+one folder per namespace and format version (``build-3/``), so an upgrade that changes what an
+entry holds never reads an old one.
+
+- **Keys** are hex digests of what the value depends on (:func:`digest`); the caller decides what.
+- **Entries** are one file each: a header with the body's CRC-32 and length, then the body (the
+  payload, zlib-compressed in stores of many small entries, raw where read speed matters more). A truncated, corrupted or foreign file fails the check and reads as a miss
+  (and is removed), so a kill mid-write or a damaged disk costs a rebuild, never a wrong result.
+- **Concurrent runs** are safe: an entry is written to a temporary file in its folder and renamed
+  into place (atomic on POSIX), so readers see the old entry, the new one or none.
+- **Bounded**: after a batch of writes the store evicts least-recently-used entries (a hit refreshes the
+  file's mtime) until it is under ``max_bytes`` (``$ENIGMA_PACK_CACHE_MAX_MB``, default 1024 MB).
+- A cache folder that cannot be written (read-only home, full disk) only costs time.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+import time
+import zlib
+from pathlib import Path
+
+__all__ = ["Store", "default_cache_dir", "digest"]
+
+_MAGIC = b"ENIGMA-STORE 2 "
+_DEFAULT_MAX_MB = 1024
+
+
+def default_cache_dir() -> Path:
+    """The user's cache folder for enigma-pack (``$ENIGMA_PACK_CACHE`` wins over the XDG default)."""
+    if os.environ.get("ENIGMA_PACK_CACHE"):
+        return Path(os.environ["ENIGMA_PACK_CACHE"])
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "enigma-pack"
+
+
+def digest(*parts: str | bytes) -> str:
+    """SHA-256 hex digest of ``parts``, each length-prefixed (so ``("ab", "c")`` ≠ ``("a", "bc")``).
+
+    Examples:
+        >>> digest("ab", "c") != digest("a", "bc")
+        True
+        >>> len(digest(b"x"))
+        64
+    """
+    h = hashlib.sha256()
+    for part in parts:
+        data = part.encode("utf-8", "surrogateescape") if isinstance(part, str) else part
+        h.update(len(data).to_bytes(8, "little"))
+        h.update(data)
+    return h.hexdigest()
+
+
+class Store:
+    """One namespace of entries (``root/<namespace>-<version>/<2 hex>/<key>``).
+
+    Attributes:
+        hits, misses, corrupt: Counts since creation (``corrupt``: entries found damaged and removed).
+    """
+
+    def __init__(self, namespace: str, version: str, root: Path | None = None,
+                 max_bytes: int | None = None, enabled: bool = True, compress: bool = True) -> None:
+        self.folder = Path(root if root is not None else default_cache_dir()) / f"{namespace}-{version}"
+        if max_bytes is None:
+            try:
+                max_bytes = int(float(os.environ.get("ENIGMA_PACK_CACHE_MAX_MB", _DEFAULT_MAX_MB)) * 1024 * 1024)
+            except ValueError:
+                max_bytes = _DEFAULT_MAX_MB * 1024 * 1024
+        self.max_bytes = max_bytes
+        self.enabled = enabled
+        self.compress = compress
+        self.hits = self.misses = self.corrupt = 0
+
+    def path(self, key: str) -> Path:
+        return self.folder / key[:2] / key
+
+    def get(self, key: str) -> bytes | None:
+        """The payload stored under ``key``, or None (absent, damaged, or the store is off)."""
+        if not self.enabled:
+            return None
+        p = self.path(key)
+        try:
+            with open(p, "rb") as fh:
+                blob = fh.read()
+        except OSError:
+            self.misses += 1
+            return None
+        payload = _unwrap(blob)
+        if payload is None:
+            self.corrupt += 1
+            self.misses += 1
+            try:
+                p.unlink()
+            except OSError:
+                pass
+            return None
+        self.hits += 1
+        try:
+            os.utime(p)  # least recently used goes first
+        except OSError:
+            pass
+        return payload
+
+    def put(self, key: str, payload: bytes) -> bool:
+        """Store ``payload`` under ``key`` atomically; False when the folder cannot be written.
+
+        Does not evict: the owner calls :meth:`evict` once after a batch of writes.
+        """
+        if not self.enabled:
+            return False
+        p = self.path(key)
+        try:
+            p.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=".", suffix=".tmp")
+            try:
+                with os.fdopen(fd, "wb") as fh:
+                    fh.write(_wrap(payload, self.compress))
+                os.replace(tmp, p)
+            except BaseException:
+                try:
+                    os.unlink(tmp)
+                except OSError:
+                    pass
+                raise
+        except OSError:
+            return False
+        return True
+
+    def entries(self) -> list[tuple[float, int, Path]]:
+        """(mtime, size, path) of every entry, oldest first (temporary files of live writers excluded)."""
+        out = []
+        try:
+            subdirs = list(os.scandir(self.folder))
+        except OSError:
+            return []
+        for sub in subdirs:
+            if not sub.is_dir(follow_symlinks=False):
+                continue
+            try:
+                for e in os.scandir(sub.path):
+                    if e.name.startswith("."):
+                        continue
+                    try:
+                        st = e.stat(follow_symlinks=False)
+                    except OSError:
+                        continue
+                    out.append((st.st_mtime, st.st_size, Path(e.path)))
+            except OSError:
+                continue
+        out.sort()
+        return out
+
+    def evict(self) -> int:
+        """Remove least-recently-used entries until the store fits ``max_bytes``; returns how many."""
+        entries = self.entries()
+        total = sum(size for _, size, _ in entries)
+        removed = 0
+        for _, size, p in entries:
+            if total <= self.max_bytes:
+                break
+            try:
+                p.unlink()
+            except OSError:
+                continue
+            total -= size
+            removed += 1
+        self._sweep_temporaries()
+        return removed
+
+    def _sweep_temporaries(self, older_than_s: float = 3600.0) -> None:
+        """Temporary files a killed writer left behind (never a live writer's: those are fresh)."""
+        now = time.time()
+        try:
+            subdirs = [s.path for s in os.scandir(self.folder) if s.is_dir(follow_symlinks=False)]
+        except OSError:
+            return
+        for sub in subdirs:
+            try:
+                for e in os.scandir(sub):
+                    if e.name.startswith(".") and e.name.endswith(".tmp"):
+                        try:
+                            if now - e.stat(follow_symlinks=False).st_mtime > older_than_s:
+                                os.unlink(e.path)
+                        except OSError:
+                            pass
+            except OSError:
+                continue
+
+
+def _wrap(payload: bytes, compress: bool) -> bytes:
+    body = zlib.compress(payload, 1) if compress else payload
+    kind = b"z" if compress else b"r"
+    header = _MAGIC + kind + b" " + b"%08x" % zlib.crc32(body) + b" " + str(len(body)).encode() + b"\n"
+    return header + body
+
+
+def _unwrap(blob: bytes) -> bytes | None:
+    """The payload of a stored entry, or None when the entry fails its checks."""
+    if not blob.startswith(_MAGIC):
+        return None
+    end = blob.find(b"\n", 0, 256)
+    if end < 0:
+        return None
+    try:
+        kind, checksum, length = blob[len(_MAGIC):end].split(b" ")
+        body = blob[end + 1:]
+        if kind not in (b"z", b"r") or int(length) != len(body) or b"%08x" % zlib.crc32(body) != checksum:
+            return None
+        return zlib.decompress(body) if kind == b"z" else body
+    except (ValueError, zlib.error):
+        return None
