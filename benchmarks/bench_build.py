@@ -1,18 +1,31 @@
-"""Build benchmarks: cold vs warm build of a large synthetic pack, incremental rebuild after touching
-one shared header, and scaling from N to 2N files. Prints tables; asserts nothing.
+"""Build benchmarks: cold, unchanged and one-header-edited builds across processes, N → 2N scaling,
+peak memory, ``--help``; every time also in U. Prints tables; asserts nothing.
 
-    python benchmarks/bench_build.py [--programs 200] [--repeat 3]
+    python benchmarks/bench_build.py [--programs 400] [--depth 25] [--width 12] [--repeat 3]
+                                     [--pack PATH …] [--json FILE]
 
-"cold" runs `enigma-pack build` in a fresh interpreter (imports, grammar loading, no cache);
-"warm" repeats the build in one process without a cache (parsers and imports loaded);
-"incremental" rebuilds with a BuildCache after touching one header (bottom of the tree → every
-program) or one leaf header (few programs).
+Every build is `enigma-pack build` in a fresh interpreter (as an author runs it), timed by wall
+clock with its peak RSS (``/usr/bin/time``-style, from ``wait4``):
+
+- **cold**: an empty build cache (a new ``$ENIGMA_PACK_CACHE`` folder), so everything is computed and
+  the cache is written; **cold, no cache**: ``--no-cache`` (nothing read or written);
+- **unchanged**: the same build again (the whole build comes from the cache);
+- **one header edited**: a line appended to one shared header, then a build (the stage tier reuses
+  every stage whose include closure does not contain it); "re-flattened" is how many stages that is
+  (counted from the include graph, the number ``tests/test_build_cache.py`` asserts);
+- **N → 2N**: the synthetic pack with twice the program files, cold.
+
+U is one run of ``python3 -c 'sum(i*i for i in range(10**7))'`` (min of 3, before and after), so
+numbers from different days and loads compare. The synthetic pack: ``--programs`` program files
+(vertex + fragment files count two) over ``--depth`` × ``--width`` guarded headers.
 """
 
 from __future__ import annotations
 
 import argparse
-import statistics
+import json
+import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -22,95 +35,146 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from synthetic_pack import generate  # noqa: E402
-
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
+from synthetic_pack import generate  # noqa: E402
 
-def timed(fn, repeat: int) -> tuple[float, float]:
-    ts = []
-    for _ in range(repeat):
+
+def measure_u() -> float:
+    best = float("inf")
+    for _ in range(3):
         t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts), min(ts)
+        subprocess.run([sys.executable, "-c", "sum(i*i for i in range(10**7))"], check=True)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def run(args: list[str], env: dict) -> tuple[float, int, subprocess.CompletedProcess]:
+    """Wall seconds and peak RSS (KiB) of one command in a child process."""
+    t0 = time.perf_counter()
+    p = subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _, status, usage = os.wait4(p.pid, 0)
+    wall = time.perf_counter() - t0
+    out, err = p.stdout.read(), p.stderr.read()
+    p.stdout.close()
+    p.stderr.close()
+    p.returncode = os.waitstatus_to_exitcode(status)
+    return wall, usage.ru_maxrss, subprocess.CompletedProcess(args, p.returncode, out, err)
+
+
+def build_cmd(pack: Path, out: Path, *extra: str) -> list[str]:
+    return [sys.executable, "-m", "enigma_pack", "build", str(pack), "-o", str(out), "--format", "concise", *extra]
+
+
+def pick_header(pack: Path) -> tuple[str, int, int]:
+    """The shared header included by the fewest stages (at least two), how many, and all stages."""
+    from enigma_pack.build import resolve
+
+    resolved, _ = resolve(pack)
+    graph = resolved.graph
+    stages = [p for pb in resolved.programs.values() for p in pb.entry_files.values() if p]
+    counts: dict[str, int] = {}
+    for s in stages:
+        for f in graph.closure(s):
+            if f != s and not f.startswith("engine:"):
+                counts[f] = counts.get(f, 0) + 1
+    shared = sorted((n, f) for f, n in counts.items() if n >= 2)
+    n, header = shared[0] if shared else (0, "")
+    return header, n, len(stages)
+
+
+def bench_pack(label: str, pack: Path, repeat: int, tmp: Path, edit: bool = True) -> dict:
+    env = dict(os.environ)
+    env.pop("ENIGMA_PACK_NO_CACHE", None)
+    out = tmp / f"out-{label}"
+    rows: dict = {"pack": label}
+    colds, rss = [], []
+    for i in range(repeat):
+        env["ENIGMA_PACK_CACHE"] = str(tmp / f"cache-{label}-{i}")
+        wall, kib, r = run(build_cmd(pack, out), env)
+        assert r.returncode == 0, r.stderr[-2000:]
+        colds.append(wall)
+        rss.append(kib)
+    rows["cold"] = min(colds)
+    rows["cold_rss_mib"] = max(rss) / 1024
+    nocache = [run(build_cmd(pack, out, "--no-cache"), env)[0] for _ in range(repeat)]
+    rows["cold_no_cache"] = min(nocache)
+    unchanged = []
+    for _ in range(repeat):
+        wall, kib, r = run(build_cmd(pack, out), env)
+        assert r.returncode == 0
+        unchanged.append(wall)
+    rows["unchanged"] = min(unchanged)
+    if edit:
+        header, n, total = pick_header(pack)
+        rows["header"], rows["reflattened"], rows["stages"] = header, n, total
+        edits = []
+        path = pack / header
+        original = path.read_bytes()
+        try:
+            for i in range(repeat):
+                path.write_bytes(original + f"\n// edited {i} {time.time()}\n".encode())
+                wall, kib, r = run(build_cmd(pack, out), env)
+                assert r.returncode == 0
+                edits.append(wall)
+        finally:
+            path.write_bytes(original)
+        rows["edited"] = min(edits)
+    return rows
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--programs", type=int, default=200)
-    ap.add_argument("--depth", type=int, default=8)
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--programs", type=int, default=400)
+    ap.add_argument("--depth", type=int, default=25)
     ap.add_argument("--width", type=int, default=12)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--pack", type=Path, action="append", default=[], help="a real pack to measure too")
+    ap.add_argument("--no-scaling", action="store_true", help="skip the 2N synthetic pack")
+    ap.add_argument("--json", type=Path)
     a = ap.parse_args()
 
-    from enigma_pack.build import build_pack
-    from enigma_pack.resolve.cache import BuildCache
+    console = Console(width=180)
+    u_before = measure_u()
+    tmp = Path(tempfile.mkdtemp(prefix="enigma-bench-build-"))
+    results = []
+    try:
+        syn = generate(tmp / "synthetic", programs=a.programs, depth=a.depth, width=a.width)
+        results.append(bench_pack(f"synthetic {a.programs}", syn, a.repeat, tmp))
+        for p in a.pack:
+            copy = tmp / p.name
+            shutil.copytree(p, copy)  # the edit happens on a copy
+            results.append(bench_pack(p.name, copy, a.repeat, tmp))
+        if not a.no_scaling:
+            syn2 = generate(tmp / "synthetic2", programs=2 * a.programs, depth=a.depth, width=a.width)
+            results.append(bench_pack(f"synthetic {2 * a.programs}", syn2, a.repeat, tmp, edit=False))
+        env = dict(os.environ)
+        helps = [run([sys.executable, "-m", "enigma_pack", "--help"], env)[0] for _ in range(5)]
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    u = min(u_before, measure_u())
+    help_s = min(helps)
 
-    console = Console(width=170)
-    tmp = Path(tempfile.mkdtemp(prefix="enigma-bench-"))
-    rows = []
-    for n in (a.programs, 2 * a.programs):
-        pack = generate(tmp / f"pack{n}", programs=n, depth=a.depth, width=a.width)
-        files = sum(1 for p in (pack / "shaders").rglob("*") if p.is_file())
-        out = tmp / f"out{n}"
-
-        def cold():
-            r = subprocess.run(
-                [sys.executable, "-m", "enigma_pack", "build", str(pack), "-o", str(out), "--format", "concise"],
-                capture_output=True, text=True,
-            )
-            assert r.returncode == 0, r.stderr[-2000:]
-
-        def warm():
-            res = build_pack(pack, out)
-            assert res.ok, [d.concise() for d in res.errors][:5]
-
-        cold_t = timed(cold, a.repeat)
-        warm()  # load parsers once
-        warm_t = timed(warm, a.repeat)
-
-        cache = BuildCache()
-        res = build_pack(pack, out, cache=cache)
-        programs = len(res.manifest.data["programs"])
-        stages = sum(len(p["stages"]) for p in res.manifest.data["programs"].values())
-
-        def touch(rel: str):
-            p = pack / "shaders" / rel
-            p.write_text(p.read_text() + "// touched\n")
-
-        inc = {}
-        for label, rel in (("bottom header (all programs)", "lib/common.glsl"), ("top header (few programs)", "lib/l0_0.glsl")):
-            ts = []
-            reflattened = []
-            for _ in range(a.repeat):
-                touch(rel)
-                cache.stats.reset()
-                t0 = time.perf_counter()
-                r = build_pack(pack, out, cache=cache)
-                ts.append(time.perf_counter() - t0)
-                assert r.ok
-                reflattened.append(cache.stats.misses)
-            inc[label] = (statistics.median(ts), reflattened[-1])
-        rows.append((n, files, programs, stages, cold_t, warm_t, inc))
-
-    t = Table(title=f"enigma-pack build — synthetic pack (depth {a.depth}, width {a.width}), median of {a.repeat}")
-    for col in ("program files", "pack files", "programs", "stages", "cold (s)", "warm (s)",
-                "touch bottom header (s / re-flattened)", "touch top header (s / re-flattened)"):
+    t = Table(title=f"enigma-pack build, fresh interpreter per build, min of {a.repeat} (U = {u:.2f} s)")
+    for col in ("pack", "cold s (U)", "cold --no-cache s (U)", "unchanged s (U, % cold)",
+                "header edited s (U, % cold)", "re-flattened / stages", "peak RSS MiB"):
         t.add_column(col, justify="right")
-    for n, files, programs, stages, cold_t, warm_t, inc in rows:
-        (b_t, b_n), (l_t, l_n) = inc.values()
-        t.add_row(str(n), str(files), str(programs), str(stages), f"{cold_t[0]:.2f}", f"{warm_t[0]:.2f}",
-                  f"{b_t:.2f} / {b_n}", f"{l_t:.2f} / {l_n}")
+    for r in results:
+        cold = r["cold"]
+        edited = (f"{r['edited']:.2f} ({r['edited'] / u:.1f} U, {100 * r['edited'] / cold:.0f} %)"
+                  if "edited" in r else "—")
+        t.add_row(r["pack"], f"{cold:.2f} ({cold / u:.1f} U)", f"{r['cold_no_cache']:.2f} ({r['cold_no_cache'] / u:.1f} U)",
+                  f"{r['unchanged']:.2f} ({r['unchanged'] / u:.2f} U, {100 * r['unchanged'] / cold:.1f} %)", edited,
+                  f"{r.get('reflattened', '—')} / {r.get('stages', '—')}", f"{r['cold_rss_mib']:.0f}")
     console.print(t)
-    if len(rows) == 2:
-        (n1, f1, p1, s1, *_r1), (n2, f2, p2, s2, *_r2) = rows
-        w1, w2 = rows[0][5][0], rows[1][5][0]
-        console.print(
-            f"scaling N→2N program files: pack files ×{f2 / f1:.2f}, flattened stages ×{s2 / s1:.2f}, "
-            f"warm build time ×{w2 / w1:.2f} (≈ linear in flattened stages: ×{(w2 / w1) / (s2 / s1):.2f} per stage)"
-        )
+    syn = [r for r in results if r["pack"].startswith("synthetic")]
+    if len(syn) == 2:
+        console.print(f"N → 2N program files: cold build ×{syn[1]['cold'] / syn[0]['cold']:.2f}, "
+                      f"peak RSS ×{syn[1]['cold_rss_mib'] / syn[0]['cold_rss_mib']:.2f}")
+    console.print(f"`enigma-pack --help`: {help_s:.3f} s ({help_s / u:.2f} U)")
+    if a.json:
+        a.json.write_text(json.dumps({"u": u, "help": help_s, "results": results}, indent=2))
 
 
 if __name__ == "__main__":

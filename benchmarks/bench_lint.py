@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -59,8 +60,13 @@ print(json.dumps({"seconds": time.perf_counter() - t0, "programs": r.programs, "
 """
 
 
-def run(code: str, *args: str) -> dict:
-    r = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True)
+def run(code: str, *args: str, cache: Path | None = None) -> dict:
+    """Run ``code`` in a fresh interpreter; ``cache`` is its on-disk cache folder (build and driver)."""
+    env = dict(os.environ)
+    env.pop("ENIGMA_PACK_NO_CACHE", None)
+    if cache is not None:
+        env["ENIGMA_PACK_CACHE"] = str(cache)
+    r = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, env=env)
     if r.returncode != 0:
         raise SystemExit(r.stderr[-3000:])
     return json.loads(r.stdout.strip().splitlines()[-1])
@@ -82,14 +88,15 @@ def main() -> None:
         t.add_column(col, justify="right")
     for name, pack in packs:
         out = tmp / f"out-{name}"
-        res = build_pack(pack, out)
+        res = build_pack(pack, out, persist=False)
         if res.manifest is None:
             print(f"{name}: build failed, skipped")
             continue
         bare = run(BARE, str(out))
         cache = tmp / f"cache-{name}"
-        cold = run(LINT, str(pack), str(cache))
-        warm = run(LINT, str(pack), str(cache))
+        # cold: empty driver and build caches; warm: both as the cold run left them
+        cold = run(LINT, str(pack), str(cache / "driver-results"), cache=cache)
+        warm = run(LINT, str(pack), str(cache / "driver-results"), cache=cache)
         ratio = cold["seconds"] / bare["seconds"]
         tm = cold["timings"]
         dratio = tm["driver"] / bare["seconds"]
@@ -98,7 +105,8 @@ def main() -> None:
                   str(warm["compiled"]), f"{ratio:.2f}×", f"{dratio:.2f}×",
                   f"whole: {'yes' if ratio <= 1.5 else 'no'}, driver: {'yes' if dratio <= 1.5 else 'no'}")
     Console(width=200).print(t)
-    print("cold = empty driver cache (front end + rules + every compile); warm = unchanged pack, nothing compiled")
+    print("cold = empty driver and build caches (front end + rules + every compile); "
+          "warm = unchanged pack: nothing compiled, no stage preprocessed")
 
 
 if __name__ == "__main__":

@@ -130,6 +130,7 @@ class DirSource(PackSource):
         self.name = self.root.name
         self._files: list[str] | None = None
         self.escapes: list[tuple[str, str]] = []  # (virtual path, target) of symlinks pointing out
+        self._real_dirs: dict[str, str] = {}  # pack folder -> its real path (resolved once)
 
     def _inside(self, real: str) -> bool:
         root = str(self.real_root)
@@ -187,7 +188,16 @@ class DirSource(PackSource):
     def _checked(self, path: str) -> Path:
         vpath = normalize(path)
         full = self.root / vpath
-        real = os.path.realpath(full)
+        # realpath of the folder once per folder; the file itself is resolved only when it is a
+        # link (a large pack reads thousands of files from a few dozen folders).
+        folder, _, leaf = vpath.rpartition("/")
+        real_dir = self._real_dirs.get(folder)
+        if real_dir is None:
+            real_dir = self._real_dirs[folder] = os.path.realpath(self.root / folder)
+        if not leaf or os.path.islink(full):
+            real = os.path.realpath(full)
+        else:
+            real = os.path.join(real_dir, leaf)
         if not self._inside(real):
             raise PackPathError(path, "symlink", f"(resolves to {real})")
         return full

@@ -196,3 +196,28 @@ def test_concurrent_builds_sharing_one_store_all_succeed_identically(tmp_path, s
     for (_, diags), o in zip(results, outs):
         assert diags == [d.concise() for d in plain.diagnostics]
         assert tree(o) == tree(tmp_path / "plain")
+
+
+_PROBE = r"""
+import atexit, json, sys
+atexit.register(lambda: print(json.dumps(sorted(m for m in ("lark", "networkx", "moderngl", "numpy") if m in sys.modules))))
+from enigma_pack.cli import main
+sys.argv = ["enigma-pack", "build", sys.argv[1], "-o", sys.argv[2], "--format", "concise"]
+main()
+"""
+
+
+def test_a_build_served_from_the_cache_loads_no_parser_graph_or_gl_library(tmp_path, store):
+    import subprocess
+
+    env = dict(os.environ)
+    pack = REPO / "packs" / "EnigmaDefault"
+    first = subprocess.run([sys.executable, "-c", _PROBE, str(pack), str(tmp_path / "a")],
+                           capture_output=True, text=True, env=env)
+    assert first.returncode == 0, first.stderr
+    assert '"lark"' in first.stdout.splitlines()[-1]  # a real build parses
+    again = subprocess.run([sys.executable, "-c", _PROBE, str(pack), str(tmp_path / "b")],
+                           capture_output=True, text=True, env=env)
+    assert again.returncode == 0, again.stderr
+    assert again.stdout.splitlines()[-1] == "[]"
+    assert tree(tmp_path / "a") == tree(tmp_path / "b")

@@ -15,14 +15,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
 
+from ..core.store import default_cache_dir
+
+__all__ = ["CACHE_VERSION", "DriverCache", "default_cache_dir"]
+
 CACHE_VERSION = "1"
-
-
-def default_cache_dir() -> Path:
-    if os.environ.get("ENIGMA_PACK_CACHE"):
-        return Path(os.environ["ENIGMA_PACK_CACHE"])
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "enigma-pack"
 
 
 @dataclass

@@ -179,7 +179,7 @@ class _Compiler:
 
     def __init__(self, opts: LintOptions) -> None:
         self.opts = opts
-        self.cache = DriverCache(opts.cache_dir, enabled=opts.use_cache)
+        self.cache = DriverCache(opts.cache_dir, enabled=opts.use_cache and not cache_disabled())
         self.driver = None
         self.compiled = 0
         self.unavailable: str | None = None

@@ -61,6 +61,11 @@ class BuildCache:
     store: Store | None = None
     #: The keys of the values computed (not reused) since the cache was made, in order.
     computed: list[tuple] = field(default_factory=list, repr=False)
+    #: Values computed ahead of use by worker processes (``parallel.prefetch``): key -> (value,
+    #: diagnostics). :meth:`memo` takes them as computed when first asked.
+    prefetched: dict[tuple, tuple] = field(default_factory=dict, repr=False)
+    #: The prefetch in flight (a ``parallel.Prefetch``), or None.
+    pending: Any = field(default=None, repr=False)
     #: Disk key -> memory key of entries to write at :meth:`flush` (new, or grown facts).
     _dirty: dict[str, tuple] = field(default_factory=dict, repr=False)
     #: Disk key -> (memory key, how many facts the stored entry holds).
@@ -103,14 +108,24 @@ class BuildCache:
             return hit[0]
         self.stats.misses += 1
         self.computed.append(key)
-        local = Diagnostics()
-        value = compute(local)
-        items = list(local)
+        if self.pending is not None and key not in self.prefetched:
+            self.pending.wait_for(key)
+        ahead = self.prefetched.pop(key, None)
+        if ahead is not None:
+            value, items = ahead
+        else:
+            local = Diagnostics()
+            value = compute(local)
+            items = list(local)
         diags.extend(items)
         self.values[key] = (value, items)
         if self.store is not None:
             self._dirty[self._disk_key(key)] = key
         return value
+
+    def answers(self, key: tuple) -> bool:
+        """Whether :meth:`memo` would reuse a value for ``key`` (loading it from disk if there)."""
+        return key in self.values or key in self.prefetched or (self.store is not None and self._load(key) is not None)
 
     @staticmethod
     def _disk_key(key: tuple) -> str:
@@ -132,8 +147,16 @@ class BuildCache:
         self._facts_seen[disk] = (key, len(getattr(hit[0], "facts", None) or ()))
         return hit
 
+    def end_prefetch(self) -> None:
+        """Stop the prefetch in flight, if any (its unused results are dropped)."""
+        if self.pending is not None:
+            self.pending.close()
+            self.pending = None
+        self.prefetched.clear()
+
     def flush(self) -> int:
         """Write new entries, and loaded ones whose facts grew, to the store; returns how many."""
+        self.end_prefetch()
         if self.store is None:
             return 0
         for disk, (key, count) in self._facts_seen.items():

@@ -174,6 +174,7 @@ class IncludeGraph:
         self.nodes: dict[str, FileNode] = {}
         self.cycles: list[list[str]] = []
         self._balanced: dict[str, bool] = {}
+        self._closures: dict[str, frozenset[str]] = {}
 
     # -- construction -------------------------------------------------------------------------
     @classmethod
@@ -328,9 +329,11 @@ class IncludeGraph:
 
     def closure(self, path: str) -> set[str]:
         """Every file reachable from ``path`` (including itself)."""
-        if path not in self.graph:
-            return {path}
-        return {path} | nx.descendants(self.graph, path)
+        closure = self._closures.get(path)
+        if closure is None:
+            found = {path} | nx.descendants(self.graph, path) if path in self.graph else {path}
+            closure = self._closures[path] = frozenset(found)
+        return set(closure)
 
     def in_cycle(self, path: str) -> bool:
         closure = self.closure(path)

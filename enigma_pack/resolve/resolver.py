@@ -28,6 +28,7 @@ from ..pack import DirSource, PackPathError, PackSource
 from ..parse.ast import PropEntry
 from ..parse.layout import PackLayout, ProgramSet, discover_layout
 from ..parse.properties import parse_properties
+from . import parallel
 from . import plan as planner
 from .custom_uniforms import resolve_custom_uniforms
 from .enabled import evaluate_enabled
@@ -293,6 +294,70 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     pdefines = {**env, **macro_defines(options, sel)}
     pdefines = {k: (v if v != "" else "1") for k, v in pdefines.items()}
 
+    # Stage flattening (step 6) needs only the graph, the options and the macros: defined here so
+    # that large packs can start it in worker processes before steps 4 and 5.
+    edited: dict[str, list[str]] = {}
+
+    def file_lines(path: str) -> list[str]:
+        if path not in edited:
+            node = graph.nodes.get(path)
+            lines = node.lines if node else (reader.text(path) or "").splitlines()
+            edited[path] = lines if path.startswith(ENGINE_PREFIX) else apply_options(path, lines, options, sel.values)
+        return edited[path]
+
+    sources: dict = {}  # path -> the file's lines, loaded and scanned once for every stage
+    options_shape = (
+        tuple(sorted(options.booleans)),
+        tuple(sorted((name, str(opt.default)) for name, opt in options.strings.items())),
+    )
+
+    def stage_job(stage: str, path: str) -> tuple:
+        """(cache key, entry, defines, include-once, stage) of one stage to flatten."""
+        # The engine's files are referenced with their prefix so they never collide with pack files.
+        full = path
+        defines = {**env, **stage_macros(stage)}
+        # The engine library is written for include-once (its bundle.json), whatever the pack uses.
+        once = include_mode == "once" or full.startswith(ENGINE_PREFIX)
+        key = None
+        if cache is not None:
+            closure = sorted(graph.closure(full))
+            # Everything the flattened text depends on: the files of the closure (content), the
+            # macros the stage starts with, the option values and which options exist (the option
+            # edits of `file_lines` read both).
+            key = (
+                "flatten", full, stage, once, tuple(sorted(sel.values.items())),
+                tuple((p, graph.nodes[p].sha256) for p in closure if p in graph.nodes),
+                tuple(sorted(defines.items())), options_shape,
+            )
+        return key, full, defines, once, stage
+
+    def run_job(job: tuple, d: Diagnostics) -> FlatSource | None:
+        _, full, defines, once, _ = job
+        return flatten_stage(full, graph, file_lines, defines, once, d, sources)
+
+    def run_job_ahead(job: tuple, d: Diagnostics) -> FlatSource | None:
+        fs = run_job(job, d)
+        if fs is not None:
+            planner.precompute_facts(fs, job[4])
+        return fs
+
+    if cache is not None and on_program is None:
+        # The pack stages the plan will likely ask for start flattening on every core (where that
+        # pays) while the properties are read; disabled programs are not known yet and are
+        # flattened for nothing (a guess that only costs time).
+        layered = [ps for ps in (sub_set, base_set) if ps is not None]
+
+        def present(name: str) -> bool:
+            return any(name in ps.programs for ps in layered)
+
+        jobs = [stage_job(stage, path)
+                for name in planner.likely_programs(rules, present)
+                for stages in [next(ps.programs[name] for ps in layered if name in ps.programs)]
+                for stage, path in sorted(stages.items()) if path]
+        jobs += [stage_job("compute", path) for ps in layered
+                 for entries in ps.computes.values() for _, path in entries]
+        parallel.prefetch(cache, jobs, run_job_ahead)
+
     # 4. Properties files (shaders.properties sees every supported feature flag, the others only
     # the pack's optional ones, as in Iris).
     sdefines = {**pdefines, **feature_props}
@@ -313,48 +378,16 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     if sub_set is not None:
         layers.append((sub_set.id, sub_set))
     layers.append((base_set.id, base_set))
-    edited: dict[str, list[str]] = {}
-
-    def file_lines(path: str) -> list[str]:
-        if path not in edited:
-            node = graph.nodes.get(path)
-            lines = node.lines if node else (reader.text(path) or "").splitlines()
-            edited[path] = lines if path.startswith(ENGINE_PREFIX) else apply_options(path, lines, options, sel.values)
-        return edited[path]
-
-    sources: dict = {}  # path -> the file's lines, loaded and scanned once for every stage
-    options_shape = (
-        tuple(sorted(options.booleans)),
-        tuple(sorted((name, str(opt.default)) for name, opt in options.strings.items())),
-    )
-
     def flatten(entry_files: dict[str, str]) -> dict[str, FlatSource]:
         out = {}
         for stage, path in sorted(entry_files.items()):
             if path is None:
                 continue
-            # The engine's files are referenced with their prefix so they never collide with pack files.
-            full = path if path.startswith(ENGINE_PREFIX) or path in graph.nodes else path
-            defines = {**env, **stage_macros(stage)}
-            # The engine library is written for include-once (its bundle.json), whatever the pack uses.
-            once = include_mode == "once" or full.startswith(ENGINE_PREFIX)
+            job = stage_job(stage, path)
             if cache is None:
-                fs = flatten_stage(full, graph, file_lines, defines, once, diags, sources)
+                fs = run_job(job, diags)
             else:
-                closure = sorted(graph.closure(full))
-                # Everything the flattened text depends on: the files of the closure (content), the
-                # macros the stage starts with, the option values and which options exist (the
-                # option edits of `file_lines` read both).
-                key = (
-                    "flatten", full, stage, once, tuple(sorted(sel.values.items())),
-                    tuple((p, graph.nodes[p].sha256) for p in closure if p in graph.nodes),
-                    tuple(sorted(defines.items())), options_shape,
-                )
-                fs = cache.memo(
-                    key, diags,
-                    lambda d, full=full, defines=defines, once=once: flatten_stage(
-                        full, graph, file_lines, defines, once, d, sources),
-                )
+                fs = cache.memo(job[0], diags, lambda d, job=job: run_job(job, d))
             if fs is not None:
                 out[stage] = fs
         return out
@@ -420,6 +453,8 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
         disabled=disabled,
         diags=diags,
     )
+    if cache is not None:
+        cache.end_prefetch()  # every stage the plan wanted is in; the rest was a wrong guess
 
     # 8. Materials, textures, custom uniforms.
     block, has_block = _props_entries(reader, f"{ROOT}/block.properties", pdefines, diags)

@@ -9,7 +9,8 @@ Targets are planned from what active programs write or sample, nothing more. Mod
 
 from __future__ import annotations
 
-from .passes import Plan, load_defaults, plan_passes
+from .facts import precompute as precompute_facts
+from .passes import Plan, likely_programs, load_defaults, plan_passes
 from .resources import plan_buffers, plan_images, plan_textures
 
-__all__ = ["Plan", "load_defaults", "plan_buffers", "plan_images", "plan_passes", "plan_textures"]
+__all__ = ["Plan", "likely_programs", "load_defaults", "plan_buffers", "plan_images", "plan_passes", "plan_textures", "precompute_facts"]

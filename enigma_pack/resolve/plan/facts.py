@@ -32,6 +32,19 @@ def _fs_memo(fs: FlatSource, name: str, diags: Diagnostics, compute: Callable[[D
     return value
 
 
+def precompute(fs: FlatSource, stage: str) -> None:
+    """Read ahead the facts :class:`ProgramFacts` will read from ``fs`` as stage ``stage`` (done in
+    the worker processes of ``parallel.prefetch``; the diagnostics wait in ``fs.facts``)."""
+    sink = Diagnostics()
+    _fs_memo(fs, "scan", sink, lambda d: scan("\n".join(fs.expanded)))
+    if stage not in ("fragment", "compute"):
+        return
+    if stage == "fragment":
+        _fs_memo(fs, "comment", sink, lambda d: read_comment_directives(fs.lines, d))
+    consts = _fs_memo(fs, "consts", sink, lambda d: scan_const_directives(fs.lines, fs.expanded))
+    _fs_memo(fs, "program", sink, lambda d: program_directives(consts, d))
+
+
 class ProgramFacts:
     """The facts of every program build one plan uses, each read once; diagnostics go to ``diags``."""
 

@@ -87,6 +87,20 @@ def load_defaults() -> dict:
 def _slot_names(group: str) -> list[str]:
     return [group] + [f"{group}{i}" for i in range(1, 100)]
 
+
+FULLSCREEN_GROUPS = ("setup", "begin", "shadowcomp", "prepare", "deferred", "composite", "final")
+
+
+def likely_programs(rules, present: Callable[[str], bool]) -> list[str]:
+    """The pack programs the plan will most likely ask for, to flatten ahead on every core
+    (``parallel.prefetch``): each fullscreen slot program the pack has, and for each geometry pass
+    the first program of its fallback chain the pack has. A wrong guess only costs time.
+    """
+    out = [name for group in FULLSCREEN_GROUPS for name in _slot_names(group) if present(name)]
+    for p in (*SKY_PASSES, *OPAQUE_PASSES, *TRANSLUCENT_PASSES, *SHADOW_PASSES):
+        out += [name for name in rules.chain(p[0]) if present(name)][:1]
+    return list(dict.fromkeys(out))
+
 def plan_passes(
     *,
     layout: PackLayout,
