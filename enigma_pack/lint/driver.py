@@ -25,6 +25,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import queue
 import threading
 import uuid
 from concurrent.futures import Future
@@ -304,6 +305,7 @@ class _Worker:
             raise DriverUnavailable(f"cannot start the driver process: {exc}") from None
         self._lock = threading.Lock()
         self._reader: threading.Thread | None = None
+        self._writer: threading.Thread | None = None
         self._dead: DriverUnavailable | None = None
         hello = self._receive()
         if "error" in hello:
@@ -341,13 +343,26 @@ class _Worker:
             request: dict = {"stages": stages}
             if prepare is not None:
                 request["prepare"] = prepare
+            if self._writer is None:
+                # Requests go through a writer thread: a write to a full pipe (the child busy
+                # compiling) must not stall the front end that submits them.
+                self._outbox: queue.SimpleQueue = queue.SimpleQueue()
+                self._writer = threading.Thread(target=self._write_requests, name="enigma-driver-requests", daemon=True)
+                self._writer.start()
+            self._outbox.put(json.dumps(request) + "\n")
+        return future
+
+    def _write_requests(self) -> None:
+        while True:
+            line = self._outbox.get()
+            if line is None:
+                return
             try:
                 assert self.proc.stdin is not None
-                self.proc.stdin.write(json.dumps(request) + "\n")
+                self.proc.stdin.write(line)
                 self.proc.stdin.flush()
-            except (BrokenPipeError, OSError):
-                pass  # the child is gone; the reader reports how it ended
-        return future
+            except (BrokenPipeError, OSError, ValueError):
+                return  # the child is gone (or closed); the reader reports how it ended
 
     def _read_replies(self) -> None:
         while True:
@@ -368,6 +383,10 @@ class _Worker:
         return False  # the child disabled the cache before its first context
 
     def close(self) -> None:
+        if self._writer is not None:
+            self._outbox.put(None)  # the requests already queued are written first
+            self._writer.join(timeout=30)
+            self._writer = None
         if self.proc.poll() is None:
             with contextlib.suppress(OSError):
                 if self.proc.stdin:

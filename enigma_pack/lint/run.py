@@ -181,6 +181,7 @@ class _Compiler:
         self.opts = opts
         self.cache = DriverCache(opts.cache_dir, enabled=opts.use_cache and not cache_disabled())
         self.driver = None
+        self._as_written = None  # the second driver process, for the portable verdict's compiles
         self.compiled = 0
         self.unavailable: str | None = None
         self._jobs: dict[str, tuple[str, object]] = {}  # cache key -> ("hit", data) | ("future", Future)
@@ -224,8 +225,19 @@ class _Compiler:
         self.cache.misses += 1
         self.compiled += 1
         raw = {stage: fs.text for stage, fs in pb.stages.items()}
-        self._jobs[key] = ("future", self.driver.submit(raw, prepare=True, remove_unused=self.opts.iris_unused,
-                                                        core=core))
+        driver = self.driver if core else self._portable_driver()
+        self._jobs[key] = ("future", driver.submit(raw, prepare=True, remove_unused=self.opts.iris_unused,
+                                                   core=core))
+
+    def _portable_driver(self):
+        """A second driver process for the as-written compiles: the two verdicts' compiles run on
+        two cores at once (and beside the front end) instead of queueing behind one another."""
+        if self._as_written is None:
+            try:
+                self._as_written = Driver(compat=True, isolated=True)
+            except DriverUnavailable:
+                self._as_written = self.driver
+        return self._as_written
 
     def result(self, pb, core: bool = True):
         """(texts to read columns from, ProgramResult) for ``pb``, waiting for the driver if needed;
@@ -260,6 +272,8 @@ class _Compiler:
         return texts, result
 
     def close(self) -> None:
+        if self._as_written is not None and self._as_written is not self.driver:
+            self._as_written.close()
         if self.driver is not None:
             self.driver.close()
 
