@@ -9,8 +9,9 @@ Rows (min of ``--repeat`` runs, in one process, also in U):
 - flatten: ``flatten_stage`` of every stage of the pack in-process, sharing the file scans (the
   preprocessor's line loop, conditionals, includes, expansion);
 - glsl facts: ``glsl_scan.scan`` of every flattened stage (samplers, derivatives, discard);
-- manifest normalise / encode: ``core.manifest.normalise`` and ``dumps`` beside the standard
-  library's ``json.dumps(indent=2)`` they replace (the same text);
+- manifest assemble / encode: ``build_manifest`` (only the small part goes through
+  ``core.manifest.normalise``'s JSON round trip; normalising all of it shown beside) and ``dumps``
+  beside the standard library's ``json.dumps(indent=2)`` it replaces (the same text);
 - pack digest: the whole-build key of the pack with an empty and with a warm stat index;
 - store put / get: one entry of the size of the pack's manifest.
 """
@@ -83,7 +84,11 @@ def loops(pack: Path, repeat: int, tmp: Path) -> list[tuple[str, str, float]]:
     built = build_pack(pack, tmp / "out", persist=False)
     data = built.manifest.data
     size = len(built.manifest.to_json_text())
-    rows.append(("manifest normalise", f"{size / 1e6:.1f} MB", best_of(lambda: cm.normalise(data), repeat)))
+    from enigma_pack.manifest.build import build_manifest
+
+    rows.append(("manifest assemble (build_manifest)", f"{size / 1e6:.1f} MB",
+                 best_of(lambda: build_manifest(resolved, lambda p: b""), repeat)))
+    rows.append(("  … normalise of all of it (before)", f"{size / 1e6:.1f} MB", best_of(lambda: cm.normalise(data), repeat)))
     ordered = {"schema_version": data["schema_version"], **{k: data[k] for k in sorted(data) if k != "schema_version"}}
     rows.append(("manifest encode: dumps", f"{size / 1e6:.1f} MB", best_of(lambda: cm.dumps(data), repeat)))
     rows.append(("  … json.dumps(indent=2)", "(same text)",

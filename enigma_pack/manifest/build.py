@@ -60,6 +60,8 @@ class Manifest:
 def build_manifest(resolved, read_bytes) -> Manifest:
     """``resolved`` is a :class:`enigma_pack.resolve.resolver.ResolvedPack` (duck-typed: this stage
     does not import the resolver); ``read_bytes(pack_path)`` reads files to copy (textures)."""
+    # The programs (most of a large manifest: source maps) are built as plain JSON data with their
+    # keys in sorted order, so only the rest goes through `normalise`'s JSON round trip.
     programs_json: dict = {}
     texts: dict[str, str] = {}
     for key in sorted(resolved.programs):
@@ -70,18 +72,18 @@ def build_manifest(resolved, read_bytes) -> Manifest:
             rel = f"programs/{key}.{STAGE_EXT[stage]}"
             texts[rel] = fs.text
             stages[stage] = {
-                "path": rel,
                 "entry": pb.entry_files.get(stage),
-                "glsl_version": fs.version,
                 "glsl_profile": fs.profile,
+                "glsl_version": fs.version,
                 "line_convention": "next" if (fs.version >= 330 or fs.profile == "es") else "same",
+                "path": rel,
                 "sha256": fs.sha256,
                 "source_map": fs.source_map(),
             }
         programs_json[key] = {
+            "files": list(resolved.program_files.get(key, [])),
             "resolved_from": {"layer": pb.resolution.layer, "program": pb.resolution.program},
             "stages": stages,
-            "files": resolved.program_files.get(key, []),
         }
     data = {
         "schema_version": SCHEMA_VERSION,
@@ -111,7 +113,10 @@ def build_manifest(resolved, read_bytes) -> Manifest:
         data["images"] = resolved.images
     if getattr(resolved, "buffers", None):
         data["buffers"] = resolved.buffers
+    programs = data.pop("programs")
     data = normalise(data)
+    data["programs"] = programs
+    data = dict(sorted(data.items()))
     files = {dest: read_bytes(src) for dest, src in sorted(resolved.texture_files.items())}
     return Manifest(data, texts, files)
 
