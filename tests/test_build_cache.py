@@ -97,7 +97,7 @@ def test_editing_one_header_reflattens_exactly_the_stages_whose_closure_contains
     assert result.ok
     assert edited.stats.misses == len(expected)
     assert edited.stats.loaded == len(stages) - len(expected)
-    recomputed = sorted(key[1] for key in edited.computed)
+    recomputed = sorted(key[1] for key in edited.computed if key[0] == "flatten")
     assert recomputed == expected
     # ... and the result is what a build without any cache gives.
     plain = build_pack(pack, tmp_path / "plain", persist=False)

@@ -40,8 +40,9 @@ CACHE_VERSION = "1"
 
 @dataclass
 class CacheStats:
-    """``hits``: values reused (from memory or disk); ``loaded``: of those, read from disk;
-    ``misses``: values computed (for flattened stages: stages re-preprocessed)."""
+    """Of flattened stages (keys starting ``"flatten"``; other memoised values are not counted):
+    ``hits``: reused (from memory or disk); ``loaded``: of those, read from disk; ``misses``:
+    computed, i.e. stages preprocessed."""
 
     hits: int = 0
     misses: int = 0
@@ -99,14 +100,15 @@ class BuildCache:
     def memo(self, key: tuple, diags: Diagnostics, compute: Callable[[Diagnostics], Any]) -> Any:
         """``compute(diags)``'s value for ``key`` (a tuple of plain values with a stable ``repr``),
         reused from memory or the store when present, its diagnostics replayed into ``diags``."""
+        counted = key[0] == "flatten"
         hit = self.values.get(key)
         if hit is None and self.store is not None:
             hit = self._load(key)
         if hit is not None:
-            self.stats.hits += 1
+            self.stats.hits += counted
             diags.extend(hit[1])
             return hit[0]
-        self.stats.misses += 1
+        self.stats.misses += counted
         self.computed.append(key)
         if self.pending is not None and key not in self.prefetched:
             self.pending.wait_for(key)
@@ -143,7 +145,7 @@ class BuildCache:
         if not (isinstance(hit, tuple) and len(hit) == 2 and isinstance(hit[1], list)):
             return None
         self.values[key] = hit
-        self.stats.loaded += 1
+        self.stats.loaded += key[0] == "flatten"
         self._facts_seen[disk] = (key, len(getattr(hit[0], "facts", None) or ()))
         return hit
 

@@ -17,6 +17,7 @@ the pack's files and the selection):
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 from dataclasses import dataclass, field
 from typing import Mapping
 
@@ -188,17 +189,27 @@ def _read_selection_file(pack: PackSource, diags: Diagnostics) -> dict:
     return {}
 
 
-def _props_entries(reader: _Reader, path: str, defines: Mapping[str, str] | None, diags: Diagnostics) -> tuple[list[PropEntry], bool]:
+def _props_entries(reader: _Reader, path: str, defines: Mapping[str, str] | None, diags: Diagnostics,
+                   cache=None) -> tuple[list[PropEntry], bool]:
     if not reader.exists(path):
         return [], False
     text = reader.text(path, "latin-1")
     if text is None:
         return [], False
-    if defines is not None:
-        text = preprocess_properties(text, path, defines, diags)
-        if path.endswith("block.properties"):
-            text = fixup_block_text(text)
-    return parse_properties(text, path, diags), True
+
+    def parse(d: Diagnostics, text: str = text) -> list[PropEntry]:
+        if defines is not None:
+            text = preprocess_properties(text, path, defines, d)
+            if path.endswith("block.properties"):
+                text = fixup_block_text(text)
+        return parse_properties(text, path, d)
+
+    if cache is None:
+        return parse(diags), True
+    # A pure function of the text and the macros: reused across builds (lark parses are slow).
+    key = ("properties", path, hashlib.sha256(text.encode("utf-8", "surrogateescape")).hexdigest(),
+           None if defines is None else tuple(sorted(defines.items())))
+    return cache.memo(key, diags, parse), True
 
 
 def _pick_dimension(layout: PackLayout, requested: str | None, diags: Diagnostics) -> tuple[str, ProgramSet]:
@@ -282,7 +293,7 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     # 3. Options: discovered on the raw pack files (not the engine library).
     raw_files = {p: n.lines for p, n in graph.nodes.items() if not p.startswith(ENGINE_PREFIX)}
     options = discover_options(raw_files, diags)
-    original_entries, has_props = _props_entries(reader, f"{ROOT}/shaders.properties", None, diags)
+    original_entries, has_props = _props_entries(reader, f"{ROOT}/shaders.properties", None, diags, cache)
     profiles = parse_profiles(original_entries, options, diags)
     overrides = dict(persisted.get("options", {}))
     overrides.update(selection.defines)
@@ -361,7 +372,7 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     # 4. Properties files (shaders.properties sees every supported feature flag, the others only
     # the pack's optional ones, as in Iris).
     sdefines = {**pdefines, **feature_props}
-    entries, _ = _props_entries(reader, f"{ROOT}/shaders.properties", sdefines, diags)
+    entries, _ = _props_entries(reader, f"{ROOT}/shaders.properties", sdefines, diags, cache)
     props = interpret_properties(entries, diags)
 
     # 5. Disabled programs.
@@ -457,9 +468,9 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
         cache.end_prefetch()  # every stage the plan wanted is in; the rest was a wrong guess
 
     # 8. Materials, textures, custom uniforms.
-    block, has_block = _props_entries(reader, f"{ROOT}/block.properties", pdefines, diags)
-    item, _ = _props_entries(reader, f"{ROOT}/item.properties", pdefines, diags)
-    entity, _ = _props_entries(reader, f"{ROOT}/entity.properties", pdefines, diags)
+    block, has_block = _props_entries(reader, f"{ROOT}/block.properties", pdefines, diags, cache)
+    item, _ = _props_entries(reader, f"{ROOT}/item.properties", pdefines, diags, cache)
+    entity, _ = _props_entries(reader, f"{ROOT}/entity.properties", pdefines, diags, cache)
     materials = build_material_table(block, item, entity, diags, path_present=has_block)
     custom = resolve_custom_uniforms(props.custom_uniform_entries, diags)
     textures, texture_files = planner.plan_textures(props, plan, reader, layout, diags)
