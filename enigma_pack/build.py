@@ -10,6 +10,7 @@ import os
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 from .core.diagnostics import Diagnostic, Diagnostics, Span
@@ -102,9 +103,15 @@ def build_pack(pack, out: str | os.PathLike | None, selection: Selection | None 
     if store is not None and store.enabled:
         if cache is None and fresh:
             key = store.key(source, selection)
+            if key is not None and out is not None and store.output_holds(key, out):
+                summary = store.load_summary(key)
+                if summary is not None:
+                    return _up_to_date(summary, Path(out), diags)
             entry = store.load(key) if key is not None else None
             restored = _restore(entry, source, out, diags) if entry is not None else None
             if restored is not None:
+                if restored.out is not None:
+                    store.remember_output(key, restored.out)
                 return restored
             cache = BuildCache()
         if cache is not None and cache.store is None:
@@ -128,6 +135,44 @@ def build_pack(pack, out: str | os.PathLike | None, selection: Selection | None 
     if key is not None and store.key(source, selection) == key:
         store.save(key, BuildEntry(result.diagnostics, manifest.text, dict(manifest.programs),
                                    dict(sorted(resolved.texture_files.items())), manifest.counts()))
+        if result.out is not None:
+            store.remember_output(key, result.out)
+    return result
+
+
+class _ProgramsOnDisk(Mapping):
+    """The flattened program texts of an output folder, read when asked for."""
+
+    def __init__(self, out: Path) -> None:
+        self._out = out
+        self._names: list[str] | None = None
+
+    def _list(self) -> list[str]:
+        if self._names is None:
+            folder = self._out / "programs"
+            self._names = sorted(f"programs/{p.name}" for p in folder.iterdir()) if folder.is_dir() else []
+        return self._names
+
+    def __getitem__(self, rel: str) -> str:
+        if rel not in self._list():
+            raise KeyError(rel)
+        return (self._out / rel).read_text(encoding="utf-8")
+
+    def __iter__(self):
+        return iter(self._list())
+
+    def __len__(self) -> int:
+        return len(self._list())
+
+
+def _up_to_date(summary: tuple, out: Path, diags: Diagnostics) -> BuildResult:
+    """The build ``out`` already holds: its diagnostics replayed, nothing written."""
+    diagnostics, counts = summary
+    diags.extend(diagnostics)
+    result = BuildResult(diags.sorted(), errors=diags.errors, cached=True)
+    if not result.errors:
+        result.manifest = Manifest(None, _ProgramsOnDisk(out), {}, counts=counts, text_file=out / "manifest.json")
+        result.out = out
     return result
 
 

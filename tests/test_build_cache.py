@@ -221,3 +221,29 @@ def test_a_build_served_from_the_cache_loads_no_parser_graph_or_gl_library(tmp_p
     assert again.returncode == 0, again.stderr
     assert again.stdout.splitlines()[-1] == "[]"
     assert tree(tmp_path / "a") == tree(tmp_path / "b")
+
+
+def test_an_output_already_up_to_date_is_left_alone_and_a_damaged_one_is_restored(tmp_path, store):
+    pack = REPO / "packs" / "EnigmaDefault"
+    out = tmp_path / "out"
+    first = build_pack(pack, out)
+    expected = tree(out)
+    manifest = out / "manifest.json"
+    before = manifest.stat().st_mtime_ns, manifest.stat().st_ino
+    again = build_pack(pack, out)
+    assert again.cached and again.ok
+    assert (manifest.stat().st_mtime_ns, manifest.stat().st_ino) == before  # nothing written
+    assert again.manifest.counts() == first.manifest.counts()
+    assert again.manifest.data == first.manifest.data
+    some = sorted(again.manifest.programs)[0]
+    assert again.manifest.programs[some] == first.manifest.programs[some]
+    assert [d.concise() for d in again.diagnostics] == [d.concise() for d in first.diagnostics]
+    # Any change inside the output (an edit, a deletion, an extra file) makes the next build write it.
+    victim = out / some
+    victim.write_text("// broken by hand\n")
+    (out / "programs" / "stray.fsh").write_text("x")
+    repaired = build_pack(pack, out)
+    assert repaired.cached
+    assert tree(out) == expected
+    victim.unlink()
+    assert build_pack(pack, out).cached and tree(out) == expected

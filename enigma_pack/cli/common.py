@@ -11,7 +11,6 @@ from pathlib import Path
 from typing import NoReturn
 
 import click
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from .. import console
 from ..app.options import parse_defines, parse_size
@@ -193,9 +192,11 @@ def output_format(fmt: str | None) -> str:
     return "full" if sys.stderr.isatty() else "concise"
 
 
-def progress_bar(err, *, styled: bool = True) -> Progress:
+def progress_bar(err, *, styled: bool = True):
     """A transient progress bar on ``err`` (off when it is not a terminal)."""
     text = "[progress.description]{task.description}" if styled else "{task.description}"
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
     return Progress(TextColumn(text), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                     console=err, transient=True, disable=not err.is_terminal)
 

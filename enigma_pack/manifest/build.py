@@ -31,10 +31,12 @@ class Manifest:
     """
 
     def __init__(self, data: dict | None, programs: dict[str, str], files: dict[str, bytes],
-                 text: str | None = None, counts: dict[str, int] | None = None) -> None:
-        if data is None and text is None:
+                 text: str | None = None, counts: dict[str, int] | None = None,
+                 text_file: Path | None = None) -> None:
+        if data is None and text is None and text_file is None:
             raise ValueError("a manifest needs its data or its text")
         self._data = data
+        self._text_file = text_file  # where the text is, read when first needed
         self.programs = programs
         self.files = files
         self.text = text
@@ -50,10 +52,12 @@ class Manifest:
     @property
     def data(self) -> dict:
         if self._data is None:
-            self._data = json.loads(self.text)
+            self._data = json.loads(self.to_json_text())
         return self._data
 
     def to_json_text(self) -> str:
+        if self.text is None and self._text_file is not None:
+            self.text = self._text_file.read_text(encoding="utf-8")
         return self.text if self.text is not None else dumps(self.data)
 
 

@@ -12,7 +12,6 @@ import hashlib
 import json
 import re
 from collections.abc import Callable, Iterable, Sequence
-from importlib import metadata
 from pathlib import Path, PurePosixPath, PureWindowsPath
 from urllib.parse import quote, urlsplit
 
@@ -149,6 +148,8 @@ def render_sarif(
 def information_uri() -> str:
     """The project's home page from the installed distribution's metadata, or a fallback."""
     try:
+        from importlib import metadata  # slow to import; only SARIF output reads it
+
         meta = metadata.metadata(TOOL_NAME)
     except metadata.PackageNotFoundError:
         return FALLBACK_INFORMATION_URI

@@ -236,7 +236,56 @@ class BuildStore:
 
     def save(self, key: str, entry: BuildEntry) -> None:
         if self.builds.put(key, pickle.dumps(entry, protocol=pickle.HIGHEST_PROTOCOL)):
+            # A small summary (diagnostics, counts) beside it, for outputs already up to date.
+            self.builds.put(digest("summary", key), pickle.dumps((entry.diagnostics, entry.counts),
+                                                                 protocol=pickle.HIGHEST_PROTOCOL))
             self.builds.evict()
+
+    def load_summary(self, key: str) -> tuple[list[Diagnostic], dict | None] | None:
+        payload = self.builds.get(digest("summary", key))
+        try:
+            summary = pickle.loads(payload) if payload is not None else None
+        except Exception:  # noqa: BLE001 - an unreadable entry is a miss
+            return None
+        return summary if isinstance(summary, tuple) and len(summary) == 2 else None
+
+    # ------------------------------------------------------------------------- output folders
+
+    @staticmethod
+    def output_signature(out) -> tuple | None:
+        """(path, size, mtime, inode) of every file under ``out``, sorted; None when it is no folder."""
+        root = os.fspath(out)
+        if not os.path.isdir(root):
+            return None
+        sig = []
+        for dirpath, dirnames, filenames in os.walk(root):
+            dirnames.sort()
+            for name in sorted(filenames):
+                full = os.path.join(dirpath, name)
+                try:
+                    st = os.lstat(full)
+                except OSError:
+                    return None
+                sig.append((os.path.relpath(full, root), st.st_size, st.st_mtime_ns, st.st_ino))
+        return tuple(sig)
+
+    def remember_output(self, key: str, out) -> None:
+        """Note that ``out`` now holds exactly the build ``key`` (as its files stand now)."""
+        sig = self.output_signature(out)
+        if sig is not None:
+            self.builds.put(digest("output", os.path.realpath(out)),
+                            pickle.dumps((key, sig), protocol=pickle.HIGHEST_PROTOCOL))
+
+    def output_holds(self, key: str, out) -> bool:
+        """Whether ``out`` still holds exactly the build ``key``: the same build was written there
+        and no file in it has been added, removed or touched since (as ``make`` judges a target)."""
+        payload = self.builds.get(digest("output", os.path.realpath(out)))
+        try:
+            noted = pickle.loads(payload) if payload is not None else None
+        except Exception:  # noqa: BLE001
+            return False
+        return (isinstance(noted, tuple) and len(noted) == 2 and noted[0] == key
+                and noted[1] == self.output_signature(out))
 
     # ----------------------------------------------------------------------------- pack digest
 

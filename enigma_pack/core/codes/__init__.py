@@ -12,13 +12,7 @@ import functools
 from dataclasses import dataclass
 from importlib import resources
 
-import yaml
-
 from ..severity import Severity
-
-
-#: libyaml's loader where PyYAML has it (the registry loads ~10× faster), else the pure-Python one.
-_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 @dataclass(frozen=True, slots=True)
@@ -36,12 +30,16 @@ class CodeInfo:
 
 @functools.lru_cache(maxsize=1)
 def registry() -> dict[str, CodeInfo]:
+    import yaml  # only when a diagnostic is first looked up (a cached build may never need it)
+
+    # libyaml's loader where PyYAML has it (the registry loads ~10× faster), else the pure-Python one.
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
     out: dict[str, CodeInfo] = {}
     folder = resources.files(__name__)
     for entry in sorted(folder.iterdir(), key=lambda p: p.name):
         if not entry.name.endswith(".yaml"):
             continue
-        data = yaml.load(entry.read_text(encoding="utf-8"), Loader=_LOADER) or {}
+        data = yaml.load(entry.read_text(encoding="utf-8"), Loader=loader) or {}
         for code, body in data.items():
             if code in out:
                 raise RuntimeError(f"diagnostic code {code} registered twice ({entry.name})")
