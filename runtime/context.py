@@ -11,7 +11,7 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 
-__all__ = ["ContextError", "create_context", "IndexedGL", "REQUIRED_GL", "proc_address_loader"]
+__all__ = ["ContextError", "create_context", "IndexedGL", "REQUIRED_GL", "proc_address_loader", "use_shader_cache"]
 
 #: OpenGL version the runtime needs, as moderngl's ``version_code``.
 REQUIRED_GL = 430
@@ -23,6 +23,29 @@ class ContextError(RuntimeError):
     """No usable OpenGL context: no EGL library, no driver, or a GL older than 4.3."""
 
     fix = _INSTALL_HINT
+
+
+def use_shader_cache() -> None:
+    """Point Mesa's shader disk cache into enigma-pack's cache folder (``…/enigma-pack/mesa``), so one
+    ``$ENIGMA_PACK_CACHE`` (a CI cache, a test session) holds every cache and a second render of
+    the same programs skips the compiles; with ``$ENIGMA_PACK_NO_CACHE`` Mesa's cache is off too.
+    A folder the user chose (``MESA_SHADER_CACHE_DIR``) or a disabled cache is left as it is. Mesa
+    reads this when the driver loads, so it is set before the first context of the process.
+    """
+    import os
+
+    # reason: context.py stays importable with nothing but the standard library (ContextError is
+    # caught by callers that may lack GL); the cache folder is only needed when a context is made.
+    from enigma_pack.core.store import default_cache_dir
+
+    if os.environ.get("ENIGMA_PACK_NO_CACHE", "") not in ("", "0"):
+        os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
+        return
+    if "MESA_SHADER_CACHE_DIR" in os.environ or "MESA_GLSL_CACHE_DIR" in os.environ:
+        return
+    folder = str(default_cache_dir() / "mesa")
+    os.environ["MESA_SHADER_CACHE_DIR"] = folder
+    os.environ["MESA_GLSL_CACHE_DIR"] = folder  # the name Mesa before 19.3 reads
 
 
 def create_context(require: int = REQUIRED_GL, backend: str = "egl"):
@@ -44,6 +67,7 @@ def create_context(require: int = REQUIRED_GL, backend: str = "egl"):
         raise ContextError(f"moderngl is not importable ({exc}); reinstall enigma-pack") from None
     major, minor = divmod(require, 100)
     minor //= 10
+    use_shader_cache()
     try:
         ctx = moderngl.create_standalone_context(backend=backend, require=require)
     except Exception as exc:  # noqa: BLE001 - glcontext raises bare Exceptions for missing libraries

@@ -31,6 +31,7 @@ from .binding import Binder, history_targets
 from .capture import read_rgba8, read_texture
 from .context import IndexedGL
 from .lowering import FULLSCREEN_MODES, FullscreenLowering, LoweringEntry
+from .meshcache import scene_meshes
 from .mesh import build_scene_meshes
 from .mipmaps import MipmapGenerator
 from .passes import RUNNERS, FrameProgress, OutputImage, present_colortex0
@@ -357,7 +358,8 @@ class Pipeline:
             return cached.gpu
         if meshes is None:
             spr = float((self.manifest.get("settings") or {}).get("sunPathRotation", 0.0) or 0.0)
-            meshes = build_scene_meshes(scene, self.block_id, sun_path_rotation=spr)
+            meshes = scene_meshes(scene, self.manifest.get("materials") or {}, spr,
+                                  lambda: build_scene_meshes(scene, self.block_id, sun_path_rotation=spr))
         if cached is not None:
             self.state_cache.release_owned()
             cached.release()

@@ -36,7 +36,7 @@ from PIL import Image, ImageDraw, ImageFont
 from ..build import build_pack
 from ..core.diagnostics import Diagnostics, Span
 from ..core.manifest import load
-from ..resolve.resolver import Selection
+from ..resolve.selection import Selection
 from .imagediff import PIXEL_TOL, Tolerance, compare, psnr
 from .render import DEFAULT_SIZE, NO_GL_HELP, error_diagnostics, load_scene, presented
 

@@ -27,7 +27,7 @@ from enigma_runtime.scene import load_scene as _runtime_load_scene
 from ..build import build_pack
 from ..core.diagnostics import Diagnostic, Diagnostics, Span
 from ..core.manifest import load
-from ..resolve.resolver import Selection
+from ..resolve.selection import Selection
 
 if TYPE_CHECKING:
     from enigma_runtime.debug import NonFinite

@@ -34,7 +34,7 @@ from ...core.diagnostics import Diagnostics, Severity, Span
 from ...lint.run import LintOptions, lint_pack
 from ...core.manifest import load
 from ...pack import PackPathError, PackSource
-from ...resolve.resolver import Selection
+from ...resolve.selection import Selection
 from ..imagediff import METRIC, compare, heat_map
 from ..render import DebugOptions, open_context, render_frame
 from .config import (

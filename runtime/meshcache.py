@@ -1,0 +1,75 @@
+"""The built-in world's meshes, kept on disk across renders (content-addressed, like the build cache).
+
+Meshing the scene's world (terrain faces, culling regions, sky, clouds, rain) costs ~0.5 s of a
+preview render on a 2-core machine and gives the same arrays every time for the same inputs, so
+:func:`scene_meshes` keeps them in the ``meshes`` namespace of :class:`enigma_pack.core.store.Store`
+(checksummed, atomically written, LRU-evicted). The key is everything the meshes depend on: the
+whole scene (camera, time, weather, world settings: any scene or world change misses), the pack's
+material table (``mc_Entity`` IDs are stamped into terrain vertices), its ``sunPathRotation``, and
+the runtime's own files (size and mtime of every module: an upgrade or an edit never reuses old
+meshes). ``$ENIGMA_PACK_NO_CACHE`` turns it off.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import pickle
+from collections.abc import Callable
+from pathlib import Path
+
+from enigma_pack.core.store import Store, digest
+
+__all__ = ["MESH_CACHE_VERSION", "mesh_key", "scene_meshes"]
+
+#: Bumped when the stored layout of meshes changes (the runtime fingerprint covers code edits).
+MESH_CACHE_VERSION = "1"
+
+_HERE = Path(__file__).resolve().parent
+_FINGERPRINT: str | None = None
+
+
+def runtime_fingerprint() -> str:
+    """Size and mtime of every file of the runtime package (stat only, once per process)."""
+    global _FINGERPRINT
+    if _FINGERPRINT is None:
+        parts = []
+        for dirpath, dirnames, filenames in os.walk(_HERE):
+            dirnames[:] = sorted(d for d in dirnames if d != "__pycache__")
+            for name in sorted(filenames):
+                if name.endswith((".py", ".yaml", ".glsl")):
+                    st = os.stat(os.path.join(dirpath, name))
+                    parts.append(f"{os.path.relpath(os.path.join(dirpath, name), _HERE)}:{st.st_size}:{st.st_mtime_ns}")
+        _FINGERPRINT = digest(*parts)
+    return _FINGERPRINT
+
+
+def mesh_key(scene, materials: dict, sun_path_rotation: float) -> str:
+    """The cache key of the meshes of ``scene`` for a pack's ``materials`` and ``sunPathRotation``.
+
+    The scene's name is not part of it (two files describing the same scene share meshes).
+    """
+    return digest("meshes", MESH_CACHE_VERSION, runtime_fingerprint(),
+                  repr(dataclasses.replace(scene, name="")),
+                  json.dumps(materials, sort_keys=True, default=str), repr(float(sun_path_rotation)))
+
+
+def scene_meshes(scene, materials: dict, sun_path_rotation: float, build: Callable[[], dict]) -> dict:
+    """``build()``'s meshes for these inputs, from the store when it has them (and stored if not)."""
+    if os.environ.get("ENIGMA_PACK_NO_CACHE", "") not in ("", "0"):
+        return build()
+    store = Store("meshes", MESH_CACHE_VERSION)
+    key = mesh_key(scene, materials, sun_path_rotation)
+    payload = store.get(key)
+    if payload is not None:
+        try:
+            meshes = pickle.loads(payload)
+        except Exception:  # noqa: BLE001 - an unreadable entry is a miss
+            meshes = None
+        if isinstance(meshes, dict):
+            return meshes
+    meshes = build()
+    if store.put(key, pickle.dumps(meshes, protocol=pickle.HIGHEST_PROTOCOL)):
+        store.evict()
+    return meshes
