@@ -87,6 +87,8 @@ def pick_header(pack: Path) -> tuple[str, int, int]:
 def bench_pack(label: str, pack: Path, repeat: int, tmp: Path, edit: bool = True) -> dict:
     env = dict(os.environ)
     env.pop("ENIGMA_PACK_NO_CACHE", None)
+    # As an author's machine runs it: Python writes and reuses its bytecode caches.
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     out = tmp / f"out-{label}"
     rows: dict = {"pack": label}
     colds, rss = [], []
