@@ -48,12 +48,24 @@ def use_shader_cache() -> None:
     os.environ["MESA_GLSL_CACHE_DIR"] = folder  # the name Mesa before 19.3 reads
 
 
-def create_context(require: int = REQUIRED_GL, backend: str = "egl"):
+#: Pixels × frames up to which a render counts as a quick preview (:func:`create_context`'s
+#: ``quick``): 320×180 at 4 frames, measured below.
+QUICK_WORK = 320 * 180 * 4
+
+
+def create_context(require: int = REQUIRED_GL, backend: str = "egl", *, quick: bool = False):
     """Create a standalone (headless) moderngl context.
 
     Args:
         require: Minimum OpenGL version as moderngl's version code (430 = 4.3).
         backend: moderngl standalone backend; ``"egl"`` works without a display.
+        quick: The context renders little (a preview: a few small frames). On llvmpipe its shaders
+            are then compiled without LLVM's optimisation passes (``GALLIVM_PERF=nopt``, unless
+            the user set ``GALLIVM_PERF``): most of a first preview is llvmpipe compiling shader
+            variants at their first draw, and measured on EnigmaDefault (2-core VM) a first 320×180
+            render went 6.9 → 5.3 s with the same pixels (max |Δ| 0), while a 1280×720 frame ran
+            ~10 % slower. Mesa reads the variable when the driver loads: it is set only around the
+            creation of the process's first context and restored after, so nothing else inherits it.
 
     Returns:
         A ``moderngl.Context`` of at least version ``require``.
@@ -68,6 +80,11 @@ def create_context(require: int = REQUIRED_GL, backend: str = "egl"):
     major, minor = divmod(require, 100)
     minor //= 10
     use_shader_cache()
+    import os
+
+    set_perf = quick and "GALLIVM_PERF" not in os.environ
+    if set_perf:
+        os.environ["GALLIVM_PERF"] = "nopt"
     try:
         ctx = moderngl.create_standalone_context(backend=backend, require=require)
     except Exception as exc:  # noqa: BLE001 - glcontext raises bare Exceptions for missing libraries
@@ -76,6 +93,9 @@ def create_context(require: int = REQUIRED_GL, backend: str = "egl"):
             f"cannot create a headless OpenGL {major}.{minor} core context through {backend.upper()} "
             f"({reason}); {_INSTALL_HINT}"
         ) from None
+    finally:
+        if set_perf:
+            os.environ.pop("GALLIVM_PERF", None)
     if ctx.version_code < require:
         found = ctx.version_code
         ctx.release()

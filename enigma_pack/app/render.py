@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from enigma_runtime.capture import write_png
-from enigma_runtime.context import ContextError, create_context
+from enigma_runtime.context import QUICK_WORK, ContextError, create_context
 from enigma_runtime.inputs import ProgramInputs, unmodelled_inputs
 from enigma_runtime.scene import Scene, SceneError
 from enigma_runtime.scene import load_scene as _runtime_load_scene
@@ -166,10 +166,11 @@ def error_diagnostics(exc) -> list[Diagnostic]:
     return out
 
 
-def open_context(diags: Diagnostics):
-    """A headless OpenGL context, or None after an EP430 diagnostic."""
+def open_context(diags: Diagnostics, quick: bool = False):
+    """A headless OpenGL context, or None after an EP430 diagnostic (``quick``: see
+    :func:`enigma_runtime.context.create_context`)."""
     try:
-        return create_context()
+        return create_context(quick=quick)
     except ContextError as exc:
         diags.emit("EP430", None, str(exc), help=NO_GL_HELP)
         return None
@@ -251,9 +252,11 @@ def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int,
 
 def render_manifest(root: Path, scene: Scene, size: tuple[int, int], debug: DebugOptions = DebugOptions(),
                     fullscreen: str = "auto") -> RenderResult:
-    """Render the manifest built at ``root`` on a context of its own."""
+    """Render the manifest built at ``root`` on a context of its own (a quick one for a small
+    preview: see :func:`enigma_runtime.context.create_context`)."""
     diags = Diagnostics()
-    ctx = open_context(diags)
+    frames = max(1, debug.frames) + (debug.warmup if isinstance(debug.warmup, int) else 0)
+    ctx = open_context(diags, quick=size[0] * size[1] * frames <= QUICK_WORK)
     if ctx is None:
         return RenderResult(diagnostics=diags, failure=RenderFailure.NO_GL, scene=scene, size=tuple(size))
     try:
