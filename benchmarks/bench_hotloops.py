@@ -59,7 +59,7 @@ def loops(pack: Path, repeat: int, tmp: Path) -> list[tuple[str, str, float]]:
     from enigma_pack.core.diagnostics import Diagnostics
     from enigma_pack.parse.ast import SourceLine
     from enigma_pack.resolve.cache import BuildStore
-    from enigma_pack.resolve.cpp.scan import SourceLines, scan_lines
+    from enigma_pack.resolve.cpp.scan import scan_lines
     from enigma_pack.resolve.flatten import flatten_stage
     from enigma_pack.resolve.glsl_scan import scan
 

@@ -10,7 +10,7 @@ import pytest
 
 from enigma_runtime import meshcache
 from enigma_runtime.mesh import build_scene_meshes
-from enigma_runtime.scene import Camera, Scene, WorldSettings
+from enigma_runtime.scene import Scene, WorldSettings
 
 MATERIALS = {"blocks": [{"id": 10, "names": ["minecraft:grass_block"]}]}
 SMALL = Scene(world=WorldSettings(size_chunks=2, height=96))
