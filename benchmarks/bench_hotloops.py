@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import subprocess
 import sys
 import tempfile
 import time
@@ -33,15 +32,7 @@ from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
 from synthetic_pack import generate  # noqa: E402
-
-
-def measure_u() -> float:
-    best = float("inf")
-    for _ in range(3):
-        t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-c", "sum(i*i for i in range(10**7))"], check=True)
-        best = min(best, time.perf_counter() - t0)
-    return best
+from units import measure_u  # noqa: E402
 
 
 def best_of(fn, repeat: int) -> float:
