@@ -247,3 +247,24 @@ def test_an_output_already_up_to_date_is_left_alone_and_a_damaged_one_is_restore
     assert tree(out) == expected
     victim.unlink()
     assert build_pack(pack, out).cached and tree(out) == expected
+
+
+def test_a_pack_with_a_link_out_of_its_root_is_cached_and_the_link_is_part_of_the_key(tmp_path, store):
+    import shutil
+
+    pack = tmp_path / "pack"
+    shutil.copytree(REPO / "tests" / "packs" / "iris_every", pack)
+    outside = tmp_path / "outside.glsl"
+    outside.write_text("float secret() { return 1.0; }\n")
+    (pack / "shaders" / "leak.glsl").symlink_to(outside)
+    first = build_pack(pack, tmp_path / "o1")
+    assert not first.cached
+    again = build_pack(pack, tmp_path / "o2")
+    assert again.cached  # the escape is recorded before the key is made, so the key is stable
+    assert [d.concise() for d in again.diagnostics] == [d.concise() for d in first.diagnostics]
+    # Pointing the link elsewhere outside the root changes the key.
+    other = tmp_path / "other.glsl"
+    other.write_text("// other\n")
+    (pack / "shaders" / "leak.glsl").unlink()
+    (pack / "shaders" / "leak.glsl").symlink_to(other)
+    assert not build_pack(pack, tmp_path / "o3").cached

@@ -292,8 +292,9 @@ class BuildStore:
     def _pack_digest(self, source) -> str:
         import hashlib
 
+        files = source.files()  # first: listing the folder is what records the links that leave it
         parts: list[str] = [type(source).__name__, str(getattr(source, "name", ""))]
-        parts += [f"escape:{v}->{t}" for v, t in sorted(getattr(source, "escapes", []) or [])]
+        parts += [f"escape:{v}->{t}" for v, t in sorted(set(getattr(source, "escapes", []) or []))]
         root = getattr(source, "root", None)
         index_key = digest("index", os.path.realpath(root)) if root is not None else None
         index: dict = {}
@@ -307,7 +308,7 @@ class BuildStore:
                 if not isinstance(index, dict):
                     index = {}
         fresh: dict = {}
-        for path in source.files():
+        for path in files:
             sig = None
             if root is not None:
                 try:
