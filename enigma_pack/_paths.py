@@ -43,21 +43,16 @@ def tool_fingerprint() -> str:
     """
     global _FINGERPRINT
     if _FINGERPRINT is None:
-        import hashlib
-        import os
-
         # reason: `enigma_pack/__init__` is this module's own package; read at call time, not import.
         from . import __version__
+        # reason: this module is imported by everything at start-up; the store only when keys are made.
+        from .core.store import digest, files_fingerprint
 
-        h = hashlib.sha256(__version__.encode())
-        for base in (_HERE, data_dir("grammars"), data_dir("packs") / "engine"):
-            for dirpath, dirnames, filenames in os.walk(base):
-                dirnames[:] = sorted(d for d in dirnames if d not in ("__pycache__", "packs", "grammars"))
-                for name in sorted(filenames):
-                    if not name.endswith(_SOURCE_SUFFIXES):
-                        continue
-                    st = os.stat(os.path.join(dirpath, name))
-                    rel = os.path.relpath(os.path.join(dirpath, name), base)
-                    h.update(f"{rel}\0{st.st_size}\0{st.st_mtime_ns}\n".encode("utf-8", "surrogateescape"))
-        _FINGERPRINT = h.hexdigest()
+        # The package itself without its data folders (they are listed on their own, the engine
+        # pack only: other shipped packs are inputs, hashed as packs when built).
+        package = files_fingerprint(_HERE, suffixes=_SOURCE_SUFFIXES,
+                                    skip=("__pycache__", "packs", "grammars"))
+        data = files_fingerprint(data_dir("grammars"), data_dir("packs") / "engine",
+                                 suffixes=_SOURCE_SUFFIXES)
+        _FINGERPRINT = digest(__version__, package, data)
     return _FINGERPRINT

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import os
 import zipfile
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 from .core.diagnostics import Diagnostic, Diagnostics, Span
@@ -171,7 +171,8 @@ def _up_to_date(summary: tuple, out: Path, diags: Diagnostics) -> BuildResult:
     diags.extend(diagnostics)
     result = BuildResult(diags.sorted(), errors=diags.errors, cached=True)
     if not result.errors:
-        result.manifest = Manifest(None, _ProgramsOnDisk(out), {}, counts=counts, text_file=out / "manifest.json")
+        result.manifest = Manifest(None, _ProgramsOnDisk(out), {}, counts=counts,
+                                   text_file=out / "manifest.json")
         result.out = out
     return result
 

@@ -36,9 +36,9 @@ def use_shader_cache() -> None:
 
     # reason: context.py stays importable with nothing but the standard library (ContextError is
     # caught by callers that may lack GL); the cache folder is only needed when a context is made.
-    from enigma_pack.core.store import default_cache_dir
+    from enigma_pack.core.store import cache_disabled, default_cache_dir
 
-    if os.environ.get("ENIGMA_PACK_NO_CACHE", "") not in ("", "0"):
+    if cache_disabled():
         os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
         return
     if "MESA_SHADER_CACHE_DIR" in os.environ or "MESA_GLSL_CACHE_DIR" in os.environ:

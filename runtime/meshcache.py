@@ -14,12 +14,10 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
-import pickle
 from collections.abc import Callable
 from pathlib import Path
 
-from enigma_pack.core.store import Store, digest
+from enigma_pack.core.store import Store, cache_disabled, digest, files_fingerprint
 
 __all__ = ["MESH_CACHE_VERSION", "mesh_key", "scene_meshes"]
 
@@ -34,14 +32,7 @@ def runtime_fingerprint() -> str:
     """Size and mtime of every file of the runtime package (stat only, once per process)."""
     global _FINGERPRINT
     if _FINGERPRINT is None:
-        parts = []
-        for dirpath, dirnames, filenames in os.walk(_HERE):
-            dirnames[:] = sorted(d for d in dirnames if d != "__pycache__")
-            for name in sorted(filenames):
-                if name.endswith((".py", ".yaml", ".glsl")):
-                    st = os.stat(os.path.join(dirpath, name))
-                    parts.append(f"{os.path.relpath(os.path.join(dirpath, name), _HERE)}:{st.st_size}:{st.st_mtime_ns}")
-        _FINGERPRINT = digest(*parts)
+        _FINGERPRINT = files_fingerprint(_HERE, suffixes=(".py", ".yaml", ".glsl"))
     return _FINGERPRINT
 
 
@@ -57,19 +48,13 @@ def mesh_key(scene, materials: dict, sun_path_rotation: float) -> str:
 
 def scene_meshes(scene, materials: dict, sun_path_rotation: float, build: Callable[[], dict]) -> dict:
     """``build()``'s meshes for these inputs, from the store when it has them (and stored if not)."""
-    if os.environ.get("ENIGMA_PACK_NO_CACHE", "") not in ("", "0"):
+    if cache_disabled():
         return build()
     store = Store("meshes", MESH_CACHE_VERSION)
     key = mesh_key(scene, materials, sun_path_rotation)
-    payload = store.get(key)
-    if payload is not None:
-        try:
-            meshes = pickle.loads(payload)
-        except Exception:  # noqa: BLE001 - an unreadable entry is a miss
-            meshes = None
-        if isinstance(meshes, dict):
-            return meshes
-    meshes = build()
-    if store.put(key, pickle.dumps(meshes, protocol=pickle.HIGHEST_PROTOCOL)):
-        store.evict()
+    meshes = store.get_object(key, dict)
+    if meshes is None:
+        meshes = build()
+        if store.put_object(key, meshes):
+            store.evict()
     return meshes

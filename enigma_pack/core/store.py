@@ -20,12 +20,13 @@ from __future__ import annotations
 
 import hashlib
 import os
+import pickle
 import tempfile
 import time
 import zlib
 from pathlib import Path
 
-__all__ = ["Store", "default_cache_dir", "digest"]
+__all__ = ["Store", "cache_disabled", "default_cache_dir", "digest", "files_fingerprint"]
 
 _MAGIC = b"ENIGMA-STORE 2 "
 _DEFAULT_MAX_MB = 1024
@@ -37,6 +38,29 @@ def default_cache_dir() -> Path:
         return Path(os.environ["ENIGMA_PACK_CACHE"])
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     return Path(base) / "enigma-pack"
+
+
+def cache_disabled() -> bool:
+    """Whether ``$ENIGMA_PACK_NO_CACHE`` turns every on-disk cache off (any value but ``""``/``0``)."""
+    return os.environ.get("ENIGMA_PACK_NO_CACHE", "") not in ("", "0")
+
+
+def files_fingerprint(*folders: Path, suffixes: tuple[str, ...],
+                      skip: tuple[str, ...] = ("__pycache__",)) -> str:
+    """A digest of the relative path, size and mtime of every file under ``folders`` whose name ends
+    in one of ``suffixes`` (subfolders named in ``skip`` left out): what cache keys use to stand
+    for "this code", so an upgrade or an edit of a checkout never reuses old entries. Stat only.
+    """
+    parts: list[str] = []
+    for base in folders:
+        for dirpath, dirnames, filenames in os.walk(base):
+            dirnames[:] = sorted(d for d in dirnames if d not in skip)
+            for name in sorted(filenames):
+                if name.endswith(suffixes):
+                    full = os.path.join(dirpath, name)
+                    st = os.stat(full)
+                    parts.append(f"{os.path.relpath(full, base)}\0{st.st_size}\0{st.st_mtime_ns}")
+    return digest(*parts)
 
 
 def digest(*parts: str | bytes) -> str:
@@ -105,6 +129,24 @@ class Store:
         except OSError:
             pass
         return payload
+
+    def get_object(self, key: str, kind: type | tuple = object):
+        """The pickled object stored under ``key`` when it is a ``kind``, else None (a miss).
+
+        Entries are pickles of enigma-pack's own records, written by :meth:`put_object`.
+        """
+        payload = self.get(key)
+        if payload is None:
+            return None
+        try:
+            obj = pickle.loads(payload)
+        except Exception:  # noqa: BLE001 - a checksummed entry this code cannot read: a miss
+            return None
+        return obj if isinstance(obj, kind) else None
+
+    def put_object(self, key: str, obj) -> bool:
+        """:meth:`put` of ``obj`` pickled."""
+        return self.put(key, pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
 
     def put(self, key: str, payload: bytes) -> bool:
         """Store ``payload`` under ``key`` atomically; False when the folder cannot be written.

@@ -16,22 +16,22 @@ which pack files were copied where, and every diagnostic. An unchanged pack is t
 writing those files, without loading the resolver at all. A stat index (size, mtime, inode, ctime
 per file) spares re-reading unchanged files to hash them.
 
-Entries are pickles of the compiler's own records, stored checksummed (a damaged entry reads as a
-miss); the cache folder is the user's, trusted as Python trusts its ``__pycache__``. Pack content
-never becomes code: it only ever appears as data inside those records.
+Entries are pickles of the compiler's own records (``Store.put_object``), stored checksummed (a
+damaged entry reads as a miss); the cache folder is the user's, trusted as Python trusts its
+``__pycache__``. Pack content never becomes code: it only ever appears as data inside those records.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
-import pickle
 import zipfile
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from .._paths import tool_fingerprint
 from ..core.diagnostics import Diagnostic, Diagnostics
-from ..core.store import Store, digest
+from ..core.store import Store, cache_disabled, digest
 from ..pack import PackPathError
 
 #: Bumped when what an entry holds changes shape (the tool fingerprint covers code changes).
@@ -127,7 +127,9 @@ class BuildCache:
 
     def answers(self, key: tuple) -> bool:
         """Whether :meth:`memo` would reuse a value for ``key`` (loading it from disk if there)."""
-        return key in self.values or key in self.prefetched or (self.store is not None and self._load(key) is not None)
+        if key in self.values or key in self.prefetched:
+            return True
+        return self.store is not None and self._load(key) is not None
 
     @staticmethod
     def _disk_key(key: tuple) -> str:
@@ -135,14 +137,8 @@ class BuildCache:
 
     def _load(self, key: tuple) -> tuple | None:
         disk = self._disk_key(key)
-        payload = self.store.get(disk)
-        if payload is None:
-            return None
-        try:
-            hit = pickle.loads(payload)
-        except Exception:  # noqa: BLE001 - a checksummed entry of another build of this code: a miss
-            return None
-        if not (isinstance(hit, tuple) and len(hit) == 2 and isinstance(hit[1], list)):
+        hit = self.store.get_object(disk, tuple)
+        if hit is None or len(hit) != 2 or not isinstance(hit[1], list):
             return None
         self.values[key] = hit
         self.stats.loaded += key[0] == "flatten"
@@ -163,12 +159,13 @@ class BuildCache:
             return 0
         for disk, (key, count) in self._facts_seen.items():
             entry = self.values.get(key)
-            if disk not in self._dirty and entry is not None and len(getattr(entry[0], "facts", None) or ()) > count:
+            grown = entry is not None and len(getattr(entry[0], "facts", None) or ()) > count
+            if disk not in self._dirty and grown:
                 self._dirty[disk] = key
         written = 0
         for disk, key in self._dirty.items():
             entry = self.values.get(key)
-            if entry is not None and self.store.put(disk, pickle.dumps(entry, protocol=pickle.HIGHEST_PROTOCOL)):
+            if entry is not None and self.store.put_object(disk, entry):
                 written += 1
                 self._facts_seen[disk] = (key, len(getattr(entry[0], "facts", None) or ()))
         self._dirty.clear()
@@ -190,11 +187,6 @@ class BuildEntry:
     programs: dict[str, str] = field(default_factory=dict)
     copies: dict[str, str] = field(default_factory=dict)
     counts: dict[str, int] | None = None
-
-
-def cache_disabled() -> bool:
-    """Whether ``$ENIGMA_PACK_NO_CACHE`` turns every on-disk cache off (any value but ``""``/``0``)."""
-    return os.environ.get("ENIGMA_PACK_NO_CACHE", "") not in ("", "0")
 
 
 class BuildStore:
@@ -225,29 +217,17 @@ class BuildStore:
         return digest("build", CACHE_VERSION, tool_fingerprint(), pack, selection.cache_key())
 
     def load(self, key: str) -> BuildEntry | None:
-        payload = self.builds.get(key)
-        if payload is None:
-            return None
-        try:
-            entry = pickle.loads(payload)
-        except Exception:  # noqa: BLE001 - an unreadable entry is a miss
-            return None
-        return entry if isinstance(entry, BuildEntry) else None
+        return self.builds.get_object(key, BuildEntry)
 
     def save(self, key: str, entry: BuildEntry) -> None:
-        if self.builds.put(key, pickle.dumps(entry, protocol=pickle.HIGHEST_PROTOCOL)):
+        if self.builds.put_object(key, entry):
             # A small summary (diagnostics, counts) beside it, for outputs already up to date.
-            self.builds.put(digest("summary", key), pickle.dumps((entry.diagnostics, entry.counts),
-                                                                 protocol=pickle.HIGHEST_PROTOCOL))
+            self.builds.put_object(digest("summary", key), (entry.diagnostics, entry.counts))
             self.builds.evict()
 
     def load_summary(self, key: str) -> tuple[list[Diagnostic], dict | None] | None:
-        payload = self.builds.get(digest("summary", key))
-        try:
-            summary = pickle.loads(payload) if payload is not None else None
-        except Exception:  # noqa: BLE001 - an unreadable entry is a miss
-            return None
-        return summary if isinstance(summary, tuple) and len(summary) == 2 else None
+        summary = self.builds.get_object(digest("summary", key), tuple)
+        return summary if summary is not None and len(summary) == 2 else None
 
     # ------------------------------------------------------------------------- output folders
 
@@ -273,40 +253,24 @@ class BuildStore:
         """Note that ``out`` now holds exactly the build ``key`` (as its files stand now)."""
         sig = self.output_signature(out)
         if sig is not None:
-            self.builds.put(digest("output", os.path.realpath(out)),
-                            pickle.dumps((key, sig), protocol=pickle.HIGHEST_PROTOCOL))
+            self.builds.put_object(digest("output", os.path.realpath(out)), (key, sig))
 
     def output_holds(self, key: str, out) -> bool:
         """Whether ``out`` still holds exactly the build ``key``: the same build was written there
         and no file in it has been added, removed or touched since (as ``make`` judges a target)."""
-        payload = self.builds.get(digest("output", os.path.realpath(out)))
-        try:
-            noted = pickle.loads(payload) if payload is not None else None
-        except Exception:  # noqa: BLE001
-            return False
-        return (isinstance(noted, tuple) and len(noted) == 2 and noted[0] == key
+        noted = self.builds.get_object(digest("output", os.path.realpath(out)), tuple)
+        return (noted is not None and len(noted) == 2 and noted[0] == key
                 and noted[1] == self.output_signature(out))
 
     # ----------------------------------------------------------------------------- pack digest
 
     def _pack_digest(self, source) -> str:
-        import hashlib
-
         files = source.files()  # first: listing the folder is what records the links that leave it
         parts: list[str] = [type(source).__name__, str(getattr(source, "name", ""))]
         parts += [f"escape:{v}->{t}" for v, t in sorted(set(getattr(source, "escapes", []) or []))]
         root = getattr(source, "root", None)
         index_key = digest("index", os.path.realpath(root)) if root is not None else None
-        index: dict = {}
-        if index_key is not None:
-            payload = self.index.get(index_key)
-            if payload is not None:
-                try:
-                    index = pickle.loads(payload)
-                except Exception:  # noqa: BLE001
-                    index = {}
-                if not isinstance(index, dict):
-                    index = {}
+        index: dict = (self.index.get_object(index_key, dict) if index_key is not None else None) or {}
         fresh: dict = {}
         for path in files:
             sig = None
@@ -329,5 +293,5 @@ class BuildStore:
                 fresh[path] = (sig, sha)
             parts.append(f"{path}\0{sha}")
         if index_key is not None and fresh != index:
-            self.index.put(index_key, pickle.dumps(fresh, protocol=pickle.HIGHEST_PROTOCOL))
+            self.index.put_object(index_key, fresh)
         return digest(*parts)

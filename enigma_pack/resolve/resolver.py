@@ -323,24 +323,23 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     )
 
     def stage_job(stage: str, path: str) -> tuple:
-        """(cache key, entry, defines, include-once, stage) of one stage to flatten."""
-        # The engine's files are referenced with their prefix so they never collide with pack files.
-        full = path
+        """(cache key, entry, defines, include-once, stage) of one stage to flatten; engine files
+        are named with their prefix, so they never collide with pack files."""
         defines = {**env, **stage_macros(stage)}
         # The engine library is written for include-once (its bundle.json), whatever the pack uses.
-        once = include_mode == "once" or full.startswith(ENGINE_PREFIX)
+        once = include_mode == "once" or path.startswith(ENGINE_PREFIX)
         key = None
         if cache is not None:
-            closure = sorted(graph.closure(full))
+            closure = sorted(graph.closure(path))
             # Everything the flattened text depends on: the files of the closure (content), the
             # macros the stage starts with, the option values and which options exist (the option
             # edits of `file_lines` read both).
             key = (
-                "flatten", full, stage, once, tuple(sorted(sel.values.items())),
+                "flatten", path, stage, once, tuple(sorted(sel.values.items())),
                 tuple((p, graph.nodes[p].sha256) for p in closure if p in graph.nodes),
                 tuple(sorted(defines.items())), options_shape,
             )
-        return key, full, defines, once, stage
+        return key, path, defines, once, stage
 
     def run_job(job: tuple, d: Diagnostics) -> FlatSource | None:
         _, full, defines, once, _ = job

@@ -32,16 +32,18 @@ is on a later line is left unexpanded. Work is bounded (nesting depth, tokens pe
 run), so hostile input ends with a diagnostic instead of a hang.
 
 Modules: :mod:`.tokens` (lexing and comment scanning), :mod:`.directives` (directive lines),
-:mod:`.ifexpr` (``#if`` evaluation), :mod:`.macros` (the macro table and expansion) and
-:mod:`.engine` (the line loop, the directives' effects and the public :class:`Preprocessor`).
+:mod:`.ifexpr` (``#if`` evaluation), :mod:`.macros` (the macro table and expansion), :mod:`.scan`
+(each file's context-free scan, made once per file, and the balanced-conditionals fact read from
+it) and :mod:`.engine` (the line loop, the directives' effects and the public :class:`Preprocessor`).
 """
 
 from __future__ import annotations
 
-from .directives import DirectiveLine, conditionals_balanced, parse_directive
+from .directives import DirectiveLine, parse_directive
 from .directives import _ppline_parser as _ppline_parser  # grammar loaders: tests/test_grammars.py
 from .engine import Preprocessor, PreprocessResult
 from .ifexpr import _ppexpr_parser as _ppexpr_parser
+from .scan import conditionals_balanced
 from .macros import Macro
 
 __all__ = [

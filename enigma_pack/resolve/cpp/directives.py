@@ -2,15 +2,12 @@
 
 :func:`parse_directive` turns a directive's text (comments removed) into a :class:`DirectiveLine`;
 a malformed line still gives what could be recovered, plus an error message and column.
-:func:`conditionals_balanced` reads a whole file's lines into one fact: whether its conditional
-directives close exactly what they open.
 """
 
 from __future__ import annotations
 
 import functools
 import re
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 from lark import Lark
@@ -19,7 +16,7 @@ from lark.exceptions import UnexpectedInput
 from ...core.diagnostics import Span
 from ...parse.ast import SourceLine
 from ...parse.grammars import open_grammar
-from .tokens import _WORD_RE, _comment_after, _ends_in_backslash, _tokenize
+from .tokens import _WORD_RE
 
 # Directive words the engine knows; the rest are "unknown directive" (EP128).
 KNOWN_DIRECTIVES = (
@@ -142,44 +139,3 @@ def _column_span(span: Span, column: int | None) -> Span:
     if column is None:
         return span
     return Span(span.path, span.line, span.column + column - 1, span.end_line, span.end_column)
-
-
-def conditionals_balanced(lines: Sequence[str]) -> bool:
-    """Whether one file's conditional directives close exactly what they open.
-
-    False when an ``#endif`` (or ``#elif``/``#else``) would act on a conditional opened before the
-    file, or an ``#if`` is still open at its end. Lines are read as the engine reads them: block
-    comments, backslash continuations and NULs (glsl mode) hide or join directive lines alike.
-    Spliced on an inactive line, a balanced file changes nothing: every line of it stays inactive.
-
-    Examples:
-        >>> conditionals_balanced(["#ifdef A", "/*", "#endif", "*/", "#endif"])
-        True
-        >>> conditionals_balanced(["x", "#else", "y"]), conditionals_balanced(["#if 1"])
-        (False, False)
-    """
-    depth = 0
-    in_comment = after_backslash = False
-    i, n = 0, len(lines)
-    while i < n:
-        text = lines[i].replace("\0", "")
-        i += 1
-        if not in_comment and not after_backslash and text.lstrip().startswith("#"):
-            group = [text]
-            while _ends_in_backslash(group[-1]) and i < n:
-                group.append(lines[i].replace("\0", ""))
-                i += 1
-            joined = "".join(t[:-1] for t in group[:-1]) + group[-1]
-            toks, in_comment = _tokenize(joined, False)
-            clean = "".join(" " if kind == "c" else tok for kind, tok, _ in toks).strip()
-            word = _WORD_RE.match(clean).group(1)
-            if word in ("if", "ifdef", "ifndef"):
-                depth += 1
-            elif word in ("elif", "else", "endif") and depth == 0:
-                return False
-            elif word == "endif":
-                depth -= 1
-            continue
-        after_backslash = _ends_in_backslash(text)
-        in_comment = _comment_after(text, in_comment)
-    return depth == 0

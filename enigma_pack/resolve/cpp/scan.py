@@ -133,3 +133,31 @@ def _directive(group: list[SourceLine]) -> tuple[Directive, bool]:
     word = word_match.group(1) or ""
     span = _directive_span(group)
     return Directive(tuple(group), clean, word, clean[word_match.end():].strip(), span), open_comment
+
+
+def conditionals_balanced(lines: Sequence[str]) -> bool:
+    """Whether one file's conditional directives close exactly what they open.
+
+    False when an ``#endif`` (or ``#elif``/``#else``) would act on a conditional opened before the
+    file, or an ``#if`` is still open at its end. The lines are read by :func:`scan_lines`, as the
+    engine reads them: block comments, backslash continuations and NULs (glsl mode) hide or join
+    directive lines alike. Spliced on an inactive line, a balanced file changes nothing: every line
+    of it stays inactive.
+
+    Examples:
+        >>> conditionals_balanced(["#ifdef A", "/*", "#endif", "*/", "#endif"])
+        True
+        >>> conditionals_balanced(["x", "#else", "y"]), conditionals_balanced(["#if 1"])
+        (False, False)
+    """
+    depth = 0
+    for item in scan_lines([SourceLine(t, "", i) for i, t in enumerate(lines, 1)], True).items:
+        if item.__class__ is not Directive:
+            continue
+        if item.word in ("if", "ifdef", "ifndef"):
+            depth += 1
+        elif item.word in ("elif", "else", "endif"):
+            if depth == 0:
+                return False
+            depth -= item.word == "endif"
+    return depth == 0
