@@ -137,34 +137,26 @@ class MacroTable:
 
     # ----------------------------------------------------------------------------- expansion
 
-    def _might_expand(self, text: str) -> bool:
+    def _might_expand(self, idents) -> bool:
+        """Whether any of ``idents`` names a macro (or, in GLSL, a built-in like ``__LINE__``)."""
         macros = self.macros
-        for ident in _IDENT_RE.findall(text):
+        for ident in idents:
             if ident in macros or (self.glsl and ident in _GLSL_BUILTINS):
                 return True
         return False
 
-    def expand_line(self, text: str, idents: tuple[str, ...], at: SourceLine, in_comment: bool) -> str:
-        """:meth:`expand_text` for a scanned line whose identifiers ``idents`` are known."""
-        macros = self.macros
-        for ident in idents:
-            if ident in macros or (self.glsl and ident in _GLSL_BUILTINS):
-                break
-        else:
-            return text
-        toks, _ = _tokenize(text, in_comment)
-        self.line = at.line
-        out = self._expand_top(list(toks), at.span)
-        return text if out is None else "".join(tok[1] for tok in out)
-
-    def expand_text(self, text: str, at: SourceLine | None, in_comment: bool) -> str:
-        """``text`` with every macro expanded (comments and strings kept); unchanged past a bound."""
-        if not self._might_expand(text):
+    def expand_line(self, text: str, idents: tuple[str, ...], at: SourceLine | None, in_comment: bool) -> str:
+        """:meth:`expand_text` for a line whose identifiers ``idents`` are known (a scanned line)."""
+        if not self._might_expand(idents):
             return text
         toks, _ = _tokenize(text, in_comment)
         self.line = at.line if at is not None else 0
         out = self._expand_top(list(toks), at.span if at is not None else None)
         return text if out is None else "".join(tok[1] for tok in out)
+
+    def expand_text(self, text: str, at: SourceLine | None, in_comment: bool) -> str:
+        """``text`` with every macro expanded (comments and strings kept); unchanged past a bound."""
+        return self.expand_line(text, _IDENT_RE.findall(text), at, in_comment)
 
     def expand_condition(self, toks: list[tuple], span: Span) -> list[tuple] | None:
         """Expand the tokens of an `#if`/`#elif` expression (``defined X`` operands stay as written)."""
