@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import os
 
 __all__ = ["ContextError", "create_context", "IndexedGL", "REQUIRED_GL", "proc_address_loader", "use_shader_cache"]
 
@@ -32,8 +33,6 @@ def use_shader_cache() -> None:
     A folder the user chose (``MESA_SHADER_CACHE_DIR``) or a disabled cache is left as it is. Mesa
     reads this when the driver loads, so it is set before the first context of the process.
     """
-    import os
-
     # reason: context.py stays importable with nothing but the standard library (ContextError is
     # caught by callers that may lack GL); the cache folder is only needed when a context is made.
     from enigma_pack.core.store import cache_disabled, default_cache_dir
@@ -80,8 +79,6 @@ def create_context(require: int = REQUIRED_GL, backend: str = "egl", *, quick: b
     major, minor = divmod(require, 100)
     minor //= 10
     use_shader_cache()
-    import os
-
     set_perf = quick and "GALLIVM_PERF" not in os.environ
     if set_perf:
         os.environ["GALLIVM_PERF"] = "nopt"

@@ -131,15 +131,15 @@ def report(diags, pack: Path, fmt: str, max_errors: int | None = None, warnings:
 
 def _no_cache(ctx, param, value: bool) -> bool:
     if value:
-        # One switch for every on-disk cache of this process (build stages and whole builds, lint's
-        # driver results), whichever layer reads them.
+        # One switch for every on-disk cache of this process (builds, stages, meshes, Mesa's shader
+        # cache, lint's driver results), whichever layer reads them.
         os.environ["ENIGMA_PACK_NO_CACHE"] = "1"
     return value
 
 
 NO_CACHE_OPT = click.option(
     "--no-cache", is_flag=True, expose_value=False, callback=_no_cache,
-    help="Ignore the build cache (and write nothing to it): preprocess every stage again.",
+    help="Ignore every on-disk cache (builds, meshes, Mesa's shaders) and write nothing to them.",
 )
 
 WARNINGS_OPT = click.option("--warnings", "show_warnings", is_flag=True,
