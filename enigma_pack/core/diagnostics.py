@@ -32,6 +32,11 @@ class Span:
     def __str__(self) -> str:
         return f"{self.path}:{self.line}:{self.column}"
 
+    def __reduce__(self):
+        # Pickled as a plain constructor call: the build cache loads tens of thousands of spans,
+        # and the dataclass default (a state dict set field by field) is 3× slower to load.
+        return (Span, (self.path, self.line, self.column, self.end_line, self.end_column))
+
     def shifted(self, line_offset: int = 0, column_offset: int = 0) -> "Span":
         """The span moved by a line offset (and, on its first line, a column offset)."""
         end_line = None if self.end_line is None else self.end_line + line_offset

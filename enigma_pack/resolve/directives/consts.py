@@ -51,6 +51,10 @@ class ConstDirective:
     value: str
     span: Span
 
+    def __reduce__(self):
+        # A constructor call, not the dataclass state protocol (faster build-cache loads).
+        return (ConstDirective, (self.type, self.name, self.value, self.span))
+
 
 # The types Iris recognises, plus the HLSL spellings the seed's ShaderBundles use for the same
 # consumers (its rt_formats example declares `const float4 colortex1ClearColor = float4(...)`).
