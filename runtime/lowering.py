@@ -347,7 +347,8 @@ def _type_kind(type_name: str) -> str:
     return "float"
 
 
-def explain_lowering(fragment_text: str, vertex_text: str, attachments, *, mipmapped=()) -> Lowering:
+def explain_lowering(fragment_text: str, vertex_text: str, attachments, *, mipmapped=(),
+                     lods=None) -> Lowering:
     """Lower a fullscreen program and say why when it cannot be.
 
     Args:
@@ -357,7 +358,11 @@ def explain_lowering(fragment_text: str, vertex_text: str, attachments, *, mipma
             :class:`enigma_runtime.formats.TextureLayout`, a manifest format name, or None for a
             slot whose writes are dropped.
         mipmapped: Sampler names whose textures may have mip levels while the pass runs; sampling
-            them with an implicit level of detail is refused (a compute shader reads level 0).
+            them with an implicit level of detail is refused (a compute shader reads level 0),
+            except as ``texture(S, uv)`` on a pass-through screen coordinate when ``lods`` gives
+            the level the fragment version derives for ``S``: that call becomes ``textureLod``.
+        lods: Sampler name -> level of detail of a screen-coordinate lookup in this pass,
+            ``log2(max(texture size / pass size))``.
 
     Returns:
         A :class:`Lowering`: the compute source and the image uniform per slot, or the reason.
@@ -429,7 +434,7 @@ def explain_lowering(fragment_text: str, vertex_text: str, attachments, *, mipma
             return _refuse(f"takes `{name}` as `{type_name}`, the vertex shader writes `{varyings[name]}`")
 
     if mipmapped:
-        unsafe = _implicit_lod_on(code, set(mipmapped))
+        unsafe = _implicit_lod_on(code, set(mipmapped), inputs, lods, edits)
         if unsafe:
             return _refuse(unsafe)
 
@@ -492,27 +497,189 @@ def explain_lowering(fragment_text: str, vertex_text: str, attachments, *, mipma
     return Lowering(text + "\n".join(tail), None, tuple(slot_images), tuple(slot_formats))
 
 
-def _implicit_lod_on(code: str, mipmapped: set[str]) -> str | None:
-    """Why an implicit-LOD sampling call may read a texture with mip levels, or None when none can."""
+def _implicit_lod_on(code: str, mipmapped: set[str], inputs=(), lods=None,
+                     edits: list | None = None) -> str | None:
+    """Why an implicit-LOD sampling call may read a texture with mip levels, or None when none can.
+
+    A sampler passed into a function is followed through the functions' call sites
+    (:func:`_sampler_arguments`): ``texture(atlas, uv)`` inside ``vec3 f(sampler2D atlas, …)`` is
+    safe when no call passes a mipmapped sampler as ``atlas``. ``texture(S, uv)`` on a mipmapped
+    ``S`` whose level of detail the fragment version would derive from a pass-through screen
+    coordinate ``uv`` alone (``lods[S]``, known from the texture's and the pass's sizes) becomes
+    ``textureLod(S, uv, lod)``: the screen coordinate changes by exactly one texel of the pass per
+    pixel, so the fragment version's derivatives are known. Those rewrites go to ``edits``.
+    """
     pattern = re.compile(r"\b(" + "|".join(_IMPLICIT_LOD) + r")\s*\(")
+    lods = lods or {}
+    functions = None
     for m in pattern.finditer(code):
         arg = re.match(r"\s*([A-Za-z_]\w*)\s*[,)]", code[m.end():])
         if arg is None:
             return f"calls `{m.group(1)}` on an expression while `{sorted(mipmapped)[0]}` has mip levels"
         name = arg.group(1)
-        if name in mipmapped:
-            return f"samples mipmapped `{name}` with an implicit level of detail"
-        if not _declared_sampler(code, name):
-            # A function parameter or a macro: it may be any of the mipmapped samplers.
+        if _declared_sampler(code, name):
+            if name not in mipmapped:
+                continue
+            rewrite = _explicit_lod(code, m, name, inputs, lods.get(name))
+            if rewrite is None:
+                return f"samples mipmapped `{name}` with an implicit level of detail"
+            if edits is not None:
+                edits.extend(rewrite)
+            continue
+        if functions is None:
+            functions = _sampler_arguments(code)
+        owner = next((f for f in functions.values() if f.start <= m.start() < f.end), None)
+        actual = owner.resolved.get(name) if owner is not None else None
+        if actual is None:
+            # A macro, or a parameter some call fills with an expression: it may be any sampler.
             return f"calls `{m.group(1)}` on `{name}` while `{sorted(mipmapped)[0]}` has mip levels"
+        hit = sorted(actual & mipmapped)
+        if hit:
+            return f"samples mipmapped `{hit[0]}` (as `{name}` in `{owner.name}`) with an implicit level of detail"
     return None
+
+
+def _explicit_lod(code: str, call, sampler: str, inputs, lod: float | None) -> list | None:
+    """Edits turning ``texture(sampler, uv)`` at ``call`` into ``textureLod(sampler, uv, lod)``,
+    or None unless it is that two-argument call on a pass-through ``vec2`` input."""
+    if call.group(1) != "texture" or lod is None or not math.isfinite(lod):
+        return None
+    close = _closing_paren(code, call.end() - 1)
+    if close is None:
+        return None
+    args = _split_args(code[call.end():close])
+    if len(args) != 2 or args[0].strip() != sampler:
+        return None
+    uv = _squash(args[1])
+    names = {name for type_name, name in inputs if type_name == "vec2"}
+    if uv not in names and not any(uv in (f"{n}.xy", f"{n}.st") for n in names):
+        return None
+    literal = repr(float(lod))
+    return [(call.start(1), call.end(1), "textureLod"), (close, close, f", {literal}")]
+
+
+def _closing_paren(code: str, open_at: int) -> int | None:
+    depth = 0
+    for i in range(open_at, len(code)):
+        c = code[i]
+        if c == "(":
+            depth += 1
+        elif c == ")":
+            depth -= 1
+            if depth == 0:
+                return i
+    return None
+
+
+def _split_args(text: str) -> list[str]:
+    args, depth, start = [], 0, 0
+    for i, c in enumerate(text):
+        if c in "([":
+            depth += 1
+        elif c in ")]":
+            depth -= 1
+        elif c == "," and depth == 0:
+            args.append(text[start:i])
+            start = i + 1
+    args.append(text[start:])
+    return args
+
+
+@dataclass(slots=True)
+class _Function:
+    """A function definition with sampler parameters: its name, body range, parameters and what
+    each may be bound to (``resolved``: param -> sampler uniforms; absent when unknowable)."""
+
+    name: str
+    start: int
+    end: int
+    params: list[str | None]  # per position, the sampler parameter's name (None: not a sampler)
+    resolved: dict[str, set[str]] = field(default_factory=dict)
+
+
+_FUNCTION_HEAD = re.compile(r"\b([A-Za-z_]\w*)\s+([A-Za-z_]\w*)\s*\(([^()]*)\)\s*\{")
+_SAMPLER_PARAM = re.compile(r"^(?:(?:in|const|highp|mediump|lowp)\s+)*[iu]?sampler\w*\s+([A-Za-z_]\w*)$")
+
+
+def _sampler_arguments(code: str) -> dict[str, _Function]:
+    """Functions with sampler parameters, each parameter resolved to the sampler uniforms its call
+    sites pass (through other functions' parameters, to a fixed point). A function name defined
+    twice (overloads), or a call passing anything but a plain name, leaves the parameter unknown."""
+    body, _ = _split_directives(code)
+    found: dict[str, _Function] = {}
+    twice: set[str] = set()
+    for m in _FUNCTION_HEAD.finditer(body):
+        name = m.group(2)
+        if name in ("if", "for", "while", "switch", "main"):
+            continue
+        open_brace = m.end() - 1
+        depth, i = 0, open_brace
+        while i < len(body):
+            if body[i] == "{":
+                depth += 1
+            elif body[i] == "}":
+                depth -= 1
+                if depth == 0:
+                    break
+            i += 1
+        params = []
+        for raw in m.group(3).split(","):
+            pm = _SAMPLER_PARAM.match(" ".join(raw.split()))
+            params.append(pm.group(1) if pm else None)
+        if name in found:
+            twice.add(name)
+        found[name] = _Function(name, m.start(), i + 1, params)
+    sampled = {n: f for n, f in found.items() if any(f.params) and n not in twice}
+    calls: dict[tuple[str, str], list[tuple[str, _Function | None]]] = {}
+    unknown: set[tuple[str, str]] = {(n, p) for n in twice if n in found for p in found[n].params if p}
+    for name, fn in sampled.items():
+        for m in re.finditer(rf"\b{re.escape(name)}\s*\(", body):
+            if m.start() == body.find(name, fn.start):
+                continue  # the definition itself
+            close = _closing_paren(body, m.end() - 1)
+            args = _split_args(body[m.end():close]) if close is not None else []
+            caller = next((f for f in found.values() if f.start <= m.start() < f.end), None)
+            for index, param in enumerate(fn.params):
+                if param is None:
+                    continue
+                arg = args[index].strip() if index < len(args) else ""
+                if not re.fullmatch(r"[A-Za-z_]\w*", arg):
+                    unknown.add((name, param))
+                    continue
+                calls.setdefault((name, param), []).append((arg, caller))
+    for name, fn in sampled.items():
+        for param in fn.params:
+            if param is not None and (name, param) not in unknown:
+                fn.resolved[param] = set()
+    changed = True
+    while changed:
+        changed = False
+        for (name, param), sites in calls.items():
+            fn = sampled[name]
+            if param not in fn.resolved:
+                continue
+            for arg, caller in sites:
+                if _declared_sampler(code, arg):
+                    add = {arg}
+                elif caller is not None and arg in caller.params:
+                    add = caller.resolved.get(arg) if caller.name in sampled else None
+                else:
+                    add = None
+                if add is None:
+                    del fn.resolved[param]
+                    changed = True
+                    break
+                if not add <= fn.resolved[param]:
+                    fn.resolved[param] |= add
+                    changed = True
+    return found
 
 
 def _declared_sampler(code: str, name: str) -> bool:
     return re.search(rf"\buniform\s+(?:\w+\s+)*[iu]?sampler\w*\s+{re.escape(name)}\s*;", code) is not None
 
 
-def lower_fragment(fragment_text: str, vertex_text: str, attachments, *, mipmapped=()) -> str | None:
+def lower_fragment(fragment_text: str, vertex_text: str, attachments, *, mipmapped=(), lods=None) -> str | None:
     """Compute GLSL equivalent to a fullscreen fragment program, or None when not certainly equal.
 
     See :func:`explain_lowering` for the arguments; this returns only its source.
@@ -534,7 +701,7 @@ def lower_fragment(fragment_text: str, vertex_text: str, attachments, *, mipmapp
         >>> lower_fragment(fs, vs, ["RGB16F"]) is None
         True
     """
-    return explain_lowering(fragment_text, vertex_text, attachments, mipmapped=mipmapped).source
+    return explain_lowering(fragment_text, vertex_text, attachments, mipmapped=mipmapped, lods=lods).source
 
 
 def resolve_mode(ctx, requested: str) -> str:
@@ -637,11 +804,14 @@ class FullscreenLowering:
             if size is None:
                 return "it writes no allocated target"
         mipmapped = _mipmapped_samplers(pipe, index, spec, pipe.programs[key])
-        cache_key = (key, tuple(_layout_key(lay) for lay in layouts), tuple(sorted(mipmapped)))
+        lods = _screen_lods(pipe, spec, pipe.programs[key], mipmapped, size)
+        cache_key = (key, tuple(_layout_key(lay) for lay in layouts), tuple(sorted(mipmapped)),
+                     tuple(sorted(lods.items())))
         cached = self._programs.get(cache_key)
         if cached is None:
             texts = {stage: read_stage(pipe.root, stages[stage]) for stage in ("vertex", "fragment")}
-            result = explain_lowering(texts["fragment"], texts["vertex"], layouts, mipmapped=mipmapped)
+            result = explain_lowering(texts["fragment"], texts["vertex"], layouts, mipmapped=mipmapped,
+                                      lods=lods)
             if result.source is None:
                 cached = result.reason or "it cannot be lowered"
             else:
@@ -749,6 +919,26 @@ def _mipmapped_samplers(pipe, index: int, spec: dict, cp) -> set[str]:
         sides = generated.get(target)
         if name in textures or (sides and (None in sides or reads.get(target) in sides or target not in reads)):
             out.add(name)
+    return out
+
+
+def _screen_lods(pipe, spec: dict, cp, mipmapped: set[str], size) -> dict[str, float]:
+    """Sampler -> the level of detail a fragment version derives for ``texture(S, screen uv)``.
+
+    The screen coordinate of a fullscreen pass changes by one pass texel per pixel, so GL's scale
+    factor is the texture's size over the pass's, and the level ``log2`` of its larger axis. Known
+    for render targets (their size is fixed by the manifest), not for custom textures.
+    """
+    out: dict[str, float] = {}
+    if size is None:
+        return out
+    for name in mipmapped:
+        target = target_for(name, spec, cp)
+        tspec = pipe.targets.specs.get(target)
+        if tspec is None or tspec.size is None:
+            continue
+        tw, th = tspec.size
+        out[name] = math.log2(max(tw / size[0], th / size[1]))
     return out
 
 

@@ -108,8 +108,18 @@ REFUSED = [
      ["RGBA8"], {}, "interface block"),
     ("early-tests", FS.replace("in vec2 uv;", "in vec2 uv;\nlayout(early_fragment_tests) in;"), ["RGBA8"], {}, "declares"),
     ("mipmapped-implicit-lod", FS, ["RGBA8"], {"mipmapped": {"colortex1"}}, "mipmapped `colortex1`"),
-    ("mipmapped-through-parameter", FS.replace("void main", "vec4 get(sampler2D s, vec2 p) { return texture(s, p); }\nvoid main"),
-     ["RGBA8"], {"mipmapped": {"colortex1"}}, "on `s`"),
+    ("mipmapped-through-parameter", FS.replace("void main", "vec4 get(sampler2D s, vec2 p) { return texture(s, p); }\nvoid main")
+     .replace("texture(colortex1, uv)", "get(colortex1, uv)"), ["RGBA8"], {"mipmapped": {"colortex1"}}, "as `s` in `get`"),
+    ("parameter-from-expression", FS.replace("void main", "vec4 get(sampler2D s, vec2 p) { return texture(s, p); }\nvoid main")
+     .replace("texture(colortex1, uv)", "get(true ? colortex1 : colortex1, uv)"), ["RGBA8"], {"mipmapped": {"colortex1"}}, "on `s`"),
+    ("parameter-overloaded", FS.replace("void main", "vec4 get(sampler2D s, vec2 p) { return texture(s, p); }\n"
+     "vec4 get(sampler2D s, float p) { return texture(s, vec2(p)); }\nvoid main")
+     .replace("texture(colortex1, uv)", "get(colortex1, uv)"), ["RGBA8"], {"mipmapped": {"colortex1"}}, "on `s`"),
+    ("lod-on-scaled-coordinate", FS.replace("texture(colortex1, uv)", "texture(colortex1, uv * 0.5)"), ["RGBA8"],
+     {"mipmapped": {"colortex1"}, "lods": {"colortex1": 0.0}}, "mipmapped `colortex1`"),
+    ("lod-with-bias", FS.replace("texture(colortex1, uv)", "texture(colortex1, uv, 1.0)"), ["RGBA8"],
+     {"mipmapped": {"colortex1"}, "lods": {"colortex1": 0.0}}, "mipmapped `colortex1`"),
+    ("lod-unknown", FS, ["RGBA8"], {"mipmapped": {"colortex1"}, "lods": {}}, "mipmapped `colortex1`"),
     ("two-unannotated", FS.replace("layout(location = 0) out vec4 color;", "out vec4 color;\nout vec4 other;"),
      ["RGBA8", "RGBA8"], {}, "several outputs"),
     ("vertex-not-passthrough", FS, ["RGBA8"], {"vertex": VS.replace("uv = vaUV0;", "uv = vaUV0 * 2.0;")}, "vertex shader"),
@@ -123,10 +133,42 @@ def test_lowering_refuses(fragment, attachments, extra, reason):
 
     vertex = extra.get("vertex", VS)
     mipmapped = extra.get("mipmapped", ())
-    result = explain_lowering(fragment, vertex, attachments, mipmapped=mipmapped)
+    lods = extra.get("lods")
+    result = explain_lowering(fragment, vertex, attachments, mipmapped=mipmapped, lods=lods)
     assert result.source is None
     assert reason in result.reason
-    assert lower_fragment(fragment, vertex, attachments, mipmapped=mipmapped) is None
+    assert lower_fragment(fragment, vertex, attachments, mipmapped=mipmapped, lods=lods) is None
+
+
+_GET = "vec4 get(sampler2D s, vec2 p) { return texture(s, p); }\n"
+# Mipmapped samplers that are still safe: through a parameter no call fills with them, or on the
+# pass-through screen coordinate with a known level of detail.
+MIP_ACCEPTED = [
+    ("parameter-bound-elsewhere", FS.replace("uniform sampler2D colortex1;", "uniform sampler2D colortex1;\nuniform sampler2D colortex2;")
+     .replace("void main", _GET + "void main").replace("texture(colortex1, uv)", "textureLod(colortex1, uv, 0.0) + get(colortex2, uv)"),
+     {"colortex1"}, None, None),
+    ("parameter-never-called", FS.replace("void main", _GET + "void main")
+     .replace("texture(colortex1, uv)", "texelFetch(colortex1, ivec2(0), 0)"), {"colortex1"}, None, None),
+    ("parameter-through-two-functions", FS.replace("uniform sampler2D colortex1;", "uniform sampler2D colortex1;\nuniform sampler2D colortex2;")
+     .replace("void main", _GET + "vec4 twice(sampler2D t) { return get(t, vec2(0.5)); }\nvoid main")
+     .replace("texture(colortex1, uv)", "twice(colortex2)"), {"colortex1"}, None, None),
+    ("explicit-lod", FS, {"colortex1"}, {"colortex1": 2.0}, "textureLod(colortex1, uv, 2.0)"),
+    ("explicit-lod-swizzle", FS.replace("texture(colortex1, uv)", "texture( colortex1 , uv.st )"), {"colortex1"},
+     {"colortex1": -1.0}, "textureLod( colortex1 , uv.st , -1.0)"),
+]
+
+
+@pytest.mark.parametrize("fragment, mipmapped, lods, expected", [c[1:] for c in MIP_ACCEPTED], ids=[c[0] for c in MIP_ACCEPTED])
+def test_mipmapped_samplers_that_stay_lowerable(fragment, mipmapped, lods, expected):
+    from enigma_runtime.lowering import explain_lowering
+
+    result = explain_lowering(fragment, VS, ["RGBA8"], mipmapped=mipmapped, lods=lods)
+    assert result.source is not None, result.reason
+    if expected:
+        assert expected in result.source
+    # Line for line: the rewrite keeps every line where it was, the entry point comes after.
+    lines = result.source.splitlines()
+    assert lines.index(next(ln for ln in lines if ln.startswith("// enigma-pack: compute entry"))) == len(fragment.splitlines())
 
 
 ACCEPTED = [

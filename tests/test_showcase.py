@@ -481,3 +481,31 @@ def test_ablation_underwater_shafts_come_from_the_sun_through_the_surface(gl, tm
     # Turning the shafts off removes exactly this light and nothing else.
     off = _shot(gl, tmp_path, "showcase_underwater_shafts", {**QUIET, "VOLUMETRIC_LIGHT": "false"}, hdr_after=steps)
     np.testing.assert_array_equal(off.hdr["composite1"], off.hdr["composite"])
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("prof", ["LOW", "HIGH", "ULTRA"])
+def test_every_fullscreen_pass_lowers_and_gives_the_fragment_pixels(gl, builds, prof):
+    """The bloom pair samples colortex0's mip levels: its `texture` calls go through function
+    parameters bound to unmipmapped targets, so every pass of the pack runs as compute where
+    compute is chosen, with the fragment path's pixels (one 8-bit step)."""
+    from enigma_runtime.pipeline import Pipeline
+    from enigma_runtime.scene import load_scene
+
+    scene = load_scene("showcase_glow_night_bloom")
+    root = builds[prof]
+    images, reports = {}, {}
+    for mode in ("fragment", "compute"):
+        pipe = Pipeline.from_manifest(load(root), root, gl, (96, 54), fullscreen=mode)
+        try:
+            for _ in range(2):
+                images[mode] = pipe.render(scene)
+            reports[mode] = pipe.lowering_report()
+        finally:
+            pipe.release()
+    assert reports["compute"], "no fullscreen passes"
+    assert [e.pass_id for e in reports["compute"] if e.mode != "compute"] == [], reports["compute"]
+    assert {e.pass_id for e in reports["compute"]} >= {"composite4", "composite5"}
+    diff = np.abs(images["fragment"].astype(int) - images["compute"].astype(int))
+    assert diff.max() <= 1, f"{int((diff > 1).sum())} channels differ by more than one step"
+    assert images["fragment"].std() > 5  # a real picture, not a blank frame
