@@ -178,7 +178,8 @@ def _mark_written(pipe, colors: list[tuple[str, str]]) -> None:
 
 
 def run_clear(pipe, index: int, spec: dict, frame, gpu: dict) -> None:
-    pipe.targets.clear_frame()
+    # Observers (target dumps, NaN watch) read sides between passes: they see every clear.
+    pipe.targets.clear_frame(() if pipe.observers else pipe.clear_plan.skipped)
 
 
 def run_copy(pipe, index: int, spec: dict, frame, gpu: dict) -> None:

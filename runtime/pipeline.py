@@ -29,6 +29,7 @@ from enigma_pack.core.diagnostics import Diagnostics, Span
 
 from .binding import Binder, history_targets
 from .capture import read_rgba8, read_texture
+from .clears import ClearPlan, plan_clears
 from .context import IndexedGL
 from .lowering import FULLSCREEN_MODES, FullscreenLowering, LoweringEntry
 from .meshcache import scene_meshes
@@ -118,6 +119,8 @@ class Pipeline:
         timing_method: ``"auto"`` (default), ``"query"`` or ``"sync"``: how those are measured
             (:class:`enigma_runtime.timing.PassTimer`).
         cull_camera: A camera that culls terrain regions instead of the scene camera (debugging).
+        clear_plan: The per-frame clears skipped (:class:`enigma_runtime.clears.ClearPlan`); every
+            target is cleared while observers are attached.
     """
 
     def __init__(self, manifest: dict, root: Path, ctx, size: tuple[int, int], diagnostics: Diagnostics) -> None:
@@ -141,6 +144,7 @@ class Pipeline:
         self.scene_meshes: SceneMeshes | None = None
         self.mipmaps = MipmapGenerator(ctx)
         self.lowering: FullscreenLowering | None = None
+        self.clear_plan = ClearPlan()
         self.state_cache = StateCache(ctx)
         self.observers: list = []
         self.last_timings: dict[str, float] | None = None
@@ -157,7 +161,7 @@ class Pipeline:
 
     @classmethod
     def from_manifest(cls, manifest: dict, root, ctx, size: tuple[int, int], diagnostics: Diagnostics | None = None,
-                      fullscreen: str = "auto") -> "Pipeline":
+                      fullscreen: str = "auto", skip_clears: bool = True) -> "Pipeline":
         """Compile every program of ``manifest`` and prepare its passes.
 
         Args:
@@ -169,6 +173,8 @@ class Pipeline:
             fullscreen: ``compute`` runs every fullscreen pass it can as a compute dispatch
                 (:mod:`enigma_runtime.lowering`), ``fragment`` none, ``auto`` compute on NVIDIA
                 only; :meth:`lowering_report` says which ran how.
+            skip_clears: Skip the per-frame clear of targets every pixel of which a pass writes
+                before anything reads them (:mod:`enigma_runtime.clears`; the pixels are the same).
 
         Raises:
             ValueError: ``fullscreen`` is not ``auto``, ``fragment`` or ``compute``.
@@ -181,6 +187,7 @@ class Pipeline:
         try:
             pipe._compile_all()
             pipe.lowering = FullscreenLowering.plan(pipe, fullscreen)
+            pipe.clear_plan = plan_clears(pipe) if skip_clears else ClearPlan()
         except PipelineError:
             pipe.release()
             raise

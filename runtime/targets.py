@@ -260,11 +260,12 @@ class RenderTargets:
             return
         self._fbo_for((tex,), None).clear(*color)
 
-    def clear_frame(self) -> None:
-        """Per-frame clears: every created target whose ``clear`` is set, main and alt sides."""
-        for (name, _side), tex in self._textures.items():
+    def clear_frame(self, skip=()) -> None:
+        """Per-frame clears: every created target whose ``clear`` is set, main and alt sides,
+        except the ``(target, side)`` pairs in ``skip`` (:func:`enigma_runtime.clears.plan_clears`)."""
+        for (name, side), tex in self._textures.items():
             spec = self.specs[name]
-            if spec.clear:
+            if spec.clear and (name, side) not in skip:
                 self._clear_texture(spec, tex)
 
     # -- framebuffers -------------------------------------------------------------------------
