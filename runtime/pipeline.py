@@ -47,12 +47,42 @@ from .uploads import SceneMeshes
 from .world import WorldSettings, generate_world
 
 __all__ = [
+    "PendingImage",
     "Pipeline",
     "PipelineError",
     "ProgramError",
     "RenderError",
     "material_lookup",
 ]
+
+
+#: Values of ``Pipeline.render(..., read=...)``.
+READ_MODES = ("sync", "none", "async")
+
+
+class PendingImage:
+    """A final image on its way back from the GPU (``Pipeline.render(..., read="async")``).
+
+    The read goes into its own pixel buffer object, so later frames do not overwrite it;
+    :meth:`result` waits for it and frees the buffer.
+    """
+
+    def __init__(self, ctx, output) -> None:
+        output.ensure()
+        self.size = output.size
+        w, h = self.size
+        self._buffer = ctx.buffer(reserve=w * h * 4)
+        output.framebuffer.read_into(self._buffer, components=4, alignment=1)
+        self._image: np.ndarray | None = None
+
+    def result(self) -> np.ndarray:
+        """The image, ``(H, W, 4)`` uint8 RGBA, top row first (blocks until the GPU is done)."""
+        if self._image is None:
+            w, h = self.size
+            data = np.frombuffer(self._buffer.read(), dtype=np.uint8)
+            self._image = data.reshape(h, w, 4)[::-1].copy()
+            self._buffer.release()
+        return self._image
 
 
 def material_lookup(materials: dict):
@@ -237,7 +267,7 @@ class Pipeline:
         return read_texture(self.targets.texture(name, side))
 
     def render(self, scene, meshes: dict | None = None, atlas: np.ndarray | None = None,
-               timings: bool = False) -> np.ndarray:
+               timings: bool = False, read: str = "sync"):
         """Render one frame of ``scene`` and return the final image.
 
         Args:
@@ -249,13 +279,20 @@ class Pipeline:
             timings: Wrap every pass in a GL timer query; :attr:`last_timings` then maps pass id
                 to GPU milliseconds for this frame (``enigma_runtime.timing.render_frames`` takes
                 the median over frames).
+            read: ``"sync"`` reads the final image back and returns it; ``"none"`` reads nothing
+                (warm-up and measured frames: :meth:`read_output` reads the last one later);
+                ``"async"`` starts the read into a pixel buffer object and returns a
+                :class:`PendingImage` at once, without waiting for the GPU.
 
         Returns:
-            ``(H, W, 4)`` uint8 RGBA, top row first.
+            ``(H, W, 4)`` uint8 RGBA, top row first; None for ``read="none"``; a
+            :class:`PendingImage` for ``read="async"``.
 
         Raises:
             RenderError: The driver rejected a pass.
         """
+        if read not in READ_MODES:
+            raise ValueError(f"read must be one of {', '.join(READ_MODES)}, not {read!r}")
         gpu = self._scene_meshes(scene, meshes)
         self.resources.ensure_atlas(atlas, self.programs.values())
         frame = frame_uniforms(scene, self.manifest, self.size, self.state, self.resources.atlas_size,
@@ -286,13 +323,24 @@ class Pipeline:
             observer.after_frame(self)
         self.targets.reset_filters()
         self.mipmaps.reset_filters()
-        self.ctx.finish()
+        if read == "async":
+            pending = PendingImage(self.ctx, self.output)
+        else:
+            self.ctx.finish()
         if timer is not None:
             self.last_timings = timer.collect(self.passes)
             if not timer.available:
                 self.warn_once(("timer",), "EP446", None,
                                "This driver offers no GL timer queries; pass timings are empty")
         self.state.frame += 1
+        if read == "async":
+            return pending
+        if read == "none":
+            return None
+        return read_rgba8(self.output.ensure())
+
+    def read_output(self) -> np.ndarray:
+        """The last frame's final image, ``(H, W, 4)`` uint8 RGBA, top row first (a synchronous read)."""
         return read_rgba8(self.output.ensure())
 
     def history_targets(self) -> list[str]:

@@ -141,11 +141,13 @@ def render_frames(pipeline, scene, frames: int = 1, *, timings: bool = False, ob
     try:
         pipeline.observers = saved + observers
         if timings:
-            pipeline.render(scene, timings=True, **render_kwargs)
+            pipeline.render(scene, timings=True, read="none", **render_kwargs)
         for i in range(frames):
             if i == frames - 1:
                 pipeline.observers = saved + observers + last
-            image = pipeline.render(scene, timings=timings, **render_kwargs)
+            # Only the last frame's image is read back.
+            image = pipeline.render(scene, timings=timings, read="sync" if i == frames - 1 else "none",
+                                    **render_kwargs)
             for key, ms in (pipeline.last_timings or {}).items() if timings else ():
                 samples.setdefault(key, []).append(ms)
     finally:

@@ -186,7 +186,7 @@ def warm_up(pipe, scene: Scene, frames: int | None) -> int:
     """
     if frames is not None:
         for _ in range(frames):
-            pipe.render(scene)
+            pipe.render(scene, read="none")
         return max(0, frames)
     if not pipe.history_targets():
         return 0
