@@ -226,6 +226,10 @@ class RenderTargets:
         self._clear_texture(spec, tex, force=True)
         return tex
 
+    def allocated_sides(self) -> list[tuple[tuple[str, str], object]]:
+        """``((target, side), texture)`` for every texture created so far."""
+        return list(self._textures.items())
+
     def allocated(self) -> dict[str, object]:
         """Every texture created so far: ``colortex0.main``, ``colortex0.alt``, ``depthtex0``, ..."""
         out = {}

@@ -28,6 +28,7 @@ import numpy as np
 from enigma_runtime.capture import write_png
 from enigma_runtime.context import ContextError, create_context
 from enigma_runtime.debug import contact_sheet as runtime_contact_sheet
+from enigma_runtime.floors import copy_bandwidth, pass_bytes
 from enigma_runtime.mesh import build_scene_meshes
 from enigma_runtime.pipeline import Pipeline, PipelineError, material_lookup
 from enigma_runtime.timing import pass_key, timing_method_for
@@ -91,14 +92,22 @@ class BenchCase:
     wall_ms: float
     image: np.ndarray
     error: ImageError | None = None
+    bytes: dict[str, int] = field(default_factory=dict)
 
     @property
     def frame_ms(self) -> float:
         return float(sum(self.passes.values()))
 
+    def floor_ms(self, key: str, gbps: float | None) -> float | None:
+        """The pass's floor: its bytes (``enigma_runtime.floors.pass_bytes``) at the copy bandwidth."""
+        if not gbps or key not in self.bytes:
+            return None
+        return self.bytes[key] / (gbps * 1e9) * 1e3
+
     def to_json(self) -> dict:
         return {"profile": self.profile, "scene": self.scene, "frame_ms": self.frame_ms, "wall_ms": self.wall_ms,
-                "passes": self.passes, "error": self.error.to_json() if self.error else None}
+                "passes": self.passes, "pass_bytes": self.bytes,
+                "error": self.error.to_json() if self.error else None}
 
 
 @dataclass(slots=True)
@@ -118,6 +127,8 @@ class BenchResult:
         reference: The profile the images are compared with.
         failed: Profiles left out because their programs do not run on this driver.
         pass_kinds: Pass key -> kind (``geometry``, ``fullscreen``, …) over every profile.
+        copy_gbps: Whole-texture copy bandwidth measured in the same run (GB/s read plus
+            written; ``enigma_runtime.floors.copy_bandwidth``), the floors' yardstick.
     """
 
     pack: str
@@ -132,6 +143,7 @@ class BenchResult:
     reference: str | None = None
     pass_kinds: dict[str, str] = field(default_factory=dict)
     failed: list[str | None] = field(default_factory=list)
+    copy_gbps: float | None = None
 
     def case(self, profile: str | None, scene: str) -> BenchCase:
         return next(c for c in self.cases if c.profile == profile and c.scene == scene)
@@ -166,9 +178,19 @@ class BenchResult:
         values = [c.passes[key] for c in self.cases if c.profile == profile and key in c.passes]
         return statistics.fmean(values) if values else None
 
+    def floor_ratio(self, profile: str | None, key: str) -> float | None:
+        """Mean over scenes of GPU ms / floor ms of a pass (None where it has no floor)."""
+        ratios = []
+        for c in self.cases:
+            floor = c.floor_ms(key, self.copy_gbps) if c.profile == profile else None
+            if floor and key in c.passes:
+                ratios.append(c.passes[key] / floor)
+        return statistics.fmean(ratios) if ratios else None
+
     def to_json(self) -> dict:
         return {
             "schema_version": 1,
+            "copy_gbps": self.copy_gbps,
             "pack": self.pack,
             "renderer": self.renderer,
             "method": self.method,
@@ -266,7 +288,12 @@ def _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, refere
                     key = (scene.name, spr, json.dumps(manifest["materials"], sort_keys=True))
                     if key not in meshes:
                         meshes[key] = build_scene_meshes(scene, lookup, sun_path_rotation=spr)
-                    result.cases.append(_measure(pipe, scene, meshes[key], profile, frames, warmup))
+                    case = _measure(pipe, scene, meshes[key], profile, frames, warmup)
+                    case.bytes = pass_bytes(pipe)
+                    result.cases.append(case)
+                    if result.copy_gbps is None:
+                        result.copy_gbps = copy_bandwidth(gl, tuple(size), timing_method_for(gl)
+                                                          if method == "auto" else method)
                     if result.method == "auto":
                         # What `auto` measured with: the pipeline chose it for this context.
                         result.method = timing_method_for(gl)

@@ -80,6 +80,9 @@ def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, refere
 
     out = console.stdout()
     out.print(_pass_table(result))
+    floors = _floor_table(result)
+    if floors is not None:
+        out.print(floors)
     out.print(_tradeoff_table(result))
     written = write_outputs(result, plot, images_dir, json_out, diags)
     if written is None:
@@ -109,6 +112,32 @@ def _pass_table(result: BenchResult) -> Table:
             ms = result.pass_ms(p, key)
             cells.append("-" if ms is None else f"{ms:.2f}")
         table.add_row(key, result.pass_kinds.get(key, ""), *cells)
+    return table
+
+
+def _floor_table(result: BenchResult) -> Table | None:
+    """GPU ms / floor per pass and profile: how far each pass is from a copy of the bytes it moves."""
+    if not result.copy_gbps:
+        return None
+    order = result.by_cost()
+    rows = []
+    for key in result.pass_order():
+        ratios = [result.floor_ratio(p, key) for p in order]
+        if any(r is not None for r in ratios):
+            rows.append((key, ratios))
+    if not rows:
+        return None
+    table = Table(title=f"Passes against their floor (GPU ms / the time a {result.copy_gbps:.1f} GB/s copy takes to "
+                        "move the bytes the pass reads and writes; 1× is the floor)")
+    table.add_column("pass")
+    table.add_column("kind")
+    table.add_column("MB moved", justify="right")
+    for p in order:
+        table.add_column(profile_label(p), justify="right")
+    for key, ratios in rows:
+        moved = [c.bytes[key] for c in result.cases if key in c.bytes]
+        mb = f"{max(moved) / 1e6:.1f}" if moved else "-"
+        table.add_row(key, result.pass_kinds.get(key, ""), mb, *("-" if r is None else f"{r:.1f}×" for r in ratios))
     return table
 
 
