@@ -56,9 +56,9 @@ void main() {{
 
 
 def _loader():
-    from enigma_runtime.context import _proc_address_loader
+    from enigma_runtime.context import proc_address_loader
 
-    return _proc_address_loader()
+    return proc_address_loader()
 
 
 def _size(text: str) -> tuple[int, int]:
