@@ -205,6 +205,47 @@ class ImageCopy:
         self._copy(src_glo, t, 0, 0, 0, 0, dst_glo, t, 0, 0, 0, 0, width, height, 1)
 
 
+class TexClear:
+    """Clear a whole texture level without a framebuffer (GL 4.4 ``glClearTexImage``) through ctypes.
+
+    Colour is passed as four floats (``GL_RGBA``/``GL_FLOAT``, converted to the texture's format as
+    an upload would be), integer textures as four ints or uints (``GL_RGBA_INTEGER``), depth as one
+    float. ``available`` is False when the entry point is missing.
+    """
+
+    _RGBA, _RGBA_INTEGER, _DEPTH = 0x1908, 0x8D99, 0x1902
+    _FLOAT, _INT, _UINT = 0x1406, 0x1404, 0x1405
+
+    def __init__(self) -> None:
+        self.available = False
+        loader = proc_address_loader()
+        address = loader("glClearTexImage") if loader is not None else None
+        if not address:
+            return
+        self._clear = ctypes.CFUNCTYPE(None, ctypes.c_uint, ctypes.c_int, ctypes.c_uint, ctypes.c_uint,
+                                       ctypes.c_void_p)(address)
+        self.available = True
+
+    def color(self, glo: int, rgba, integer: str | None = None) -> None:
+        """Clear level 0 of texture ``glo`` to ``rgba``; ``integer`` is ``"i"`` or ``"u"`` for
+        integer textures."""
+        if integer == "i":
+            value = (ctypes.c_int32 * 4)(*(int(v) for v in rgba))
+            fmt, typ = self._RGBA_INTEGER, self._INT
+        elif integer == "u":
+            value = (ctypes.c_uint32 * 4)(*(max(0, int(v)) for v in rgba))
+            fmt, typ = self._RGBA_INTEGER, self._UINT
+        else:
+            value = (ctypes.c_float * 4)(*(float(v) for v in rgba))
+            fmt, typ = self._RGBA, self._FLOAT
+        self._clear(glo, 0, fmt, typ, ctypes.cast(value, ctypes.c_void_p))
+
+    def depth(self, glo: int, value: float = 1.0) -> None:
+        """Clear level 0 of depth texture ``glo`` to ``value``."""
+        v = ctypes.c_float(value)
+        self._clear(glo, 0, self._DEPTH, self._FLOAT, ctypes.cast(ctypes.byref(v), ctypes.c_void_p))
+
+
 class LayeredImageBind:
     """``glBindImageTexture`` with ``layered = GL_TRUE`` (GL 4.2) through ctypes.
 

@@ -40,7 +40,7 @@ from .programs import CompiledProgram, PipelineError, ProgramError, RenderError,
 from .regions import CullStats, cull_stats
 from .resources import Resources
 from .state_cache import StateCache
-from .targets import RenderTargets, target_specs
+from .targets import RenderTargets, clear_method_for, target_specs
 from .timing import PassTimer, timing_method_for
 from .uniforms import FrameState, frame_uniforms
 from .uploads import SceneMeshes
@@ -191,7 +191,7 @@ class Pipeline:
 
     @classmethod
     def from_manifest(cls, manifest: dict, root, ctx, size: tuple[int, int], diagnostics: Diagnostics | None = None,
-                      fullscreen: str = "auto", skip_clears: bool = True) -> "Pipeline":
+                      fullscreen: str = "auto", skip_clears: bool = True, clear: str = "auto") -> "Pipeline":
         """Compile every program of ``manifest`` and prepare its passes.
 
         Args:
@@ -205,6 +205,8 @@ class Pipeline:
                 only; :meth:`lowering_report` says which ran how.
             skip_clears: Skip the per-frame clear of targets every pixel of which a pass writes
                 before anything reads them (:mod:`enigma_runtime.clears`; the pixels are the same).
+            clear: How the remaining clears are issued: ``framebuffer`` (``glClear``), ``teximage``
+                (``glClearTexImage``) or ``auto`` (per driver: ``enigma_runtime.targets.clear_method_for``).
 
         Raises:
             ValueError: ``fullscreen`` is not ``auto``, ``fragment`` or ``compute``.
@@ -213,7 +215,9 @@ class Pipeline:
         """
         if fullscreen not in FULLSCREEN_MODES:
             raise ValueError(f"fullscreen must be one of {', '.join(FULLSCREEN_MODES)}, not {fullscreen!r}")
+        method = clear_method_for(ctx, clear)
         pipe = cls(manifest, Path(root), ctx, size, diagnostics if diagnostics is not None else Diagnostics())
+        pipe.targets.clear_method = method
         try:
             pipe._compile_all()
             pipe.lowering = FullscreenLowering.plan(pipe, fullscreen)

@@ -14,10 +14,23 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from .context import ImageCopy
+from .context import ImageCopy, TexClear
 from .formats import TextureLayout, renderable_layout
 
-__all__ = ["TargetSpec", "RenderTargets", "target_specs", "parse_size", "noise_texture_data"]
+__all__ = ["CLEAR_METHODS", "TargetSpec", "RenderTargets", "clear_method_for", "target_specs", "parse_size",
+           "noise_texture_data"]
+
+#: Ways a per-frame clear is issued (``RenderTargets.clear_method``, ``Pipeline.from_manifest(clear=...)``).
+CLEAR_METHODS = ("auto", "framebuffer", "teximage")
+
+
+def clear_method_for(ctx, requested: str = "auto") -> str:
+    """The clear method for a driver: ``auto`` is ``framebuffer`` (``glClear`` on a framebuffer)
+    everywhere it has been measured faster or equal (`benchmarks/bench_clear.py`: llvmpipe clears
+    RGBA16F/RGBA32F faster through a framebuffer than through ``glClearTexImage``)."""
+    if requested not in CLEAR_METHODS:
+        raise ValueError(f"clear must be one of {', '.join(CLEAR_METHODS)}, not {requested!r}")
+    return "framebuffer" if requested == "auto" else requested
 
 _DEPTH_KINDS = ("depthtex", "shadowtex")
 _NUMPY_INT = {"i1": np.int8, "u1": np.uint8, "i2": np.int16, "u2": np.uint16, "i4": np.int32, "u4": np.uint32}
@@ -174,6 +187,10 @@ class RenderTargets:
         self._mipmapped: set[tuple[str, str]] = set()
         self._depth_copy = None
         self._image_copy: ImageCopy | None = None  # made on the first depth copy
+        # How per-frame clears are issued: "framebuffer" (glClear on an FBO) or "teximage"
+        # (glClearTexImage, no framebuffer); see CLEAR_METHODS and clear_method_for.
+        self.clear_method = "framebuffer"
+        self._tex_clear: TexClear | None = None
         self.noise_data = None  # set by the pipeline to override the generated noise
 
     # -- allocation ---------------------------------------------------------------------------
@@ -249,6 +266,16 @@ class RenderTargets:
     def _clear_texture(self, spec: TargetSpec, tex, force: bool = False) -> None:
         if not (spec.clear or force) or spec.kind == "noisetex":
             return
+        if self.clear_method == "teximage" and not force:
+            if self._tex_clear is None:
+                self._tex_clear = TexClear()
+            if self._tex_clear.available:
+                if spec.layout.depth:
+                    self._tex_clear.depth(tex.glo, 1.0)
+                else:
+                    kind = spec.layout.dtype[0] if spec.layout.integer else None
+                    self._tex_clear.color(tex.glo, self._color_of(spec), kind)
+                return
         if spec.layout.depth:
             fbo = self._fbo_for((), tex)
             fbo.depth_mask = True

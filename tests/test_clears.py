@@ -210,3 +210,36 @@ def test_skipped_clears_change_no_pixel_of_enigma_default(gl, default_builds, pr
     finally:
         for p in pipes.values():
             p.release()
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", ["lower_formats", "shadows", "pingpong", "acc_depth_diff"])
+def test_clear_through_glcleartexture_gives_the_same_pixels(gl, built, scene, name):
+    """`glClearTexImage` (colour, integer and depth targets) against `glClear` on a framebuffer,
+    with every clear issued (no skips), over frames whose targets hold the last frame's values."""
+    from enigma_runtime.pipeline import Pipeline
+
+    manifest, root = built(name)
+    images, targets = {}, {}
+    for method in ("framebuffer", "teximage"):
+        pipe = Pipeline.from_manifest(manifest, root, gl, SIZE, skip_clears=False, clear=method)
+        try:
+            assert pipe.targets.clear_method == method
+            images[method] = _frames(pipe, scene)
+            targets[method] = {key: pipe.read_target(*key) for key in
+                               [(n, s) for (n, s), _t in pipe.targets.allocated_sides()]}
+        finally:
+            pipe.release()
+    for frame, (a, b) in enumerate(zip(images["framebuffer"], images["teximage"])):
+        assert np.array_equal(a, b), f"frame {frame}: {int((a != b).sum())} channels differ"
+    assert targets["framebuffer"].keys() == targets["teximage"].keys()
+    for key, value in targets["framebuffer"].items():
+        assert np.array_equal(value, targets["teximage"][key]), key
+
+
+def test_unknown_clear_method_is_refused():
+    from enigma_runtime.targets import clear_method_for
+
+    with pytest.raises(ValueError, match="clear must be one of"):
+        clear_method_for(None, "compute-ish")
+    assert clear_method_for(None, "teximage") == "teximage"
