@@ -21,7 +21,7 @@ __all__ = ["CLEAR_METHODS", "TargetSpec", "RenderTargets", "clear_method_for", "
            "noise_texture_data"]
 
 #: Ways a per-frame clear is issued (``RenderTargets.clear_method``, ``Pipeline.from_manifest(clear=...)``).
-CLEAR_METHODS = ("auto", "framebuffer", "teximage")
+CLEAR_METHODS = ("auto", "framebuffer", "teximage", "compute")
 
 
 def clear_method_for(ctx, requested: str = "auto") -> str:
@@ -191,6 +191,7 @@ class RenderTargets:
         # (glClearTexImage, no framebuffer); see CLEAR_METHODS and clear_method_for.
         self.clear_method = "framebuffer"
         self._tex_clear: TexClear | None = None
+        self._clear_programs: dict[str, object] = {}  # image format qualifier -> compute clear
         self.noise_data = None  # set by the pipeline to override the generated noise
 
     # -- allocation ---------------------------------------------------------------------------
@@ -276,6 +277,9 @@ class RenderTargets:
                     kind = spec.layout.dtype[0] if spec.layout.integer else None
                     self._tex_clear.color(tex.glo, self._color_of(spec), kind)
                 return
+        if self.clear_method == "compute" and not force and not spec.layout.depth:
+            if self._compute_clear(spec, tex):
+                return
         if spec.layout.depth:
             fbo = self._fbo_for((), tex)
             fbo.depth_mask = True
@@ -290,6 +294,34 @@ class RenderTargets:
             tex.write(data.tobytes())
             return
         self._fbo_for((tex,), None).clear(*color)
+
+    def _compute_clear(self, spec: TargetSpec, tex) -> bool:
+        """Clear with a compute dispatch storing the colour (8×8 groups); False where the format
+        is not an image format (then the framebuffer clear runs)."""
+        from .mipmaps import image_format
+
+        fmt = image_format(spec.layout)
+        if fmt is None:
+            return False
+        programs = self._clear_programs
+        prog = programs.get(fmt.qualifier)
+        if prog is None:
+            vec = {"float": "vec4", "int": "ivec4", "uint": "uvec4"}[fmt.kind]
+            prog = self.ctx.compute_shader(
+                "#version 430\nlayout(local_size_x = 8, local_size_y = 8) in;\n"
+                f"layout({fmt.qualifier}, binding = 0) writeonly uniform {fmt.image_type} target;\n"
+                "uniform vec4 value;\n"
+                "void main() {\n"
+                "    ivec2 p = ivec2(gl_GlobalInvocationID.xy);\n"
+                f"    if (all(lessThan(p, imageSize(target)))) imageStore(target, p, {vec}(value));\n"
+                "}\n")
+            programs[fmt.qualifier] = prog
+        prog["value"].value = tuple(float(v) for v in self._color_of(spec))
+        tex.bind_to_image(0, read=False, write=True, format=fmt.gl_enum)
+        w, h = spec.size
+        prog.run((w + 7) // 8, (h + 7) // 8, 1)
+        self.ctx.memory_barrier()
+        return True
 
     def clear_frame(self, skip=()) -> None:
         """Per-frame clears: every created target whose ``clear`` is set, main and alt sides,
@@ -417,6 +449,9 @@ class RenderTargets:
         if self._depth_copy is not None:
             self._depth_copy[1].release()
             self._depth_copy[0].release()
+        for prog in self._clear_programs.values():
+            prog.release()
+        self._clear_programs.clear()
         self._framebuffers.clear()
         self._textures.clear()
         self._scratch.clear()

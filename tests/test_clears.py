@@ -214,14 +214,15 @@ def test_skipped_clears_change_no_pixel_of_enigma_default(gl, default_builds, pr
 
 @pytest.mark.gl
 @pytest.mark.parametrize("name", ["lower_formats", "shadows", "pingpong", "acc_depth_diff"])
-def test_clear_through_glcleartexture_gives_the_same_pixels(gl, built, scene, name):
-    """`glClearTexImage` (colour, integer and depth targets) against `glClear` on a framebuffer,
+def test_every_clear_method_gives_the_same_pixels(gl, built, scene, name):
+    """`glClearTexImage` (colour, integer and depth targets) and a compute clear (image formats;
+    depth falls back) against `glClear` on a framebuffer,
     with every clear issued (no skips), over frames whose targets hold the last frame's values."""
     from enigma_runtime.pipeline import Pipeline
 
     manifest, root = built(name)
     images, targets = {}, {}
-    for method in ("framebuffer", "teximage"):
+    for method in ("framebuffer", "teximage", "compute"):
         pipe = Pipeline.from_manifest(manifest, root, gl, SIZE, skip_clears=False, clear=method)
         try:
             assert pipe.targets.clear_method == method
@@ -230,11 +231,12 @@ def test_clear_through_glcleartexture_gives_the_same_pixels(gl, built, scene, na
                                [(n, s) for (n, s), _t in pipe.targets.allocated_sides()]}
         finally:
             pipe.release()
-    for frame, (a, b) in enumerate(zip(images["framebuffer"], images["teximage"])):
-        assert np.array_equal(a, b), f"frame {frame}: {int((a != b).sum())} channels differ"
-    assert targets["framebuffer"].keys() == targets["teximage"].keys()
-    for key, value in targets["framebuffer"].items():
-        assert np.array_equal(value, targets["teximage"][key]), key
+    for method in ("teximage", "compute"):
+        for frame, (a, b) in enumerate(zip(images["framebuffer"], images[method])):
+            assert np.array_equal(a, b), f"{method} frame {frame}: {int((a != b).sum())} channels differ"
+        assert targets["framebuffer"].keys() == targets[method].keys()
+        for key, value in targets["framebuffer"].items():
+            assert np.array_equal(value, targets[method][key]), (method, key)
 
 
 def test_unknown_clear_method_is_refused():
@@ -243,3 +245,23 @@ def test_unknown_clear_method_is_refused():
     with pytest.raises(ValueError, match="clear must be one of"):
         clear_method_for(None, "compute-ish")
     assert clear_method_for(None, "teximage") == "teximage"
+
+
+@pytest.mark.gl
+def test_every_clear_method_gives_enigma_default_the_same_pixels(gl, default_builds):
+    """The fog-coloured colortex0 clear and the shadow maps' white clears, through each method."""
+    from enigma_runtime.pipeline import Pipeline
+    from enigma_runtime.scene import load_scene
+
+    root = default_builds["HIGH"]
+    scene = load_scene("showcase_underwater_shafts")
+    images = {}
+    for method in ("framebuffer", "teximage", "compute"):
+        pipe = Pipeline.from_manifest(load(root), root, gl, (64, 36), clear=method)
+        try:
+            images[method] = _frames(pipe, scene, 2)
+        finally:
+            pipe.release()
+    for method in ("teximage", "compute"):
+        for frame, (a, b) in enumerate(zip(images["framebuffer"], images[method])):
+            assert np.array_equal(a, b), f"{method} frame {frame}: {int((a != b).sum())} channels differ"
