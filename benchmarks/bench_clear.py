@@ -137,6 +137,20 @@ def main(sizes, repeat, method) -> None:
             table.add_row(f"{w}x{h}", name, *[f"{v:.3f}" if v is not None else "-" for v in row], f"{gbs:.0f}")
             fbo.release()
             tex.release()
+        # Depth (24-bit, as the runtime's depth targets): no image format, so no compute row.
+        depth = ctx.depth_texture((w, h))
+        dfbo = ctx.framebuffer(depth_attachment=depth)
+        row = [timed(lambda: dfbo.clear(depth=1.0))]
+        if clear_tex is not None:
+            one = ctypes.c_float(1.0)
+            row.append(timed(lambda: clear_tex(depth.glo, 0, 0x1902, 0x1406, ctypes.cast(ctypes.byref(one), ctypes.c_void_p))))
+        else:
+            row.append(None)
+        best = min(v for v in row if v is not None)
+        table.add_row(f"{w}x{h}", "DEPTH24", *[f"{v:.3f}" if v is not None else "-" for v in row], "-",
+                      f"{w * h * 4 / (best / 1e3) / 1e9:.0f}")
+        dfbo.release()
+        depth.release()
     Console().print(table)
 
 

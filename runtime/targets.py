@@ -25,12 +25,16 @@ CLEAR_METHODS = ("auto", "framebuffer", "teximage", "compute")
 
 
 def clear_method_for(ctx, requested: str = "auto") -> str:
-    """The clear method for a driver: ``auto`` is ``framebuffer`` (``glClear`` on a framebuffer)
-    everywhere it has been measured faster or equal (`benchmarks/bench_clear.py`: llvmpipe clears
-    RGBA16F/RGBA32F faster through a framebuffer than through ``glClearTexImage``)."""
+    """The clear method for a driver; ``auto`` picks from measurements (``bench --clear``,
+    `benchmarks/bench_clear.py`): ``teximage`` on llvmpipe, where ``glClearTexImage`` cleared
+    EnigmaDefault's targets in 6–8 ms a frame against 10–18 ms through framebuffers (each
+    framebuffer switch flushes its binned scene), ``framebuffer`` elsewhere."""
     if requested not in CLEAR_METHODS:
         raise ValueError(f"clear must be one of {', '.join(CLEAR_METHODS)}, not {requested!r}")
-    return "framebuffer" if requested == "auto" else requested
+    if requested != "auto":
+        return requested
+    renderer = str((getattr(ctx, "info", None) or {}).get("GL_RENDERER", "")).lower()
+    return "teximage" if "llvmpipe" in renderer else "framebuffer"
 
 _DEPTH_KINDS = ("depthtex", "shadowtex")
 _NUMPY_INT = {"i1": np.int8, "u1": np.uint8, "i2": np.int16, "u2": np.uint16, "i4": np.int32, "u4": np.uint32}

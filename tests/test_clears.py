@@ -265,3 +265,15 @@ def test_every_clear_method_gives_enigma_default_the_same_pixels(gl, default_bui
     for method in ("teximage", "compute"):
         for frame, (a, b) in enumerate(zip(images["framebuffer"], images[method])):
             assert np.array_equal(a, b), f"{method} frame {frame}: {int((a != b).sum())} channels differ"
+
+
+def test_auto_clear_method_per_driver():
+    from enigma_runtime.targets import clear_method_for
+
+    class Ctx:
+        def __init__(self, renderer):
+            self.info = {"GL_RENDERER": renderer}
+
+    assert clear_method_for(Ctx("llvmpipe (LLVM 15.0.6, 256 bits)")) == "teximage"
+    assert clear_method_for(Ctx("NVIDIA H100 80GB HBM3/PCIe/SSE2")) == "framebuffer"
+    assert clear_method_for(Ctx("llvmpipe"), "framebuffer") == "framebuffer"

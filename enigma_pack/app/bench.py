@@ -216,7 +216,7 @@ def profile_label(profile: str | None) -> str:
 def run_bench(pack: Path, profiles: list[str | None], scenes: list, size: tuple[int, int], diags, *,
               frames: int = 3, warmup: int = 1, method: str = "auto", reference: str | None = None,
               defines: dict | None = None, sub_bundle: str | None = None, fullscreen: str = "auto",
-              on_case: Callable[[str | None, str], None] | None = None,
+              clear: str = "auto", on_case: Callable[[str | None, str], None] | None = None,
               on_error: Callable[[str | None, Exception], None] | None = None) -> BenchResult | None:
     """Build every profile of ``pack`` and render every scene with per-pass timings.
 
@@ -233,6 +233,7 @@ def run_bench(pack: Path, profiles: list[str | None], scenes: list, size: tuple[
         defines: Options set on top of every profile.
         sub_bundle: Sub-bundle to build.
         fullscreen: How eligible fullscreen passes run (``auto``, ``fragment``, ``compute``).
+        clear: How per-frame clears are issued (``auto``, ``framebuffer``, ``teximage``, ``compute``).
         on_case: Called after each (profile, scene) case, for progress.
         on_error: Called with (profile, PipelineError) for a profile whose programs do not compile
             or link here; the profile is then left out (``result.failed``) and the run goes on.
@@ -248,13 +249,13 @@ def run_bench(pack: Path, profiles: list[str | None], scenes: list, size: tuple[
     gl = create_context()
     try:
         return _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, reference, defines,
-                    sub_bundle, fullscreen, on_case, on_error)
+                    sub_bundle, fullscreen, clear, on_case, on_error)
     finally:
         gl.release()
 
 
 def _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, reference, defines, sub_bundle,
-         fullscreen, on_case, on_error):
+         fullscreen, clear, on_case, on_error):
     result = BenchResult(str(pack), str(gl.info.get("GL_RENDERER", "?")), method, tuple(size), frames, warmup,
                          list(profiles), [s.name for s in scenes])
     meshes: dict = {}
@@ -267,7 +268,8 @@ def _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, refere
                 return None
             manifest = load(out)
             try:
-                pipe = Pipeline.from_manifest(manifest, out, gl, tuple(size), diagnostics=diags, fullscreen=fullscreen)
+                pipe = Pipeline.from_manifest(manifest, out, gl, tuple(size), diagnostics=diags, fullscreen=fullscreen,
+                                              clear=clear)
             except PipelineError as exc:
                 # One profile that does not run on this driver must not hide the others' numbers.
                 if on_error is None:
@@ -468,7 +470,7 @@ def pack_profiles(pack: Path, diags: Diagnostics) -> list[str | None] | None:
 def bench_pack(pack: Path, scene_specs: tuple[str | None, ...] = (None,), profiles: tuple[str, ...] = (),
                size: tuple[int, int] | None = None, *, frames: int = 3, warmup: int = 1, method: str = "auto",
                reference: str | None = None, defines: dict | None = None, fullscreen: str = "auto",
-               on_case: Callable[[str | None, str], None] | None = None,
+               clear: str = "auto", on_case: Callable[[str | None, str], None] | None = None,
                on_start: Callable[[int], None] | None = None) -> BenchOutcome:
     """Load the scenes, pick the profiles and measure them (:func:`run_bench`).
 
@@ -477,7 +479,7 @@ def bench_pack(pack: Path, scene_specs: tuple[str | None, ...] = (None,), profil
         scene_specs: Built-in scene names or scene files (None: the default scene).
         profiles: Profiles to measure (none: every ``profile.*`` of the pack).
         size: Frame size (None: :data:`enigma_pack.app.render.DEFAULT_SIZE`).
-        frames, warmup, method, reference, defines, fullscreen, on_case: As for :func:`run_bench`.
+        frames, warmup, method, reference, defines, fullscreen, clear, on_case: As for :func:`run_bench`.
         on_start: Called with the number of (profile, scene) cases once they are known.
     """
     diags = Diagnostics()
@@ -512,7 +514,7 @@ def bench_pack(pack: Path, scene_specs: tuple[str | None, ...] = (None,), profil
     try:
         result = run_bench(pack, chosen, scenes, size or DEFAULT_SIZE, diags, frames=frames, warmup=warmup,
                            method=method, reference=reference, defines=defines, fullscreen=fullscreen,
-                           on_case=on_case, on_error=failed)
+                           clear=clear, on_case=on_case, on_error=failed)
     except ContextError as exc:
         diags.emit("EP430", None, str(exc), help=NO_GL_HELP)
         return BenchOutcome(None, diags, BenchFailure.NO_GL)

@@ -40,6 +40,9 @@ _BEFORE_MEASURING = (BenchFailure.NO_SCENE, BenchFailure.AMBIGUOUS_SCENES, Bench
                    "rasteriser, query on a GPU.")
 @click.option("--fullscreen", type=click.Choice(["auto", "fragment", "compute"]), default="auto", show_default=True,
               help="Run eligible fullscreen passes as compute dispatches (auto: on NVIDIA only).")
+@click.option("--clear", "clear", type=click.Choice(["auto", "framebuffer", "teximage", "compute"]), default="auto",
+              show_default=True, help="How per-frame clears are issued: glClear on a framebuffer, glClearTexImage, "
+                                      "or a compute dispatch (auto: the fastest measured on this driver).")
 @click.option("-D", "defines", multiple=True, metavar="NAME=VALUE", help="Set an option on top of every profile.")
 @click.option("--plot", "plot", type=click.Path(dir_okay=False, path_type=Path), default=Path("bench.png"),
               show_default=True, help="Trade-off plot (frame ms against error vs the reference) to write.")
@@ -52,8 +55,8 @@ _BEFORE_MEASURING = (BenchFailure.NO_SCENE, BenchFailure.AMBIGUOUS_SCENES, Bench
     help="Diagnostic format (default: full on a terminal, concise otherwise).",
 )
 @NO_CACHE_OPT
-def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, reference, method, fullscreen, defines,
-          plot, images_dir, json_out, fmt) -> None:
+def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, reference, method, fullscreen, clear,
+          defines, plot, images_dir, json_out, fmt) -> None:
     fmt = output_format(fmt)
     pack = pack or default_pack()
     parsed_defines = defines_option(defines)
@@ -69,6 +72,7 @@ def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, refere
 
         outcome = bench_pack(pack, tuple(scene_specs), tuple(profiles), size, frames=frames, warmup=warmup,
                              method=method, reference=reference, defines=parsed_defines, fullscreen=fullscreen,
+                             clear=clear,
                              on_case=step, on_start=total)
     diags, result = outcome.diagnostics, outcome.result
     if outcome.failure in _BEFORE_MEASURING:
