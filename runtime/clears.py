@@ -30,6 +30,11 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+from .binding import target_for
+from .glsl_text import code_view
+from .lowering import _OUT_COLOR_NAME, _pass_layouts, explain_lowering
+from .programs import read_stage
+
 __all__ = ["ClearPlan", "plan_clears"]
 
 
@@ -49,10 +54,6 @@ class ClearPlan:
 
 def plan_clears(pipe) -> ClearPlan:
     """The :class:`ClearPlan` of a pipeline whose programs compiled (``Pipeline.from_manifest``)."""
-    from .binding import target_for
-    from .lowering import _pass_layouts, explain_lowering
-    from .programs import read_stage
-
     specs = pipe.targets.specs
     kept: dict[str, str] = {}
     candidates = set()
@@ -183,9 +184,7 @@ def _unconditional_outputs(fragment_text: str) -> set[int]:
     """Locations of the outputs a fragment shader declares outside every ``#if`` block and assigns
     somewhere: the flattened text still holds the pack's conditionals, and a draw buffer whose
     output the driver never sees keeps undefined contents."""
-    from .lowering import _OUT_COLOR_NAME, _code_view
-
-    code = _code_view(fragment_text)
+    code = code_view(fragment_text)
     depth = 0
     declared: list[tuple[int | None, str]] = []
     for line in code.splitlines():

@@ -18,6 +18,10 @@ import re
 import statistics
 import time
 
+from .binding import target_for
+from .context import ImageCopy
+from .timing import pass_key
+
 __all__ = ["copy_bandwidth", "pass_bytes", "texel_bytes"]
 
 _DTYPE_BYTES = re.compile(r"(\d+)$")
@@ -41,9 +45,6 @@ def _target_bytes(pipe, name: str) -> int | None:
 def pass_bytes(pipe) -> dict[str, int]:
     """Pass key (``enigma_runtime.timing.pass_key``) -> bytes read plus written, for the passes
     that have a floor: fullscreen passes, clears (the sides cleared in the last frame) and copies."""
-    from .binding import target_for
-    from .timing import pass_key
-
     out: dict[str, int] = {}
     for index, spec in enumerate(pipe.passes):
         kind = spec.get("kind")
@@ -86,8 +87,6 @@ def copy_bandwidth(ctx, size: tuple[int, int], method: str, repeat: int = 10) ->
     """GB/s (bytes read plus written) of whole-texture ``glCopyImageSubData`` copies of an RGBA16F
     texture of ``size``, timed like the passes (``query``: a GL timer query around ``repeat``
     copies; ``sync``: finish, wall time); the median of three. None where copies are unavailable."""
-    from .context import ImageCopy
-
     copier = ImageCopy()
     if not copier.available:
         return None

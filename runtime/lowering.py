@@ -32,6 +32,7 @@ import moderngl
 
 from .binding import target_for
 from .formats import layout_for
+from .glsl_text import code_view, implicit_lod_on, split_directives, squash
 from .mipmaps import ImageFormat, image_format
 from .passes import apply_uniforms, attachments, framebuffer
 from .programs import CompiledProgram, read_stage
@@ -40,9 +41,9 @@ from .uniforms import UniformWriter, pass_uniforms
 __all__ = [
     "FULLSCREEN_MODES",
     "LOCAL_SIZE",
+    "FullscreenLowering",
     "Lowering",
     "LoweringEntry",
-    "FullscreenLowering",
     "explain_lowering",
     "lower_fragment",
     "passthrough_varyings",
@@ -72,11 +73,6 @@ _FRAGMENT_ONLY = frozenset({
     "fwidthCoarse", "interpolateAtCentroid", "interpolateAtSample", "interpolateAtOffset",
     "textureQueryLod",
 })
-# Sampling with an implicit level of detail: a fragment shader derives it from neighbouring pixels,
-# a compute shader always reads level 0. Equal unless the sampled texture has mip levels.
-_IMPLICIT_LOD = ("texture", "textureOffset", "textureProj", "textureProjOffset", "texture1D", "texture2D",
-                 "texture3D", "textureCube", "texture2DProj", "shadow2D", "shadow2DProj")
-
 _IDENT = re.compile(r"[A-Za-z_]\w*")
 _FLOAT_TYPES = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4}
 _INT_TYPES = {"int": 1, "ivec2": 2, "ivec3": 3, "ivec4": 4}
@@ -93,7 +89,7 @@ _VERTEX_OUT = re.compile(
     r"^(?:(?:smooth|noperspective|centroid)\s+)*out\s+(?:(?:highp|mediump|lowp)\s+)?"
     r"(?P<type>vec[23])\s+(?P<name>[A-Za-z_]\w*)\s*$"
 )
-_VERSION = re.compile(r"^[ \t]*#[ \t]*version[ \t]+(\d+)([ \t]+\w+)?[ \t]*$", re.M)
+_VERSION = re.compile(r"^[ \t]*#[ \t]*version[ \t]+(\d+)([ \t]+\w+)?[ \t]*$", re.MULTILINE)
 _OUT_COLOR_NAME = re.compile(r"^outColor(\d+)$")
 
 # Right-hand sides a pass-through vertex shader may assign (whitespace removed): screen
@@ -131,42 +127,6 @@ class Lowering:
 
 def _refuse(reason: str) -> Lowering:
     return Lowering(None, reason)
-
-
-def _code_view(text: str) -> str:
-    """``text`` with comments blanked to spaces (newlines kept), so offsets match the original."""
-    out = list(text)
-    i, n = 0, len(text)
-    while i < n:
-        if text.startswith("//", i):
-            j = text.find("\n", i)
-            j = n if j < 0 else j
-        elif text.startswith("/*", i):
-            j = text.find("*/", i + 2)
-            j = n if j < 0 else j + 2
-        else:
-            i += 1
-            continue
-        for k in range(i, j):
-            if out[k] != "\n":
-                out[k] = " "
-        i = j
-    return "".join(out)
-
-
-def _split_directives(code: str) -> tuple[str, str]:
-    """(code with preprocessor lines blanked, the preprocessor lines joined), offsets kept in the first."""
-    body = list(code)
-    directives = []
-    pos = 0
-    for line in code.splitlines(keepends=True):
-        if line.lstrip().startswith("#"):
-            directives.append(line)
-            for k in range(pos, pos + len(line)):
-                if body[k] != "\n":
-                    body[k] = " "
-        pos += len(line)
-    return "".join(body), "".join(directives)
 
 
 @dataclass(slots=True)
@@ -233,10 +193,6 @@ def _function_body(body: str, name: str) -> tuple[int, int] | None:
     return (m.end(), i - 1) if depth == 0 else None
 
 
-def _squash(text: str) -> str:
-    return re.sub(r"\s+", "", text)
-
-
 def passthrough_varyings(vertex_text: str) -> dict[str, str] | None:
     """The outputs of a plain fullscreen pass-through vertex shader, or None if it is anything else.
 
@@ -259,8 +215,8 @@ def passthrough_varyings(vertex_text: str) -> dict[str, str] | None:
         ... void main() { uv = vaUV0 * 0.5; gl_Position = vec4(vaPosition.xy, 0.0, 1.0); }''') is None
         True
     """
-    code = _code_view(vertex_text)
-    body, directives = _split_directives(code)
+    code = code_view(vertex_text)
+    body, directives = split_directives(code)
     heads = _top_level(body)
     if heads is None:
         return None
@@ -283,7 +239,7 @@ def passthrough_varyings(vertex_text: str) -> dict[str, str] | None:
     used = {"gl_Position", "vaPosition", "vaUV0", "gl_Vertex", "gl_MultiTexCoord0", *declared}
     for statement in statements:
         lhs, eq, rhs = statement.partition("=")
-        lhs, rhs = lhs.strip(), _squash(rhs)
+        lhs, rhs = lhs.strip(), squash(rhs)
         if not eq or rhs.startswith("="):
             return None
         if lhs == "gl_Position":
@@ -313,7 +269,7 @@ def _fullscreen_position(rhs: str, body: str) -> bool:
     span = _function_body(body, m.group(1))
     if span is None:
         return False
-    inner = _squash(body[span[0]:span[1]])
+    inner = squash(body[span[0]:span[1]])
     ret = re.fullmatch(r"return(.+);", inner)
     return ret is not None and any(form.match(ret.group(1)) for form in _POSITION_FORMS)
 
@@ -367,8 +323,8 @@ def explain_lowering(fragment_text: str, vertex_text: str, attachments, *, mipma
     Returns:
         A :class:`Lowering`: the compute source and the image uniform per slot, or the reason.
     """
-    code = _code_view(fragment_text)
-    body, _directives = _split_directives(code)
+    code = code_view(fragment_text)
+    body, _directives = split_directives(code)
     tokens = set(_IDENT.findall(code))
     bad = sorted(tokens & _FRAGMENT_ONLY)
     if bad:
@@ -434,7 +390,7 @@ def explain_lowering(fragment_text: str, vertex_text: str, attachments, *, mipma
             return _refuse(f"takes `{name}` as `{type_name}`, the vertex shader writes `{varyings[name]}`")
 
     if mipmapped:
-        unsafe = _implicit_lod_on(code, set(mipmapped), inputs, lods, edits)
+        unsafe = implicit_lod_on(code, set(mipmapped), inputs, lods, edits)
         if unsafe:
             return _refuse(unsafe)
 
@@ -495,188 +451,6 @@ def explain_lowering(fragment_text: str, vertex_text: str, attachments, *, mipma
         "",
     ]
     return Lowering(text + "\n".join(tail), None, tuple(slot_images), tuple(slot_formats))
-
-
-def _implicit_lod_on(code: str, mipmapped: set[str], inputs=(), lods=None,
-                     edits: list | None = None) -> str | None:
-    """Why an implicit-LOD sampling call may read a texture with mip levels, or None when none can.
-
-    A sampler passed into a function is followed through the functions' call sites
-    (:func:`_sampler_arguments`): ``texture(atlas, uv)`` inside ``vec3 f(sampler2D atlas, …)`` is
-    safe when no call passes a mipmapped sampler as ``atlas``. ``texture(S, uv)`` on a mipmapped
-    ``S`` whose level of detail the fragment version would derive from a pass-through screen
-    coordinate ``uv`` alone (``lods[S]``, known from the texture's and the pass's sizes) becomes
-    ``textureLod(S, uv, lod)``: the screen coordinate changes by exactly one texel of the pass per
-    pixel, so the fragment version's derivatives are known. Those rewrites go to ``edits``.
-    """
-    pattern = re.compile(r"\b(" + "|".join(_IMPLICIT_LOD) + r")\s*\(")
-    lods = lods or {}
-    functions = None
-    for m in pattern.finditer(code):
-        arg = re.match(r"\s*([A-Za-z_]\w*)\s*[,)]", code[m.end():])
-        if arg is None:
-            return f"calls `{m.group(1)}` on an expression while `{sorted(mipmapped)[0]}` has mip levels"
-        name = arg.group(1)
-        if _declared_sampler(code, name):
-            if name not in mipmapped:
-                continue
-            rewrite = _explicit_lod(code, m, name, inputs, lods.get(name))
-            if rewrite is None:
-                return f"samples mipmapped `{name}` with an implicit level of detail"
-            if edits is not None:
-                edits.extend(rewrite)
-            continue
-        if functions is None:
-            functions = _sampler_arguments(code)
-        owner = next((f for f in functions.values() if f.start <= m.start() < f.end), None)
-        actual = owner.resolved.get(name) if owner is not None else None
-        if actual is None:
-            # A macro, or a parameter some call fills with an expression: it may be any sampler.
-            return f"calls `{m.group(1)}` on `{name}` while `{sorted(mipmapped)[0]}` has mip levels"
-        hit = sorted(actual & mipmapped)
-        if hit:
-            return f"samples mipmapped `{hit[0]}` (as `{name}` in `{owner.name}`) with an implicit level of detail"
-    return None
-
-
-def _explicit_lod(code: str, call, sampler: str, inputs, lod: float | None) -> list | None:
-    """Edits turning ``texture(sampler, uv)`` at ``call`` into ``textureLod(sampler, uv, lod)``,
-    or None unless it is that two-argument call on a pass-through ``vec2`` input."""
-    if call.group(1) != "texture" or lod is None or not math.isfinite(lod):
-        return None
-    close = _closing_paren(code, call.end() - 1)
-    if close is None:
-        return None
-    args = _split_args(code[call.end():close])
-    if len(args) != 2 or args[0].strip() != sampler:
-        return None
-    uv = _squash(args[1])
-    names = {name for type_name, name in inputs if type_name == "vec2"}
-    if uv not in names and not any(uv in (f"{n}.xy", f"{n}.st") for n in names):
-        return None
-    literal = repr(float(lod))
-    return [(call.start(1), call.end(1), "textureLod"), (close, close, f", {literal}")]
-
-
-def _closing_paren(code: str, open_at: int) -> int | None:
-    depth = 0
-    for i in range(open_at, len(code)):
-        c = code[i]
-        if c == "(":
-            depth += 1
-        elif c == ")":
-            depth -= 1
-            if depth == 0:
-                return i
-    return None
-
-
-def _split_args(text: str) -> list[str]:
-    args, depth, start = [], 0, 0
-    for i, c in enumerate(text):
-        if c in "([":
-            depth += 1
-        elif c in ")]":
-            depth -= 1
-        elif c == "," and depth == 0:
-            args.append(text[start:i])
-            start = i + 1
-    args.append(text[start:])
-    return args
-
-
-@dataclass(slots=True)
-class _Function:
-    """A function definition with sampler parameters: its name, body range, parameters and what
-    each may be bound to (``resolved``: param -> sampler uniforms; absent when unknowable)."""
-
-    name: str
-    start: int
-    end: int
-    params: list[str | None]  # per position, the sampler parameter's name (None: not a sampler)
-    resolved: dict[str, set[str]] = field(default_factory=dict)
-
-
-_FUNCTION_HEAD = re.compile(r"\b([A-Za-z_]\w*)\s+([A-Za-z_]\w*)\s*\(([^()]*)\)\s*\{")
-_SAMPLER_PARAM = re.compile(r"^(?:(?:in|const|highp|mediump|lowp)\s+)*[iu]?sampler\w*\s+([A-Za-z_]\w*)$")
-
-
-def _sampler_arguments(code: str) -> dict[str, _Function]:
-    """Functions with sampler parameters, each parameter resolved to the sampler uniforms its call
-    sites pass (through other functions' parameters, to a fixed point). A function name defined
-    twice (overloads), or a call passing anything but a plain name, leaves the parameter unknown."""
-    body, _ = _split_directives(code)
-    found: dict[str, _Function] = {}
-    twice: set[str] = set()
-    for m in _FUNCTION_HEAD.finditer(body):
-        name = m.group(2)
-        if name in ("if", "for", "while", "switch", "main"):
-            continue
-        open_brace = m.end() - 1
-        depth, i = 0, open_brace
-        while i < len(body):
-            if body[i] == "{":
-                depth += 1
-            elif body[i] == "}":
-                depth -= 1
-                if depth == 0:
-                    break
-            i += 1
-        params = []
-        for raw in m.group(3).split(","):
-            pm = _SAMPLER_PARAM.match(" ".join(raw.split()))
-            params.append(pm.group(1) if pm else None)
-        if name in found:
-            twice.add(name)
-        found[name] = _Function(name, m.start(), i + 1, params)
-    sampled = {n: f for n, f in found.items() if any(f.params) and n not in twice}
-    calls: dict[tuple[str, str], list[tuple[str, _Function | None]]] = {}
-    unknown: set[tuple[str, str]] = {(n, p) for n in twice if n in found for p in found[n].params if p}
-    for name, fn in sampled.items():
-        for m in re.finditer(rf"\b{re.escape(name)}\s*\(", body):
-            if m.start() == body.find(name, fn.start):
-                continue  # the definition itself
-            close = _closing_paren(body, m.end() - 1)
-            args = _split_args(body[m.end():close]) if close is not None else []
-            caller = next((f for f in found.values() if f.start <= m.start() < f.end), None)
-            for index, param in enumerate(fn.params):
-                if param is None:
-                    continue
-                arg = args[index].strip() if index < len(args) else ""
-                if not re.fullmatch(r"[A-Za-z_]\w*", arg):
-                    unknown.add((name, param))
-                    continue
-                calls.setdefault((name, param), []).append((arg, caller))
-    for name, fn in sampled.items():
-        for param in fn.params:
-            if param is not None and (name, param) not in unknown:
-                fn.resolved[param] = set()
-    changed = True
-    while changed:
-        changed = False
-        for (name, param), sites in calls.items():
-            fn = sampled[name]
-            if param not in fn.resolved:
-                continue
-            for arg, caller in sites:
-                if _declared_sampler(code, arg):
-                    add = {arg}
-                elif caller is not None and arg in caller.params:
-                    add = caller.resolved.get(arg) if caller.name in sampled else None
-                else:
-                    add = None
-                if add is None:
-                    del fn.resolved[param]
-                    changed = True
-                    break
-                if not add <= fn.resolved[param]:
-                    fn.resolved[param] |= add
-                    changed = True
-    return found
-
-
-def _declared_sampler(code: str, name: str) -> bool:
-    return re.search(rf"\buniform\s+(?:\w+\s+)*[iu]?sampler\w*\s+{re.escape(name)}\s*;", code) is not None
 
 
 def lower_fragment(fragment_text: str, vertex_text: str, attachments, *, mipmapped=(), lods=None) -> str | None:
@@ -764,7 +538,7 @@ class FullscreenLowering:
         self._programs: dict[tuple, tuple | str] = {}
 
     @classmethod
-    def plan(cls, pipe, requested: str = "auto") -> "FullscreenLowering":
+    def plan(cls, pipe, requested: str = "auto") -> FullscreenLowering:
         """Lower what can be lowered of ``pipe``'s fullscreen passes for the ``requested`` mode."""
         mode = resolve_mode(pipe.ctx, requested)
         plan = cls(mode)

@@ -16,9 +16,17 @@ import numpy as np
 
 from .context import ImageCopy, TexClear
 from .formats import TextureLayout, renderable_layout
+from .mipmaps import image_format
 
-__all__ = ["CLEAR_METHODS", "TargetSpec", "RenderTargets", "clear_method_for", "target_specs", "parse_size",
-           "noise_texture_data"]
+__all__ = [
+    "CLEAR_METHODS",
+    "RenderTargets",
+    "TargetSpec",
+    "clear_method_for",
+    "noise_texture_data",
+    "parse_size",
+    "target_specs",
+]
 
 #: Ways a per-frame clear is issued (``RenderTargets.clear_method``, ``Pipeline.from_manifest(clear=...)``).
 CLEAR_METHODS = ("auto", "framebuffer", "teximage", "compute")
@@ -281,9 +289,8 @@ class RenderTargets:
                     kind = spec.layout.dtype[0] if spec.layout.integer else None
                     self._tex_clear.color(tex.glo, self._color_of(spec), kind)
                 return
-        if self.clear_method == "compute" and not force and not spec.layout.depth:
-            if self._compute_clear(spec, tex):
-                return
+        if self.clear_method == "compute" and not force and not spec.layout.depth and self._compute_clear(spec, tex):
+            return
         if spec.layout.depth:
             fbo = self._fbo_for((), tex)
             fbo.depth_mask = True
@@ -302,8 +309,6 @@ class RenderTargets:
     def _compute_clear(self, spec: TargetSpec, tex) -> bool:
         """Clear with a compute dispatch storing the colour (8×8 groups); False where the format
         is not an image format (then the framebuffer clear runs)."""
-        from .mipmaps import image_format
-
         fmt = image_format(spec.layout)
         if fmt is None:
             return False

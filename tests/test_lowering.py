@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-
 TESTS = Path(__file__).resolve().parent
 PACKS = TESTS / "runtime_packs"
 SIZE = (64, 36)
