@@ -179,7 +179,8 @@ def _mark_written(pipe, colors: list[tuple[str, str]]) -> None:
 
 def run_clear(pipe, index: int, spec: dict, frame, gpu: dict) -> None:
     # Observers (target dumps, NaN watch) read sides between passes: they see every clear.
-    pipe.targets.clear_frame(() if pipe.observers else pipe.clear_plan.skipped)
+    skip = () if pipe.observers else pipe.clear_plan.skipped
+    pipe.counters.clears_skipped = pipe.targets.clear_frame(skip)
 
 
 def run_copy(pipe, index: int, spec: dict, frame, gpu: dict) -> None:
@@ -240,18 +241,35 @@ def _cull_matrix(pipe, spec: dict, mesh, world_to_clip):
     return camera_world_to_clip(pipe.cull_camera, pipe.size[0] / pipe.size[1]) @ translation(origin)
 
 
-def run_geometry(pipe, index: int, spec: dict, frame, gpu: dict) -> None:
+def run_geometry(pipe, index: int, spec: dict, frame, gpu: dict) -> str | None:
+    """Draw a geometry pass; returns why it drew nothing (the pass is then skipped), or None."""
     cp = pipe.programs.get(spec.get("program", ""))
     mesh = gpu.get(spec.get("geometry", ""))
-    if cp is None or mesh is None:
-        return
+    if cp is None:
+        return "its program did not compile"
+    if mesh is None:
+        return f"no `{spec.get('geometry', '')}` geometry in the scene"
     shadow = spec.get("group") == "shadow"
     depth = "shadowtex0" if shadow else "depthtex0"
     depth = depth if pipe.targets.has(depth) else None
     colors = attachments(pipe, spec)
     if not colors and depth is None:
-        return
+        return "it writes no target"
     generate_mipmaps(pipe, spec)
+    overlay, world_to_clip = pass_uniforms(frame, spec, getattr(mesh.mesh, "origin", None))
+    cull = _cull_matrix(pipe, spec, mesh.mesh, world_to_clip)
+    visible = list(_visible(mesh.mesh, cull))
+    spans = _merge_regions(visible)
+    regions = getattr(mesh.mesh, "regions", None)
+    if regions is not None:
+        drawn = sum(1 for r in visible if int(r.count) > 0)
+        pipe.counters.regions_drawn += drawn
+        pipe.counters.regions_culled += sum(1 for r in regions if int(r.count) > 0) - drawn
+    if not spans:
+        # Nothing in view: no state, no framebuffer, no draw. The side still counts as this
+        # pass's for later reads, as it would after drawing nothing.
+        _mark_written(pipe, colors)
+        return "nothing of it in view"
     fbo, size = framebuffer(pipe, spec, colors, depth)
     fbo.viewport = (0, 0, size[0], size[1])
     fbo.depth_mask = bool((spec.get("depth") or {}).get("write", False))
@@ -259,16 +277,16 @@ def run_geometry(pipe, index: int, spec: dict, frame, gpu: dict) -> None:
     layout = pipe.state_cache.layouts.matching(layout_for_geometry(spec.get("geometry")), mesh.fields,
                                                mesh.stride)
     state = apply_state(pipe, spec, cp, layout.name, colors, depth)
-    overlay, world_to_clip = pass_uniforms(frame, spec, getattr(mesh.mesh, "origin", None))
     apply_uniforms(pipe, cp, frame, overlay)
     pipe.binder.bind(index, cp, spec, pipe.progress.latest)
     vao = state.vertex_array(mesh.vbo, mesh.ibo, owner=mesh)
     mode = moderngl.PATCHES if cp.patches else moderngl.TRIANGLES
-    cull = _cull_matrix(pipe, spec, mesh.mesh, world_to_clip)
-    for first, count in _merge_regions(_visible(mesh.mesh, cull)):
+    for first, count in spans:
         vao.render(mode, vertices=count, first=first)
+    pipe.counters.draws += len(spans)
     _mark_written(pipe, colors)
     fbo.depth_mask = True
+    return None
 
 
 # -- fullscreen and compute ---------------------------------------------------------------------------

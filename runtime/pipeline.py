@@ -30,6 +30,7 @@ from enigma_pack.core.diagnostics import Diagnostics, Span
 from .binding import Binder, history_targets
 from .capture import read_rgba8, read_texture
 from .clears import ClearPlan, plan_clears
+from .counters import FrameCounters
 from .context import IndexedGL
 from .lowering import FULLSCREEN_MODES, FullscreenLowering, LoweringEntry
 from .meshcache import scene_meshes
@@ -151,6 +152,8 @@ class Pipeline:
         cull_camera: A camera that culls terrain regions instead of the scene camera (debugging).
         clear_plan: The per-frame clears skipped (:class:`enigma_runtime.clears.ClearPlan`); every
             target is cleared while observers are attached.
+        counters: What the last frame ran, skipped, drew and culled
+            (:class:`enigma_runtime.counters.FrameCounters`; ``frame_counters`` adds allocations).
     """
 
     def __init__(self, manifest: dict, root: Path, ctx, size: tuple[int, int], diagnostics: Diagnostics) -> None:
@@ -175,6 +178,7 @@ class Pipeline:
         self.mipmaps = MipmapGenerator(ctx)
         self.lowering: FullscreenLowering | None = None
         self.clear_plan = ClearPlan()
+        self.counters = FrameCounters()
         self.state_cache = StateCache(ctx)
         self.observers: list = []
         self.last_timings: dict[str, float] | None = None
@@ -305,6 +309,7 @@ class Pipeline:
         self._report_custom_errors()
         self.targets.fog_color = tuple(frame.values["fogColor"])
         self.progress = FrameProgress()
+        self.counters = FrameCounters()
         self.resources.start_frame(frame)
         timer = self._pass_timer() if timings else None
         for index, spec in enumerate(self.passes):
@@ -314,11 +319,15 @@ class Pipeline:
             try:
                 if timer is not None:
                     with timer.measure(index):
-                        runner(self, index, spec, frame, gpu)
+                        skipped = runner(self, index, spec, frame, gpu)
                 else:
-                    runner(self, index, spec, frame, gpu)
+                    skipped = runner(self, index, spec, frame, gpu)
             except moderngl.Error as exc:
                 raise RenderError(f"Pass `{spec.get('id')}` failed on the driver: {exc}") from None
+            if skipped:
+                self.counters.passes_skipped[str(spec.get("id", index))] = skipped
+            else:
+                self.counters.passes_run.append(str(spec.get("id", index)))
             for observer in self.observers:
                 observer.after_pass(self, index, spec)
         if not self.progress.final_done:

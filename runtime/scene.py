@@ -15,6 +15,9 @@ A scene file is a mapping; every key is optional and defaults to the built-in de
     size: [320, 180]              # or "320x180"
     world: {seed: 1, size_chunks: 8, sea_level: 62, height: 128, cloud_height: 192, tree_density: 1.0}
     cull_camera: {position: [0, 90, 0], yaw: 90}   # optional: culls terrain with `render --cull-camera`
+    origin: [0, 0, 0]             # where the generated world sits: cameraPosition = camera + origin
+    frame_time: 0.0               # frameTimeCounter of the first frame, seconds (Iris wraps at 3600)
+    thunder: 0.0                  # thunderStrength 0..1
 
 Conventions (the game's, so F3 coordinates carry over):
 
@@ -197,6 +200,12 @@ class Scene:
         world: World generator settings.
         cull_camera: A second camera that culls terrain regions instead of ``camera`` when asked
             (``enigma-pack render --cull-camera``), or None; its fields are ``camera``'s.
+        origin: World coordinates of the generated world's corner: the uniforms see the camera at
+            ``camera.position + origin`` (``extreme_far`` puts the same terrain 30,000,000 blocks
+            out), while meshes stay in player space, so only the pack's use of world positions
+            can tell.
+        frame_time: ``frameTimeCounter`` of the first frame in seconds (Iris wraps it at 3600).
+        thunder: ``thunderStrength`` 0..1.
     """
 
     name: str = DEFAULT_SCENE
@@ -206,6 +215,9 @@ class Scene:
     size: tuple[int, int] = (320, 180)
     world: WorldSettings = field(default_factory=WorldSettings)
     cull_camera: Camera | None = None
+    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    frame_time: float = 0.0
+    thunder: float = 0.0
 
 
 def celestial_angle(time_ticks: int) -> float:
@@ -343,10 +355,14 @@ def parse_scene(text: str, path: str | None = None, default_name: str = DEFAULT_
         size=reader.size(top["size"]) if "size" in top else base.size,
         world=world,
         cull_camera=reader.camera(top["cull_camera"], "cull_camera") if "cull_camera" in top else None,
+        origin=reader.vector(top["origin"], "origin") if "origin" in top else base.origin,
+        frame_time=reader.number(top["frame_time"], "frame_time", 0.0, 3600.0) if "frame_time" in top else base.frame_time,
+        thunder=reader.number(top["thunder"], "thunder", 0.0, 1.0) if "thunder" in top else base.thunder,
     )
 
 
-_SCENE_KEYS = ("name", "camera", "time_ticks", "rain", "size", "world", "cull_camera")
+_SCENE_KEYS = ("name", "camera", "time_ticks", "rain", "size", "world", "cull_camera", "origin", "frame_time",
+               "thunder")
 _CAMERA_KEYS = ("position", "yaw", "pitch", "look_at", "fov", "near", "far")
 _WORLD_KEYS = tuple(f.name for f in fields(WorldSettings))
 _MAX_SIZE = 8192

@@ -334,11 +334,18 @@ class RenderTargets:
 
     def clear_frame(self, skip=()) -> None:
         """Per-frame clears: every created target whose ``clear`` is set, main and alt sides,
-        except the ``(target, side)`` pairs in ``skip`` (:func:`enigma_runtime.clears.plan_clears`)."""
+        except the ``(target, side)`` pairs in ``skip`` (:func:`enigma_runtime.clears.plan_clears`);
+        returns how many created sides were skipped."""
+        skipped = 0
         for (name, side), tex in self._textures.items():
             spec = self.specs[name]
-            if spec.clear and (name, side) not in skip:
+            if not spec.clear:
+                continue
+            if (name, side) in skip:
+                skipped += 1
+            else:
                 self._clear_texture(spec, tex)
+        return skipped
 
     # -- framebuffers -------------------------------------------------------------------------
 

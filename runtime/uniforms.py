@@ -413,10 +413,14 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
     cel = celestial(world_time, float(settings.get("sunPathRotation", 0.0) or 0.0))
     sky, fog_color = sky_colors(world_time, rain)
     frame = state.frame
-    frame_time_counter = (frame * _FRAME_TIME) % 3600.0
+    frame_time_counter = (float(getattr(scene, "frame_time", 0.0) or 0.0) + frame * _FRAME_TIME) % 3600.0
     state.wetness = _halflife_mix(state.wetness, rain, float(settings.get(
         "wetnessHalflife" if (state.wetness or 0.0) < rain else "drynessHalflife", 600.0) or 0.0), _FRAME_TIME)
-    smv, sproj = shadow_matrices(cam_pos, cel, shadow)
+    # The camera in world coordinates: the scene's origin moves the world, not the meshes (they are
+    # built in player space, so `camera_position` below stays the mesh space's).
+    origin = np.asarray(getattr(scene, "origin", (0.0, 0.0, 0.0)) or (0.0, 0.0, 0.0), dtype=np.float64)
+    world_cam = cam_pos + origin
+    smv, sproj = shadow_matrices(world_cam, cel, shadow)
     res = int(shadow.get("shadowMapResolution", 1024) or 1024)
     rot = model_view[:3, :3]
     look = rot.T @ np.array([0.0, 0.0, -1.0])
@@ -424,8 +428,8 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
     body = body / max(np.linalg.norm(body), 1e-9) if np.linalg.norm(body) > 1e-9 else np.array([0.0, 0.0, -1.0])
     prev_mv = state.previous_model_view if state.previous_model_view is not None else model_view
     prev_proj = state.previous_projection if state.previous_projection is not None else proj
-    prev_cam = state.previous_camera if state.previous_camera is not None else cam_pos
-    cam_int = np.floor(cam_pos)
+    prev_cam = state.previous_camera if state.previous_camera is not None else world_cam
+    cam_int = np.floor(world_cam)
     prev_int = np.floor(prev_cam)
 
     def view_dir(v):
@@ -448,14 +452,14 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
         "textureMatrix": np.eye(4),
         "near": near,
         "far": far,
-        "cameraPosition": tuple(float(x) for x in cam_pos),
+        "cameraPosition": tuple(float(x) for x in world_cam),
         "previousCameraPosition": tuple(float(x) for x in prev_cam),
         "cameraPositionInt": tuple(int(x) for x in cam_int),
-        "cameraPositionFract": tuple(float(x) for x in cam_pos - cam_int),
+        "cameraPositionFract": tuple(float(x) for x in world_cam - cam_int),
         "previousCameraPositionInt": tuple(int(x) for x in prev_int),
         "previousCameraPositionFract": tuple(float(x) for x in prev_cam - prev_int),
-        "eyeAltitude": float(cam_pos[1]),
-        "eyePosition": tuple(float(x) for x in cam_pos),
+        "eyeAltitude": float(world_cam[1]),
+        "eyePosition": tuple(float(x) for x in world_cam),
         "relativeEyePosition": (0.0, 0.0, 0.0),
         "playerLookVector": tuple(float(x) for x in look),
         "playerBodyVector": tuple(float(x) for x in body),
@@ -509,9 +513,11 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
         "chunkOffset": (0.0, 0.0, 0.0),
     }
     values.update(FIXED_UNIFORMS)
+    # Thunder is fixed at 0 unless the scene asks for a storm (`thunder:`).
+    values["thunderStrength"] = float(max(0.0, min(1.0, getattr(scene, "thunder", 0.0) or 0.0)))
     values.update(_fog(far, eye_in_water, fog_color, rain))
     values.update(_custom_uniforms(manifest, values, state))
-    state.previous_model_view, state.previous_projection, state.previous_camera = model_view, proj, cam_pos
+    state.previous_model_view, state.previous_projection, state.previous_camera = model_view, proj, world_cam
     return FrameUniforms(values, model_view, proj, cam_pos, smv, sproj, (w, h), (res, res))
 
 

@@ -28,6 +28,7 @@ import numpy as np
 from enigma_runtime.capture import write_png
 from enigma_runtime.context import ContextError, create_context
 from enigma_runtime.debug import contact_sheet as runtime_contact_sheet
+from enigma_runtime.counters import frame_counters
 from enigma_runtime.floors import copy_bandwidth, pass_bytes
 from enigma_runtime.mesh import build_scene_meshes
 from enigma_runtime.pipeline import Pipeline, PipelineError, material_lookup
@@ -81,9 +82,11 @@ class BenchCase:
         profile: Profile name, or None for the pack's default selection.
         scene: Scene name.
         passes: Pass key -> median milliseconds over the measured frames, in pass order.
-        wall_ms: Median wall time of a whole ``render`` call (including the final read-back).
+        wall_ms: Median wall time of a whole ``render`` call (no read-back: the image is read after).
         image: The last frame, ``(H, W, 4)`` uint8.
         error: Against the reference profile's image of the same scene (None until compared).
+        bytes: Pass key -> bytes read plus written (``enigma_runtime.floors.pass_bytes``).
+        counters: The last measured frame's counters (``enigma_runtime.counters.frame_counters``).
     """
 
     profile: str | None
@@ -93,6 +96,7 @@ class BenchCase:
     image: np.ndarray
     error: ImageError | None = None
     bytes: dict[str, int] = field(default_factory=dict)
+    counters: dict = field(default_factory=dict)
 
     @property
     def frame_ms(self) -> float:
@@ -106,7 +110,7 @@ class BenchCase:
 
     def to_json(self) -> dict:
         return {"profile": self.profile, "scene": self.scene, "frame_ms": self.frame_ms, "wall_ms": self.wall_ms,
-                "passes": self.passes, "pass_bytes": self.bytes,
+                "passes": self.passes, "pass_bytes": self.bytes, "counters": self.counters,
                 "error": self.error.to_json() if self.error else None}
 
 
@@ -292,6 +296,7 @@ def _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, refere
                         meshes[key] = build_scene_meshes(scene, lookup, sun_path_rotation=spr)
                     case = _measure(pipe, scene, meshes[key], profile, frames, warmup)
                     case.bytes = pass_bytes(pipe)
+                    case.counters = frame_counters(pipe, shadow_coverage=True)
                     result.cases.append(case)
                     if result.copy_gbps is None:
                         result.copy_gbps = copy_bandwidth(gl, tuple(size), timing_method_for(gl)

@@ -118,6 +118,8 @@ class RenderResult:
         cull_stats: Terrain culling statistics (``DebugOptions.regions``).
         dumps: ``(image count, contact sheet)`` of every target dump written.
         inputs: The programs' unmodelled inputs (``DebugOptions.inputs``; only programs with any).
+        counters: What the last frame ran, skipped, drew, culled and allocated, with the shadow
+            map's coverage (``enigma_runtime.counters.frame_counters``; with ``DebugOptions.timings``).
     """
 
     image: np.ndarray | None = None
@@ -130,6 +132,7 @@ class RenderResult:
     error_diagnostics: list[Diagnostic] = field(default_factory=list)
     program_failed: bool = False
     nonfinite: NonFinite | None = None
+    counters: dict | None = None
     timings: Table | None = None
     cull_stats: CullStats | None = None
     dumps: list[tuple[int, Path]] = field(default_factory=list)
@@ -211,7 +214,7 @@ def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int,
                  options: DebugOptions = DebugOptions(), fullscreen: str = "auto") -> RenderResult:
     """Render ``scene`` with a fresh pipeline of the built ``manifest`` (at ``root``) on ``ctx``."""
     # reason: enigma_runtime.pipeline and .debug load moderngl; commands that never render must not.
-    from enigma_runtime import debug, pipeline
+    from enigma_runtime import counters, debug, pipeline
 
     result = RenderResult(scene=scene, size=tuple(size))
     diags = result.diagnostics
@@ -229,6 +232,7 @@ def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int,
                                     last_frame_observers=dumpers)
         if options.timings:
             result.timings = debug.timings_table(pipe, pipe.last_timings or {}, options.frames)
+            result.counters = counters.frame_counters(pipe, shadow_coverage=True)
         if options.regions:
             image = debug.region_overlay(pipe, image)
             result.cull_stats = pipe.cull_stats()

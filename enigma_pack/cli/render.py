@@ -35,11 +35,28 @@ def input_lines(programs) -> list[str]:
     return lines
 
 
+def counter_lines(counters: dict | None) -> list[str]:
+    """What the frame ran and allocated, in a few lines (``render --timings``)."""
+    if not counters:
+        return []
+    lines = [f"passes: {counters['passes_run']} run, {len(counters['passes_skipped'])} skipped; "
+             f"{counters['draws']} draws; terrain regions: {counters['regions_drawn']} drawn, "
+             f"{counters['regions_culled']} culled; clears skipped: {counters['clears_skipped']}",
+             f"targets: {counters['targets_allocated']} allocated, {counters['target_bytes'] / 2**20:.1f} MiB"]
+    coverage = counters.get("shadow_texels_covered")
+    if coverage is not None:
+        lines[-1] += f"; shadow map texels covered: {100 * coverage:.1f}%"
+    lines.extend(f"  skipped {pid}: {why}" for pid, why in counters["passes_skipped"].items())
+    return lines
+
+
 def show_debug(result: RenderResult, debug: DebugOptions) -> None:
     """Print what the debugging options found: the timings table, culling statistics, dumps, inputs."""
     out = console.stdout()
     if result.timings is not None:
         out.print(result.timings)
+    for line in counter_lines(result.counters):
+        out.print(line, markup=False, highlight=False)
     if result.cull_stats is not None:
         stats = result.cull_stats
         out.print(f"regions: {stats.visible} visible, {stats.culled} culled of {stats.total}"

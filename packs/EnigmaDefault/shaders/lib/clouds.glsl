@@ -107,7 +107,7 @@ float cloudShadow(vec3 world, vec3 lightDir) {
 // distance to the cloud matter in blocks (CLOUD_MAX_DISTANCE where there is none).
 vec3 applyClouds(vec3 background, vec3 dir, float noise, float maxDistance, out vec2 depthInfo) {
     depthInfo = vec2(1.0, CLOUD_MAX_DISTANCE);
-    vec3 eye = cameraPosition;
+    vec3 eye = wrappedCameraPosition();
     float base = cloudHeight;
     float top = cloudHeight + CLOUD_THICKNESS;
     if (abs(dir.y) < 1e-4) {

@@ -3,6 +3,7 @@
 
 #include "/include/core.glsl"
 #include "/include/settings.glsl"
+#include "/lib/common.glsl"
 #include "/lib/water.glsl"
 
 // Water layer thickness (blocks) at which refraction reaches full strength; shallower water bends
@@ -26,7 +27,7 @@ vec2 refractionUv(sampler2D waterTex, sampler2D surfaceDepth, sampler2D opaqueDe
     }
     float surface = texture(surfaceDepth, uv).r;
     vec3 viewPos = enigmaScreenToView(vec3(uv, surface));
-    vec3 worldPos = enigmaPlayerToWorld(enigmaViewToPlayer(viewPos));
+    vec3 worldPos = patternWorldPosition(enigmaViewToPlayer(viewPos));
     float dist = length(viewPos);
     // Noise that lives on the water (world xz, animated), not on the screen, so the warp moves with
     // the surface as the camera turns. Scaled by the projection's focal length (narrow FOV magnifies

@@ -72,7 +72,7 @@ vec3 volumetricLight(vec3 playerEnd, float dither, bool underwater) {
             // Outside the map: open air, but nothing to colour it under water.
             float air = 1.0;
 #ifdef VOLUMETRIC_CLOUDS
-            air = cloudShadow(cameraPosition + p, lightDir);
+            air = cloudShadow(patternWorldPosition(p), lightDir);
 #endif
             lit += underwater ? vec3(0.0) : vec3(air);
             continue;
@@ -92,7 +92,7 @@ vec3 volumetricLight(vec3 playerEnd, float dither, bool underwater) {
         // Clouds between this sample and the light: shafts through the gaps, not through bodies.
         // (Only a sample some light reaches needs the lookup.)
         if (opaque > 0.0) {
-            float cloud = cloudShadow(cameraPosition + p, lightDir);
+            float cloud = cloudShadow(patternWorldPosition(p), lightDir);
             open *= cloud;
             through *= cloud;
         }

@@ -42,7 +42,7 @@ void main() {
     vec2 cloudDepth = texelFetch(colortex7, ivec2(gl_FragCoord.xy), 0).rg;
     cloudClear = cloudDepth.r;
     vec3 sunWorld = enigmaSafeNormalize(mat3(gbufferModelViewInverse) * sunDirection());
-    sunClear = cloudShadow(cameraPosition, sunWorld);
+    sunClear = cloudShadow(wrappedCameraPosition(), sunWorld);
 #endif
 
     vec3 shafts = volumetricLight(playerEnd, interleavedGradientNoise(gl_FragCoord.xy), underwater);

@@ -87,7 +87,7 @@ void main() {
         return;
     }
 
-    vec3 worldPos = enigmaPlayerToWorld(playerPos);
+    vec3 worldPos = patternWorldPosition(playerPos);
     float t = frameTimeCounter;
     bool top = worldNormal.y > 0.5;
     bool under = worldNormal.y < -0.5;

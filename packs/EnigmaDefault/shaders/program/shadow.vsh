@@ -19,6 +19,6 @@ void main() {
     texCoord = enigmaTexCoord();
     tint = vaColor;
     // Scene meshes are in player space, so the model position plus the camera is the world.
-    worldPos = enigmaModelPosition() + cameraPosition;
+    worldPos = patternWorldPosition(enigmaModelPosition());
     material = materialId(mc_Entity.x);
 }
