@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from enigma_pack.app.bench import ImageError, _ticks, image_error
+from enigma_pack.app.bench import ImageError, image_error
+from enigma_pack.app.bench_plot import _ticks
 from enigma_pack.cli import main
 
 # -- the metric ----------------------------------------------------------------------------------
@@ -111,10 +112,11 @@ def test_bench_measures_every_profile_and_compares_with_the_reference(two_profil
         assert c["scene"] == "default"
         assert "composite" in c["passes"] and all(v >= 0 for v in c["passes"].values())
         assert c["frame_ms"] == pytest.approx(sum(c["passes"].values()))
-    assert cases["SLOW"]["error"] == {"mean": 0.0, "share": 0.0, "psnr": None}
+    assert cases["SLOW"]["error"] == {"mean": 0.0, "share": 0.0, "psnr": None, "flip": 0.0}
     # 191 - 128 on every channel of every pixel.
     assert cases["FAST"]["error"]["mean"] == pytest.approx(63.0, abs=1.0)
     assert cases["FAST"]["error"]["share"] == 1.0
+    assert 0.05 < cases["FAST"]["error"]["flip"] < 1.0  # grey 128 against 191: clearly visible
     assert [p["profile"] for p in data["profiles"]] == sorted(("FAST", "SLOW"), key=lambda p: cases[p]["frame_ms"])
     # The renders themselves, and the pictures.
     fast = np.asarray(Image.open(images / "FAST" / "default.png"))
@@ -125,7 +127,9 @@ def test_bench_measures_every_profile_and_compares_with_the_reference(two_profil
     assert sheet.size == contact_sheet_size(2, 1, (32, 18))  # the runtime's sheet: profiles × scenes
     chart = np.asarray(Image.open(plot).convert("RGB"))
     assert chart.shape == (440, 720, 3)
-    assert (chart.sum(axis=2) < 200).mean() > 0.005  # axes, labels and points were drawn
+    assert (chart.sum(axis=2) < 200).mean() > 0.002  # axes and labels were drawn
+    red = (chart[..., 0] > 150) & (chart[..., 1] < 90) & (chart[..., 2] < 90)
+    assert red.mean() > 0.0005  # the Pareto front (both profiles are on it here)
 
 
 @pytest.mark.gl

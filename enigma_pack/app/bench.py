@@ -1,15 +1,22 @@
-"""A pack, its quality profiles and a scene set turned into per-pass GPU times and a speed/accuracy table.
+"""A pack, its quality profiles (or variants of one) and a scene set turned into per-pass GPU times
+and a speed/accuracy table.
 
-`enigma-pack bench` measures the trade a pack's profiles offer: what each costs per pass and per
-frame, and how far its image lands from a reference (by default the costliest profile, the closest
-the pack gets to its own ground truth). Every profile is built once, every scene rendered with
-per-pass timings (GL timer queries on a GPU; finish-and-wall-time on a CPU rasteriser), and the final
-images compared with the reference profile's, scene by scene.
+`enigma-pack bench` measures the trade a pack offers: what each variant costs per pass and per
+frame, and how far its image lands from a reference. The variants
+(:mod:`enigma_pack.app.bench_variants`) are the pack's profiles, one option swept over its values
+(``--sweep``) or effects turned off one at a time (``--ablate``); the reference is a measured
+variant (by default the costliest) or the *converged* reference — the profile asking for the most
+samples with every sample count at its maximum, supersampled and, when the image moves from frame
+to frame, accumulated — so that every profile, the costliest included, gets a true error. Every
+variant is built once, every scene rendered with per-pass timings (GL timer queries on a GPU;
+finish-and-wall-time on a CPU rasteriser), and the final images compared with the reference's,
+scene by scene.
 
-The error metric is the golden images' (:mod:`enigma_pack.app.imagediff`): per pixel the largest
-|ΔRGB| over the channels, in 0..255; a case reports its mean, the share of pixels off by more than 24,
+The error metrics: LDR-FLIP's perceived difference (:mod:`enigma_pack.app.flip`, mean over the
+image, 0..1) and the golden images' metric (:mod:`enigma_pack.app.imagediff`): per pixel the
+largest |ΔRGB| over the channels, in 0..255, its mean, the share of pixels off by more than 24,
 and the PSNR of the RGB image. :func:`bench_pack` is the service the command calls; nothing here
-prints or ends the process.
+prints or ends the process; :mod:`enigma_pack.app.bench_plot` draws the pictures.
 """
 
 from __future__ import annotations
@@ -27,18 +34,28 @@ from pathlib import Path
 import numpy as np
 from enigma_runtime.capture import write_png
 from enigma_runtime.context import ContextError, create_context
-from enigma_runtime.debug import contact_sheet as runtime_contact_sheet
 from enigma_runtime.counters import frame_counters
 from enigma_runtime.floors import copy_bandwidth, pass_bytes
 from enigma_runtime.mesh import build_scene_meshes
 from enigma_runtime.pipeline import Pipeline, PipelineError, material_lookup
 from enigma_runtime.timing import pass_key, timing_method_for
-from PIL import Image, ImageDraw, ImageFont
 
 from ..build import build_pack
 from ..core.diagnostics import Diagnostics, Span
 from ..core.manifest import load
 from ..resolve.selection import Selection
+from .bench_plot import contact_sheet, sweep_plot, tradeoff_plot
+from .bench_variants import (
+    Variant,
+    ablation_variants,
+    converged_variant,
+    knee,
+    pareto_front,
+    profile_variants,
+    sample_options,
+    sweep_variants,
+)
+from .flip import flip_heat_map, flip_map, flip_mean
 from .imagediff import PIXEL_TOL, Tolerance, compare, psnr
 from .render import DEFAULT_SIZE, NO_GL_HELP, error_diagnostics, load_scene, presented
 
@@ -55,14 +72,17 @@ class ImageError:
         mean: Mean over pixels of the largest per-channel |ΔRGB| (0..255).
         share: Share of pixels whose largest |ΔRGB| exceeds :data:`PIXEL_TOL`.
         psnr: Peak signal-to-noise ratio of the RGB image in dB (``inf`` when identical).
+        flip: Mean LDR-FLIP error in 0..1 (:mod:`enigma_pack.app.flip`; perceived difference).
     """
 
     mean: float
     share: float
     psnr: float
+    flip: float = 0.0
 
     def to_json(self) -> dict:
-        return {"mean": self.mean, "share": self.share, "psnr": None if math.isinf(self.psnr) else self.psnr}
+        return {"mean": self.mean, "share": self.share, "psnr": None if math.isinf(self.psnr) else self.psnr,
+                "flip": self.flip}
 
 
 def image_error(image: np.ndarray, reference: np.ndarray) -> ImageError:
@@ -71,7 +91,7 @@ def image_error(image: np.ndarray, reference: np.ndarray) -> ImageError:
     if image[..., :3].shape != reference[..., :3].shape:
         raise ValueError(f"image sizes differ: {image.shape} vs {reference.shape}")
     c = compare(reference, image, Tolerance(pixel=PIXEL_TOL))
-    return ImageError(c.mean, c.share, psnr(image, reference))
+    return ImageError(c.mean, c.share, psnr(image, reference), flip_mean(reference, image) if c.max else 0.0)
 
 
 @dataclass(slots=True)
@@ -133,6 +153,9 @@ class BenchResult:
         pass_kinds: Pass key -> kind (``geometry``, ``fullscreen``, …) over every profile.
         copy_gbps: Whole-texture copy bandwidth measured in the same run (GB/s read plus
             written; ``enigma_runtime.floors.copy_bandwidth``), the floors' yardstick.
+        variants: Label -> the :class:`~enigma_pack.app.bench_variants.Variant` measured.
+        reference_made: How the reference was made, in words.
+        kind: ``profiles``, ``sweep`` or ``ablation`` (what the variants are).
     """
 
     pack: str
@@ -148,6 +171,9 @@ class BenchResult:
     pass_kinds: dict[str, str] = field(default_factory=dict)
     failed: list[str | None] = field(default_factory=list)
     copy_gbps: float | None = None
+    variants: dict[str, Variant] = field(default_factory=dict)
+    reference_made: str = ""
+    kind: str = "profiles"
 
     def case(self, profile: str | None, scene: str) -> BenchCase:
         return next(c for c in self.cases if c.profile == profile and c.scene == scene)
@@ -164,9 +190,27 @@ class BenchResult:
         return (statistics.fmean(e.mean for e in errors), max(e.mean for e in errors),
                 statistics.fmean(e.share for e in errors), min(e.psnr for e in errors))
 
+    def profile_flip(self, profile: str | None) -> float:
+        """Mean FLIP over the scenes of a profile (0 when nothing was compared)."""
+        errors = [c.error.flip for c in self.cases if c.profile == profile and c.error is not None]
+        return statistics.fmean(errors) if errors else 0.0
+
     def by_cost(self) -> list[str | None]:
-        """Profiles from the cheapest to the costliest (mean frame time)."""
+        """Measured variants (the converged reference apart) from the cheapest to the costliest."""
         return sorted(self.profiles, key=self.profile_ms)
+
+    def front(self) -> list[str | None]:
+        """The Pareto front of (frame ms, mean FLIP) over :meth:`by_cost`, fastest first."""
+        order = self.by_cost()
+        points = [(self.profile_ms(p), self.profile_flip(p)) for p in order]
+        return [order[i] for i in pareto_front(points)]
+
+    def knee(self) -> str | None:
+        """The front's knee (:func:`~enigma_pack.app.bench_variants.knee`), None for fewer than three."""
+        order = self.by_cost()
+        points = [(self.profile_ms(p), self.profile_flip(p)) for p in order]
+        k = knee(points, pareto_front(points))
+        return order[k] if k is not None else None
 
     def pass_order(self) -> list[str]:
         """Every pass key seen, in the order passes run (first profile that has it decides)."""
@@ -202,11 +246,16 @@ class BenchResult:
             "frames": self.frames,
             "warmup": self.warmup,
             "reference": self.reference,
+            "reference_made": self.reference_made,
+            "kind": self.kind,
             "failed": [profile_label(p) for p in self.failed],
-            "metric": f"per pixel max |ΔRGB| (0..255): mean, share > {PIXEL_TOL}, PSNR over RGB",
+            "metric": (f"per pixel max |ΔRGB| (0..255): mean, share > {PIXEL_TOL}, PSNR over RGB; "
+                       "FLIP: mean LDR-FLIP (0..1) at 67 pixels per degree"),
             "profiles": [
                 {"profile": p, "frame_ms": self.profile_ms(p), "mean_error": self.profile_error(p)[0],
-                 "worst_error": self.profile_error(p)[1]}
+                 "worst_error": self.profile_error(p)[1], "flip": self.profile_flip(p),
+                 "defines": dict(self.variants[p].defines) if p in self.variants else {},
+                 "pareto": p in self.front(), "knee": p == self.knee()}
                 for p in self.by_cost()
             ],
             "cases": [c.to_json() for c in self.cases],
@@ -217,109 +266,226 @@ def profile_label(profile: str | None) -> str:
     return profile if profile is not None else "default"
 
 
-def run_bench(pack: Path, profiles: list[str | None], scenes: list, size: tuple[int, int], diags, *,
+def run_bench(pack: Path, profiles: list, scenes: list, size: tuple[int, int], diags, *,
               frames: int = 3, warmup: int = 1, method: str = "auto", reference: str | None = None,
               defines: dict | None = None, sub_bundle: str | None = None, fullscreen: str = "auto",
-              clear: str = "auto", on_case: Callable[[str | None, str], None] | None = None,
+              clear: str = "auto", supersample: int = 2, accumulate: int | None = None, kind: str = "profiles",
+              on_case: Callable[[str | None, str], None] | None = None,
               on_error: Callable[[str | None, Exception], None] | None = None) -> BenchResult | None:
-    """Build every profile of ``pack`` and render every scene with per-pass timings.
+    """Build every variant of ``pack`` and render every scene with per-pass timings.
 
     Args:
         pack: Pack folder or zip.
-        profiles: Profiles to measure (None = the default selection).
+        profiles: Profiles to measure (names; None = the default selection) or
+            :class:`~enigma_pack.app.bench_variants.Variant` records (sweeps, ablations).
         scenes: Loaded scenes (``enigma_runtime.scene.Scene``).
         size: Frame size.
         diags: Collects build and runtime diagnostics.
         frames: Measured frames per case; the pass times are their medians.
         warmup: Untimed frames first (compilation and first-use allocation).
         method: ``auto``, ``query`` or ``sync`` (``Pipeline.timing_method``).
-        reference: The profile images are compared with; default the costliest measured.
-        defines: Options set on top of every profile.
+        reference: The variant images are compared with; default the costliest measured;
+            ``converged`` builds the converged reference from the costliest
+            (:func:`~enigma_pack.app.bench_variants.converged_variant`).
+        defines: Options set on top of every variant.
         sub_bundle: Sub-bundle to build.
         fullscreen: How eligible fullscreen passes run (``auto``, ``fragment``, ``compute``).
         clear: How per-frame clears are issued (``auto``, ``framebuffer``, ``teximage``, ``compute``).
-        on_case: Called after each (profile, scene) case, for progress.
-        on_error: Called with (profile, PipelineError) for a profile whose programs do not compile
-            or link here; the profile is then left out (``result.failed``) and the run goes on.
+        supersample: The converged reference's supersampling factor per axis.
+        accumulate: Frames the converged reference averages; None: 8 when the pack's image moves
+            from one frame to the next, else 1.
+        kind: What the variants are (``profiles``, ``sweep``, ``ablation``), for the output.
+        on_case: Called after each (variant, scene) case, for progress.
+        on_error: Called with (variant, PipelineError) for a variant whose programs do not compile
+            or link here; the variant is then left out (``result.failed``) and the run goes on.
             Without it the error is raised.
 
     Returns:
-        The result, or None when a profile failed to build (the errors are in ``diags``).
+        The result, or None when a variant failed to build (the errors are in ``diags``).
 
     Raises:
         enigma_runtime.context.ContextError: No OpenGL context.
         enigma_runtime.pipeline.PipelineError: A pass failed on the driver.
     """
+    variants = [v if isinstance(v, Variant) else profile_variants([v])[0] for v in profiles]
     gl = create_context()
     try:
-        return _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, reference, defines,
-                    sub_bundle, fullscreen, clear, on_case, on_error)
+        run = _Run(gl, pack, scenes, tuple(size), diags, frames, warmup, method, dict(defines or {}), sub_bundle,
+                   fullscreen, clear, on_case, on_error)
+        return run.measure(variants, reference, supersample, accumulate, kind)
     finally:
         gl.release()
 
 
-def _run(gl, pack, profiles, scenes, size, diags, frames, warmup, method, reference, defines, sub_bundle,
-         fullscreen, clear, on_case, on_error):
-    result = BenchResult(str(pack), str(gl.info.get("GL_RENDERER", "?")), method, tuple(size), frames, warmup,
-                         list(profiles), [s.name for s in scenes])
-    meshes: dict = {}
-    with tempfile.TemporaryDirectory(prefix="enigma-bench-") as tmp:
-        for i, profile in enumerate(profiles):
-            out = Path(tmp) / f"p{i}"
-            built = build_pack(pack, out, Selection(profile=profile, defines=dict(defines or {}), sub_bundle=sub_bundle))
-            diags.extend(built.diagnostics)
-            if not built.ok:
-                return None
-            manifest = load(out)
-            try:
-                pipe = Pipeline.from_manifest(manifest, out, gl, tuple(size), diagnostics=diags, fullscreen=fullscreen,
-                                              clear=clear)
-            except PipelineError as exc:
-                # One profile that does not run on this driver must not hide the others' numbers.
-                if on_error is None:
-                    raise
-                on_error(profile, exc)
-                result.failed.append(profile)
-                for scene in scenes:
-                    if on_case is not None:
-                        on_case(profile, scene.name)
-                continue
-            pipe.timing_method = method
-            try:
-                for index, spec in enumerate(pipe.passes):
-                    result.pass_kinds.setdefault(pass_key(pipe.passes, index), str(spec.get("kind", "")))
-                lookup = material_lookup(manifest["materials"])
-                spr = float(manifest["settings"].get("sunPathRotation", 0.0) or 0.0)
-                for scene in scenes:
-                    key = (scene.name, spr, json.dumps(manifest["materials"], sort_keys=True))
-                    if key not in meshes:
-                        meshes[key] = build_scene_meshes(scene, lookup, sun_path_rotation=spr)
-                    case = _measure(pipe, scene, meshes[key], profile, frames, warmup)
-                    case.bytes = pass_bytes(pipe)
-                    case.counters = frame_counters(pipe, shadow_coverage=True)
-                    result.cases.append(case)
-                    if result.copy_gbps is None:
-                        result.copy_gbps = copy_bandwidth(gl, tuple(size), timing_method_for(gl)
-                                                          if method == "auto" else method)
-                    if result.method == "auto":
-                        # What `auto` measured with: the pipeline chose it for this context.
-                        result.method = timing_method_for(gl)
-                    if on_case is not None:
-                        on_case(profile, scene.name)
-            finally:
-                pipe.release()
-    result.profiles = [p for p in result.profiles if p not in result.failed]
-    if not result.profiles:
+class _Run:
+    """One bench run on one context: builds, pipelines, meshes and the cases measured."""
+
+    def __init__(self, gl, pack, scenes, size, diags, frames, warmup, method, defines, sub_bundle, fullscreen,
+                 clear, on_case, on_error) -> None:
+        self.gl, self.pack, self.scenes, self.size, self.diags = gl, pack, scenes, size, diags
+        self.frames, self.warmup, self.method, self.defines = frames, warmup, method, defines
+        self.sub_bundle, self.fullscreen, self.clear = sub_bundle, fullscreen, clear
+        self.on_case, self.on_error = on_case, on_error
+        self.meshes: dict = {}
+        self.options: dict[str, dict] = {}  # variant label -> the manifest's options record
+
+    def measure(self, variants: list[Variant], reference, supersample, accumulate, kind) -> BenchResult | None:
+        gl = self.gl
+        result = BenchResult(str(self.pack), str(gl.info.get("GL_RENDERER", "?")), self.method, self.size,
+                             self.frames, self.warmup, [v.label for v in variants], [s.name for s in self.scenes],
+                             kind=kind)
+        with tempfile.TemporaryDirectory(prefix="enigma-bench-") as tmp:
+            self.tmp = Path(tmp)
+            for v in variants:
+                result.variants[v.label] = v
+                if not self._variant(v, result):
+                    return None
+            result.profiles = [p for p in result.profiles if p not in result.failed]
+            if not result.profiles:
+                return result
+            if reference in result.failed:
+                reference = None
+            costliest = max(result.profiles, key=result.profile_ms)
+            if reference == "converged":
+                # The base is the variant that asks for the most samples (every sample option as a
+                # share of its largest value), so frame-time noise cannot pick a cheaper profile.
+                costliest = max(result.profiles, key=lambda p: (self._sample_share(p), result.profile_ms(p)))
+                base = result.variants[costliest]
+                frames = accumulate if accumulate is not None else (8 if self._moves(base) else 1)
+                ref = converged_variant(base.profile, self.options.get(costliest, {}), supersample, frames)
+                ref = Variant(ref.label, ref.profile, tuple(sorted({**dict(base.defines), **dict(ref.defines)}.items())),
+                              ref.supersample, ref.accumulate, "reference")
+                result.variants[ref.label] = ref
+                if not self._variant(ref, result) or ref.label in result.failed:
+                    return None
+                result.reference = ref.label
+                result.reference_made = f"converged: {ref.describe()} (from {costliest}, the most samples)"
+            else:
+                result.reference = reference if reference is not None else costliest
+                result.reference_made = (f"the profile {result.reference}" if reference is not None
+                                         else f"the costliest measured, {result.reference}")
+        for case in result.cases:
+            case.error = image_error(case.image, result.case(result.reference, case.scene).image)
         return result
-    if reference in result.failed:
-        reference = None
-    result.reference = reference if reference is not None else max(result.profiles, key=result.profile_ms)
-    for case in result.cases:
-        case.error = image_error(case.image, result.case(result.reference, case.scene).image)
-    return result
+
+    def _sample_share(self, label: str) -> float:
+        """How much of the sample-count options' largest values a built variant asks for (0..n)."""
+        options = self.options.get(label, {})
+        values = options.get("values") or {}
+        total = 0.0
+        for name, top in sample_options(options).items():
+            try:
+                total += float(values.get(name, 0)) / float(top) if float(top) else 0.0
+            except (TypeError, ValueError):
+                continue
+        return total
+
+    def _build(self, v: Variant):
+        out = self.tmp / f"v{len(self.options)}"
+        selection = Selection(profile=v.profile, defines={**self.defines, **dict(v.defines)}, sub_bundle=self.sub_bundle)
+        built = build_pack(self.pack, out, selection)
+        self.diags.extend(built.diagnostics)
+        if not built.ok:
+            return None
+        manifest = load(out)
+        self.options[v.label] = manifest.get("options") or {}
+        return manifest, out
+
+    def _pipeline(self, v: Variant, manifest: dict, out: Path):
+        size = (self.size[0] * v.supersample, self.size[1] * v.supersample)
+        pipe = Pipeline.from_manifest(manifest, out, self.gl, size, diagnostics=self.diags,
+                                      fullscreen=self.fullscreen, clear=self.clear)
+        pipe.timing_method = self.method
+        return pipe
+
+    def _scene_meshes(self, manifest: dict, scene):
+        lookup = material_lookup(manifest["materials"])
+        spr = float(manifest["settings"].get("sunPathRotation", 0.0) or 0.0)
+        key = (scene.name, spr, json.dumps(manifest["materials"], sort_keys=True))
+        if key not in self.meshes:
+            self.meshes[key] = build_scene_meshes(scene, lookup, sun_path_rotation=spr)
+        return self.meshes[key]
+
+    def _variant(self, v: Variant, result: BenchResult) -> bool:
+        """Measure one variant on every scene; False after build errors."""
+        built = self._build(v)
+        if built is None:
+            return False
+        manifest, out = built
+        try:
+            pipe = self._pipeline(v, manifest, out)
+        except PipelineError as exc:
+            # One variant that does not run on this driver must not hide the others' numbers.
+            if self.on_error is None:
+                raise
+            self.on_error(v.label, exc)
+            result.failed.append(v.label)
+            for scene in self.scenes:
+                if self.on_case is not None:
+                    self.on_case(v.label, scene.name)
+            return True
+        try:
+            for index, spec in enumerate(pipe.passes):
+                result.pass_kinds.setdefault(pass_key(pipe.passes, index), str(spec.get("kind", "")))
+            for scene in self.scenes:
+                case = _measure(pipe, scene, self._scene_meshes(manifest, scene), v, self.frames, self.warmup)
+                case.bytes = pass_bytes(pipe)
+                case.counters = frame_counters(pipe, shadow_coverage=True)
+                result.cases.append(case)
+                if result.copy_gbps is None:
+                    result.copy_gbps = copy_bandwidth(self.gl, self.size, timing_method_for(self.gl)
+                                                      if self.method == "auto" else self.method)
+                if result.method == "auto":
+                    # What `auto` measured with: the pipeline chose it for this context.
+                    result.method = timing_method_for(self.gl)
+                if self.on_case is not None:
+                    self.on_case(v.label, scene.name)
+        finally:
+            pipe.release()
+        return True
+
+    def _moves(self, v: Variant) -> bool:
+        """Whether the variant's image changes from one frame to the next (temporal noise) on the
+        first scene, after its warm-up."""
+        built = self._build(Variant("probe", v.profile, v.defines))
+        if built is None:
+            return False
+        manifest, out = built
+        pipe = self._pipeline(Variant("probe"), manifest, out)
+        try:
+            scene = self.scenes[0]
+            meshes = self._scene_meshes(manifest, scene)
+            for _ in range(max(1, self.warmup)):
+                pipe.render(scene, meshes=meshes, read="none")
+            a = pipe.render(scene, meshes=meshes)
+            b = pipe.render(scene, meshes=meshes)
+            return not np.array_equal(a, b)
+        finally:
+            pipe.release()
 
 
-def _measure(pipe, scene, meshes, profile, frames: int, warmup: int) -> BenchCase:
+def _linear(image: np.ndarray) -> np.ndarray:
+    c = image[..., :3].astype(np.float64) / 255.0
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def _srgb(linear: np.ndarray, alpha: np.ndarray) -> np.ndarray:
+    c = np.clip(linear, 0.0, 1.0)
+    c = np.where(c <= 0.0031308, c * 12.92, 1.055 * c ** (1 / 2.4) - 0.055)
+    rgb = np.clip(np.round(c * 255.0), 0, 255).astype(np.uint8)
+    return np.concatenate([rgb, alpha[..., None]], axis=-1)
+
+
+def downsample(image: np.ndarray, factor: int) -> np.ndarray:
+    """An ``(H·f, W·f, 4)`` uint8 image box-filtered to ``(H, W, 4)`` in linear light (alpha kept opaque)."""
+    if factor <= 1:
+        return image
+    h, w = image.shape[0] // factor, image.shape[1] // factor
+    lin = _linear(image[: h * factor, : w * factor]).reshape(h, factor, w, factor, 3).mean(axis=(1, 3))
+    return _srgb(lin, np.full((h, w), 255, np.uint8))
+
+
+def _measure(pipe, scene, meshes, variant: Variant, frames: int, warmup: int) -> BenchCase:
     for _ in range(warmup):
         pipe.render(scene, meshes=meshes, read="none")
     samples: dict[str, list[float]] = {}
@@ -331,102 +497,14 @@ def _measure(pipe, scene, meshes, profile, frames: int, warmup: int) -> BenchCas
         walls.append((time.perf_counter() - start) * 1e3)
         for key, ms in (pipe.last_timings or {}).items():
             samples.setdefault(key, []).append(ms)
-    image = pipe.read_output()
+    image = presented(pipe.read_output())
+    if variant.accumulate > 1:
+        total = _linear(image)
+        for _ in range(variant.accumulate - 1):
+            total += _linear(presented(pipe.render(scene, meshes=meshes)))
+        image = _srgb(total / variant.accumulate, np.full(image.shape[:2], 255, np.uint8))
     passes = {key: statistics.median(v) for key, v in samples.items()}
-    return BenchCase(profile, scene.name, passes, statistics.median(walls), presented(image))
-
-
-# -- pictures ------------------------------------------------------------------------------------
-
-_PALETTE = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75),
-            (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207), (0, 0, 128), (128, 128, 0)]
-
-
-def tradeoff_plot(result: BenchResult, path: Path, size: tuple[int, int] = (720, 440)) -> Path:
-    """Draw frame time (x) against error vs the reference (y): one faint line per scene through
-    the profiles in cost order, and the mean over scenes as labelled points. Written as a PNG."""
-    w, h = size
-    left, right, top, bottom = 70, 30, 40, 60
-    img = Image.new("RGB", size, (255, 255, 255))
-    draw = ImageDraw.Draw(img)
-    font = ImageFont.load_default()
-    order = result.by_cost()
-    max_ms = max(result.profile_ms(p) for p in order) or 1.0
-    max_ms = max([max_ms] + [c.frame_ms for c in result.cases])
-    max_err = max([1.0] + [c.error.mean for c in result.cases if c.error is not None])
-
-    def xy(ms: float, err: float) -> tuple[float, float]:
-        return (left + (w - left - right) * ms / (max_ms * 1.08),
-                h - bottom - (h - top - bottom) * err / (max_err * 1.12))
-
-    # Axes with ticks at round numbers.
-    draw.line([(left, top), (left, h - bottom), (w - right, h - bottom)], fill=(0, 0, 0), width=1)
-    for value in _ticks(max_ms * 1.08):
-        x, _ = xy(value, 0)
-        draw.line([(x, h - bottom), (x, h - bottom + 4)], fill=(0, 0, 0))
-        draw.text((x - 10, h - bottom + 7), f"{value:g}", fill=(0, 0, 0), font=font)
-    for value in _ticks(max_err * 1.12):
-        _, y = xy(0, value)
-        draw.line([(left - 4, y), (left, y)], fill=(0, 0, 0))
-        draw.line([(left + 1, y), (w - right, y)], fill=(235, 235, 235))
-        draw.text((left - 40, y - 6), f"{value:g}", fill=(0, 0, 0), font=font)
-    draw.text((left + (w - left - right) // 2 - 90, h - 25), f"frame ms ({result.method}, {result.size[0]}x{result.size[1]})",
-              fill=(0, 0, 0), font=font)
-    draw.text((8, top - 28), f"mean |dRGB| vs {profile_label(result.reference)} (0..255)", fill=(0, 0, 0), font=font)
-    draw.text((w - right - 300, top - 28), f"{Path(result.pack).name} on {result.renderer[:34]}", fill=(90, 90, 90), font=font)
-    # One line per scene.
-    for i, scene in enumerate(result.scenes):
-        colour = _PALETTE[i % len(_PALETTE)]
-        faint = tuple(int(c + (255 - c) * 0.55) for c in colour)
-        pts = [xy(result.case(p, scene).frame_ms, result.case(p, scene).error.mean) for p in order]
-        if len(pts) > 1:
-            draw.line(pts, fill=faint, width=1)
-        for x, y in pts:
-            draw.ellipse([x - 2, y - 2, x + 2, y + 2], fill=faint)
-    # The mean over scenes, labelled.
-    means = [xy(result.profile_ms(p), result.profile_error(p)[0]) for p in order]
-    if len(means) > 1:
-        draw.line(means, fill=(0, 0, 0), width=2)
-    for p, (x, y) in zip(order, means):
-        draw.ellipse([x - 4, y - 4, x + 4, y + 4], fill=(0, 0, 0))
-        draw.text((x + 6, y - 14), profile_label(p), fill=(0, 0, 0), font=font)
-    # Legend of scenes.
-    for i, scene in enumerate(result.scenes[: len(_PALETTE)]):
-        colour = _PALETTE[i % len(_PALETTE)]
-        y = top + 4 + 12 * i
-        draw.line([(w - right - 190, y + 5), (w - right - 175, y + 5)], fill=colour, width=2)
-        draw.text((w - right - 170, y), scene[:28], fill=(60, 60, 60), font=font)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    img.save(path)
-    return path
-
-
-def _ticks(span: float) -> list[float]:
-    """About five round tick values from 0 to ``span``."""
-    if span <= 0:
-        return [0.0]
-    raw = span / 5
-    mag = 10 ** math.floor(math.log10(raw))
-    step = next(m * mag for m in (1, 2, 5, 10) if m * mag >= raw)
-    return [round(i * step, 10) for i in range(int(span / step) + 1)]
-
-
-
-
-def contact_sheet(result: BenchResult, path: Path) -> Path:
-    """Every case's image in a grid (the runtime's contact sheet): profiles (cheapest first) as rows,
-    scenes as columns, each labelled with its profile, frame ms, mean error and scene."""
-    w, _ = result.size
-    chars = max(4, w // 6)
-    images = []
-    for profile in result.by_cost():
-        head = f"{profile_label(profile)} {result.profile_ms(profile):.1f} ms |d| {result.profile_error(profile)[0]:.1f}"
-        for scene in result.scenes:
-            images.append((f"{head[:chars]}\n{scene[:chars]}", result.case(profile, scene).image[..., :3]))
-    sheet = runtime_contact_sheet(images, columns=len(result.scenes), cell=tuple(result.size))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    sheet.save(path)
-    return path
+    return BenchCase(variant.label, scene.name, passes, statistics.median(walls), downsample(image, variant.supersample))
 
 
 # -- the service ---------------------------------------------------------------------------------
@@ -475,17 +553,25 @@ def pack_profiles(pack: Path, diags: Diagnostics) -> list[str | None] | None:
 def bench_pack(pack: Path, scene_specs: tuple[str | None, ...] = (None,), profiles: tuple[str, ...] = (),
                size: tuple[int, int] | None = None, *, frames: int = 3, warmup: int = 1, method: str = "auto",
                reference: str | None = None, defines: dict | None = None, fullscreen: str = "auto",
-               clear: str = "auto", on_case: Callable[[str | None, str], None] | None = None,
+               clear: str = "auto", sweep: tuple[str, list[str]] | None = None, ablate: tuple[str, ...] = (),
+               supersample: int = 2, accumulate: int | None = None,
+               on_case: Callable[[str | None, str], None] | None = None,
                on_start: Callable[[int], None] | None = None) -> BenchOutcome:
-    """Load the scenes, pick the profiles and measure them (:func:`run_bench`).
+    """Load the scenes, pick the variants and measure them (:func:`run_bench`).
 
     Args:
         pack: Pack folder or zip.
         scene_specs: Built-in scene names or scene files (None: the default scene).
-        profiles: Profiles to measure (none: every ``profile.*`` of the pack).
+        profiles: Profiles to measure (none: every ``profile.*`` of the pack); with ``sweep`` or
+            ``ablate``, at most one: the base the option is changed on (none: the default selection).
         size: Frame size (None: :data:`enigma_pack.app.render.DEFAULT_SIZE`).
-        frames, warmup, method, reference, defines, fullscreen, clear, on_case: As for :func:`run_bench`.
-        on_start: Called with the number of (profile, scene) cases once they are known.
+        sweep: ``(OPTION, values)``: the base with OPTION at each value
+            (:func:`~enigma_pack.app.bench_variants.sweep_variants`).
+        ablate: Effects (boolean options) turned off one at a time on the base; the base is then
+            the reference unless ``reference`` says otherwise.
+        frames, warmup, method, reference, defines, fullscreen, clear, supersample, accumulate, on_case:
+            As for :func:`run_bench`.
+        on_start: Called with the number of (variant, scene) cases once they are known.
     """
     diags = Diagnostics()
     scenes = []
@@ -499,18 +585,27 @@ def bench_pack(pack: Path, scene_specs: tuple[str | None, ...] = (None,), profil
         diags.emit("EP520", None, "Two scenes share the name `" + next(n for n in names if names.count(n) > 1) + "`",
                    help="Give each scene file its own `name:`")
         return BenchOutcome(None, diags, BenchFailure.AMBIGUOUS_SCENES)
-    chosen: list[str | None] = list(profiles)
-    if not chosen:
-        found = pack_profiles(pack, diags)
-        if found is None:
-            return BenchOutcome(None, diags, BenchFailure.PACK_ERRORS)
-        chosen = found
-    if reference is not None and reference not in chosen:
-        diags.emit("EP521", None, f"Reference profile `{reference}` is not among the measured profiles",
-                   help="Measure it too: add `--profile " + reference + "`")
+    kind = "sweep" if sweep else "ablation" if ablate else "profiles"
+    if kind == "profiles":
+        chosen_profiles: list[str | None] = list(profiles)
+        if not chosen_profiles:
+            found = pack_profiles(pack, diags)
+            if found is None:
+                return BenchOutcome(None, diags, BenchFailure.PACK_ERRORS)
+            chosen_profiles = found
+        chosen = profile_variants(chosen_profiles)
+    else:
+        base = profiles[0] if profiles else None
+        chosen = sweep_variants(base, *sweep) if sweep else ablation_variants(base, list(ablate))
+        if kind == "ablation" and reference is None:
+            reference = chosen[0].label
+    labels = [v.label for v in chosen]
+    if reference is not None and reference != "converged" and reference not in labels:
+        diags.emit("EP521", None, f"Reference `{reference}` is not among the measured variants ({', '.join(labels)})",
+                   help="Measure it too (`--profile " + reference + "`), or use `--reference converged`")
         return BenchOutcome(None, diags, BenchFailure.NO_REFERENCE)
     if on_start is not None:
-        on_start(len(chosen) * len(scenes))
+        on_start((len(chosen) + (reference == "converged")) * len(scenes))
 
     def failed(profile, exc) -> None:
         for d in error_diagnostics(exc):
@@ -519,7 +614,8 @@ def bench_pack(pack: Path, scene_specs: tuple[str | None, ...] = (None,), profil
     try:
         result = run_bench(pack, chosen, scenes, size or DEFAULT_SIZE, diags, frames=frames, warmup=warmup,
                            method=method, reference=reference, defines=defines, fullscreen=fullscreen,
-                           clear=clear, on_case=on_case, on_error=failed)
+                           clear=clear, supersample=supersample, accumulate=accumulate, kind=kind,
+                           on_case=on_case, on_error=failed)
     except ContextError as exc:
         diags.emit("EP430", None, str(exc), help=NO_GL_HELP)
         return BenchOutcome(None, diags, BenchFailure.NO_GL)
@@ -536,14 +632,20 @@ def bench_pack(pack: Path, scene_specs: tuple[str | None, ...] = (None,), profil
 
 def write_outputs(result: BenchResult, plot: Path, images_dir: Path | None, json_out: Path | None,
                   diags: Diagnostics) -> list[Path] | None:
-    """Write the trade-off plot, the renders with their contact sheet (``images_dir``) and the JSON;
-    the files written, or None after an EP522 diagnostic."""
+    """Write the trade-off plot (and, for a sweep, its curve beside it as ``<plot>.sweep.png``), the
+    renders with their FLIP error maps against the reference and the contact sheet (``images_dir``),
+    and the JSON; the files written, or None after an EP522 diagnostic."""
     written = []
     try:
         written.append(tradeoff_plot(result, plot))
+        if result.kind == "sweep":
+            written.append(sweep_plot(result, plot.with_name(plot.stem + ".sweep.png")))
         if images_dir is not None:
             for case in result.cases:
-                write_png(case.image, images_dir / profile_label(case.profile) / f"{case.scene}.png")
+                folder = images_dir / profile_label(case.profile)
+                write_png(case.image, folder / f"{case.scene}.png")
+                reference = result.case(result.reference, case.scene).image
+                write_png(flip_heat_map(flip_map(reference, case.image)), folder / f"{case.scene}.flip.png")
             written.append(contact_sheet(result, images_dir / "sheet.png"))
         if json_out is not None:
             json_out.parent.mkdir(parents=True, exist_ok=True)

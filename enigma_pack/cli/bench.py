@@ -12,8 +12,18 @@ from rich.table import Table
 
 from .. import console
 from ..app.bench import PIXEL_TOL, BenchFailure, BenchResult, bench_pack, profile_label, write_outputs
+from ..app.bench_variants import parse_sweep
 from ..app.options import default_pack
-from .common import NO_CACHE_OPT, command, defines_option, fail, output_format, progress_bar, report, size_option
+from .common import (
+    NO_CACHE_OPT,
+    command,
+    defines_option,
+    fail,
+    output_format,
+    progress_bar,
+    report,
+    size_option,
+)
 
 __all__ = ["bench"]
 
@@ -34,7 +44,19 @@ _BEFORE_MEASURING = (BenchFailure.NO_SCENE, BenchFailure.AMBIGUOUS_SCENES, Bench
 @click.option("--warmup", type=click.IntRange(0, 100), default=1, show_default=True,
               help="Untimed frames first (with 0, drivers that compile shaders at first draw, like llvmpipe, "
                    "time the compilation too).")
-@click.option("--reference", metavar="NAME", help="Profile the images are compared with (default: the costliest).")
+@click.option("--reference", metavar="NAME|converged",
+              help="What the images are compared with: a measured profile, or `converged` (the costliest "
+                   "profile with every sample count at its maximum, supersampled, accumulated over frames when "
+                   "the image moves). Default: the costliest measured (the base with --ablate).")
+@click.option("--supersample", type=click.IntRange(1, 4), default=2, show_default=True,
+              help="Supersampling factor per axis of the converged reference.")
+@click.option("--accumulate", type=click.IntRange(1, 64), default=None,
+              help="Frames the converged reference averages (default: 8 when the image moves per frame, else 1).")
+@click.option("--sweep", "sweep", metavar="OPTION=V1,V2,…",
+              help="Measure one option at each value on the base profile (--profile, at most one) and draw its curve.")
+@click.option("--ablate", "ablate", multiple=True, metavar="OPTION",
+              help="Turn one effect (a boolean option) off on the base profile: its cost and its contribution "
+                   "(repeatable; each effect off on its own).")
 @click.option("--method", type=click.Choice(["auto", "query", "sync"]), default="auto", show_default=True,
               help="query: GL timer queries; sync: finish each pass and take wall time; auto: sync on a CPU "
                    "rasteriser, query on a GPU.")
@@ -55,11 +77,21 @@ _BEFORE_MEASURING = (BenchFailure.NO_SCENE, BenchFailure.AMBIGUOUS_SCENES, Bench
     help="Diagnostic format (default: full on a terminal, concise otherwise).",
 )
 @NO_CACHE_OPT
-def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, reference, method, fullscreen, clear,
-          defines, plot, images_dir, json_out, fmt) -> None:
+def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, reference, supersample, accumulate, sweep,
+          ablate, method, fullscreen, clear, defines, plot, images_dir, json_out, fmt) -> None:
     fmt = output_format(fmt)
     pack = pack or default_pack()
     parsed_defines = defines_option(defines)
+    parsed_sweep = None
+    if sweep is not None:
+        try:
+            parsed_sweep = parse_sweep(sweep)
+        except ValueError as exc:
+            raise click.BadParameter(str(exc), param_hint="--sweep") from None
+    if (parsed_sweep or ablate) and len(profiles) > 1:
+        raise click.UsageError("--sweep and --ablate change one base profile: give at most one --profile")
+    if parsed_sweep and ablate:
+        raise click.UsageError("--sweep and --ablate cannot be combined")
     err = console.stderr()
     with progress_bar(err, styled=False) as progress:
         task = progress.add_task("bench", total=None)
@@ -72,8 +104,8 @@ def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, refere
 
         outcome = bench_pack(pack, tuple(scene_specs), tuple(profiles), size, frames=frames, warmup=warmup,
                              method=method, reference=reference, defines=parsed_defines, fullscreen=fullscreen,
-                             clear=clear,
-                             on_case=step, on_start=total)
+                             clear=clear, sweep=parsed_sweep, ablate=tuple(ablate), supersample=supersample,
+                             accumulate=accumulate, on_case=step, on_start=total)
     diags, result = outcome.diagnostics, outcome.result
     if outcome.failure in _BEFORE_MEASURING:
         fail(diags, pack, fmt, outcome.failure.value)
@@ -88,6 +120,9 @@ def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, refere
     if floors is not None:
         out.print(floors)
     out.print(_tradeoff_table(result))
+    if result.kind == "ablation":
+        out.print(_ablation_table(result))
+    out.print(f"reference: {result.reference_made}", markup=False, highlight=False)
     written = write_outputs(result, plot, images_dir, json_out, diags)
     if written is None:
         fail(diags, pack, fmt, "no output written")
@@ -148,14 +183,34 @@ def _floor_table(result: BenchResult) -> Table | None:
 def _tradeoff_table(result: BenchResult) -> Table:
     ref = profile_label(result.reference)
     ref_ms = result.profile_ms(result.reference)
-    table = Table(title=f"Speed against accuracy (reference: {ref}; error = per-pixel max |ΔRGB|, 0..255)")
-    for name, justify in (("profile", "left"), ("frame ms", "right"), ("× ref speed", "right"),
+    front, knee = result.front(), result.knee()
+    table = Table(title=f"Speed against accuracy (reference: {ref}; FLIP = mean LDR-FLIP 0..1, "
+                        f"|Δ| = per-pixel max |ΔRGB| 0..255; * on the Pareto front of ms and FLIP)")
+    for name, justify in (("variant", "left"), ("frame ms", "right"), ("× ref speed", "right"), ("FLIP", "right"),
                           ("mean |Δ|", "right"), ("worst scene |Δ|", "right"), (f"px > {PIXEL_TOL}", "right"),
-                          ("min PSNR dB", "right")):
+                          ("min PSNR dB", "right"), ("front", "left")):
         table.add_column(name, justify=justify)
     for p in result.by_cost():
         ms = result.profile_ms(p)
         mean, worst, share, psnr = result.profile_error(p)
-        table.add_row(profile_label(p), f"{ms:.2f}", f"{ref_ms / ms:.2f}" if ms > 0 else "-", f"{mean:.2f}",
-                      f"{worst:.2f}", f"{share:.1%}", "∞" if math.isinf(psnr) else f"{psnr:.1f}")
+        mark = ("* knee" if p == knee else "*") if p in front else ""
+        table.add_row(profile_label(p), f"{ms:.2f}", f"{ref_ms / ms:.2f}" if ms > 0 else "-",
+                      f"{result.profile_flip(p):.4f}", f"{mean:.2f}", f"{worst:.2f}", f"{share:.1%}",
+                      "∞" if math.isinf(psnr) else f"{psnr:.1f}", mark)
+    return table
+
+
+def _ablation_table(result: BenchResult) -> Table:
+    """Each effect's cost (the base's frame ms minus the frame without it) and its contribution
+    (how far the frame without it lands from the base)."""
+    base = result.profiles[0]
+    base_ms = result.profile_ms(base)
+    table = Table(title=f"Ablation on {profile_label(base)}: what each effect costs and what it contributes")
+    for name in ("effect off", "frame ms", "cost ms", "cost share", "FLIP vs base", "mean |Δ| vs base"):
+        table.add_column(name, justify="left" if name == "effect off" else "right")
+    for p in result.profiles[1:]:
+        ms = result.profile_ms(p)
+        table.add_row(p.lstrip("-"), f"{ms:.2f}", f"{base_ms - ms:.2f}",
+                      f"{(base_ms - ms) / base_ms:.0%}" if base_ms > 0 else "-",
+                      f"{result.profile_flip(p):.4f}", f"{result.profile_error(p)[0]:.2f}")
     return table
