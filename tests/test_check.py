@@ -378,8 +378,9 @@ def test_results_json_has_the_documented_fields(check, make_pack, tmp_path, gl):
     (case,) = data["cases"]
     assert {"profile", "scene", "status", "mean", "share", "max", "paths", "message"} <= set(case)
     assert (case["profile"], case["scene"], case["status"]) == ("default", "tiny", "PASS")
-    for key in ("render", "golden", "diff"):
+    for key in ("render", "golden", "diff", "flip"):
         assert (tmp_path / "report" / case["paths"][key]).is_file()
+    assert case["flip"] == 0.0  # the golden was just recorded from the same render
     assert case["paths"]["golden_file"] == str(pack / "goldens" / "default" / "tiny.png")
 
 
@@ -392,7 +393,7 @@ def test_index_html_is_self_contained(check, make_pack, tmp_path, gl):
     page = (tmp_path / "report" / "index.html").read_text()
     assert "check failed: 1 of 1 case failed" in page
     assert 'class="st st-FAIL"' in page
-    assert page.count('src="data:image/png;base64,') == 3  # golden | render | diff, inlined
+    assert page.count('src="data:image/png;base64,') == 4  # golden | render | diff | FLIP, inlined
     assert "http://" not in page and "https://" not in page and "<script" not in page
 
 
@@ -466,3 +467,24 @@ def test_golden_without_sidecar_is_compared_with_a_warning(check, make_pack, tmp
     assert r.exit_code == 0, r.output
     assert results(tmp_path / "report")["cases"][0]["status"] == "PASS"
     assert any(" EP516 " in ln for ln in r.stderr.splitlines()), r.stderr
+
+
+@pytest.mark.gl
+def test_flip_tolerance_gates_a_change_the_pixel_metric_lets_through(check, make_pack, tmp_path, gl):
+    # The box goes from 0.8 to 0.76: 10 of 255 on 200 of 2304 pixels — within mean 1.5 and the
+    # 24-level share, but a visible change that a tight FLIP limit catches.
+    pack = make_pack(tiny_files("0.8"))
+    check(pack, "--update-goldens", "--no-lint")
+    (pack / "shaders" / "composite.fsh").write_text(_FSH % "0.76")
+    loose = check(pack, "--no-lint", "--format", "json")
+    assert loose.exit_code == 0, loose.output
+    (case,) = json.loads(loose.stdout)["cases"]
+    assert case["status"] == "PASS" and 0.0 < case["flip"] < 0.05
+    tight = check(pack, "--no-lint", "--flip", str(case["flip"] / 2))
+    assert tight.exit_code == 1 and "FLIP" in tight.output
+    # The same limit from enigma-check.yaml, range-checked.
+    (pack / "enigma-check.yaml").write_text(_CONFIG + f"tolerance: {{flip: {case['flip'] / 2}}}\n")
+    assert check(pack, "--no-lint").exit_code == 1
+    (pack / "enigma-check.yaml").write_text(_CONFIG + "tolerance: {flip: 2}\n")
+    bad = check(pack, "--no-lint")
+    assert bad.exit_code == 1 and "tolerance.flip" in bad.output

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .flip import flip_map
+
 __all__ = ["HEAT_GAIN", "METRIC", "PIXEL_TOL", "Comparison", "Tolerance", "compare", "heat_map", "pixel_diff",
            "psnr"]
 
@@ -34,14 +36,20 @@ class Tolerance:
         mean: Largest allowed mean of the per-pixel difference (0..255).
         pixel: A pixel "differs" when its difference exceeds this (0..255).
         share: Largest allowed share (0..1) of differing pixels.
+        flip: Largest allowed mean LDR-FLIP error (0..1, :mod:`enigma_pack.app.flip`); None: FLIP is
+            measured and reported but does not decide.
     """
 
     mean: float = 1.5
     pixel: int = PIXEL_TOL
     share: float = 0.01
+    flip: float | None = None
 
     def to_json(self) -> dict:
-        return {"mean": self.mean, "pixel": self.pixel, "share": self.share}
+        out = {"mean": self.mean, "pixel": self.pixel, "share": self.share}
+        if self.flip is not None:
+            out["flip"] = self.flip
+        return out
 
 
 @dataclass(frozen=True, slots=True)
@@ -54,6 +62,8 @@ class Comparison:
         max: Largest per-pixel difference.
         diff: ``(H, W)`` per-pixel difference, int16.
         ok: Within the tolerance.
+        flip: Mean LDR-FLIP error, when measured (``compare(..., flip=True)`` or a FLIP tolerance).
+        flip_map: ``(H, W)`` float32 per-pixel FLIP error, when measured.
     """
 
     mean: float
@@ -61,6 +71,8 @@ class Comparison:
     max: int
     diff: np.ndarray
     ok: bool
+    flip: float | None = None
+    flip_map: np.ndarray | None = None
 
 
 def pixel_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -69,8 +81,9 @@ def pixel_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.abs(a[..., :3].astype(np.int16) - b[..., :3].astype(np.int16)).max(axis=2)
 
 
-def compare(golden: np.ndarray, image: np.ndarray, tolerance: Tolerance = Tolerance()) -> Comparison:
-    """Compare two ``(H, W, ≥3)`` uint8 images of the same size.
+def compare(golden: np.ndarray, image: np.ndarray, tolerance: Tolerance = Tolerance(), flip: bool = False) -> Comparison:
+    """Compare two ``(H, W, ≥3)`` uint8 images of the same size; with ``flip`` (or a tolerance that
+    sets ``flip``) also their LDR-FLIP error, which then must be within ``tolerance.flip``.
 
     Examples:
         >>> a = np.zeros((2, 2, 3), np.uint8); b = a.copy(); b[0, 0] = (0, 30, 10)
@@ -80,8 +93,13 @@ def compare(golden: np.ndarray, image: np.ndarray, tolerance: Tolerance = Tolera
     diff = pixel_diff(golden, image)
     mean = float(diff.mean()) if diff.size else 0.0
     share = float((diff > tolerance.pixel).mean()) if diff.size else 0.0
-    return Comparison(mean, share, int(diff.max()) if diff.size else 0, diff,
-                      mean <= tolerance.mean and share <= tolerance.share)
+    ok = mean <= tolerance.mean and share <= tolerance.share
+    flip_error = error_map = None
+    if (flip or tolerance.flip is not None) and diff.size:
+        error_map = flip_map(golden, image)
+        flip_error = float(error_map.mean())
+        ok = ok and (tolerance.flip is None or flip_error <= tolerance.flip)
+    return Comparison(mean, share, int(diff.max()) if diff.size else 0, diff, ok, flip_error, error_map)
 
 
 def psnr(image: np.ndarray, reference: np.ndarray) -> float:

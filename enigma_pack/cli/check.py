@@ -37,15 +37,18 @@ __all__ = ["check"]
 @click.option("--report", "report_dir", type=click.Path(file_okay=False, path_type=Path), default=Path("check-report"),
               show_default=True, metavar="DIR", help="Report folder (results.json, index.html, images).")
 @click.option("--no-lint", is_flag=True, help="Skip the lint step.")
+@click.option("--flip", "flip", type=click.FloatRange(0.0, 1.0), metavar="MAX",
+              help="Also fail a case whose mean LDR-FLIP error against its golden exceeds MAX (0..1; "
+                   "overrides `tolerance.flip`). FLIP is always measured and shown.")
 @click.option("--format", "fmt", type=click.Choice(["full", "concise", "json", "github"]), default=None,
               help="Output format (default: full on a terminal, concise otherwise); json prints results.json.")
 @NO_CACHE_OPT
-def check(pack: Path, scenes, profiles, size, goldens, update_goldens, report_dir, no_lint, fmt) -> None:
+def check(pack: Path, scenes, profiles, size, goldens, update_goldens, report_dir, no_lint, flip, fmt) -> None:
     """Settings come from PACK/enigma-check.yaml (`scenes`, `profiles`, `size`, `goldens`, `tolerance`);
     options override them."""
     fmt = output_format(fmt)
     options = CheckOptions(scenes=tuple(scenes), profiles=tuple(profiles), size=size, goldens=goldens,
-                           update_goldens=update_goldens, report=report_dir, lint=not no_lint)
+                           update_goldens=update_goldens, report=report_dir, lint=not no_lint, flip=flip)
     err = console.stderr()
     with progress_bar(err) as bar:
         tasks: dict[str, object] = {}
@@ -80,11 +83,13 @@ def _print(result: CheckResult, pack: Path, fmt: str) -> None:
         table.add_column("status")
         table.add_column("mean |Δ|", justify="right")
         table.add_column(f"share > {result.tolerance.pixel}", justify="right")
+        table.add_column("FLIP", justify="right")
         for c in result.cases:
             style = ("diag.error" if c.status in FAILING
                      else ("diag.warning" if c.status == Status.RENDERER_DIFFERS else "result.ok"))
             table.add_row(c.profile, c.scene, Text(c.status.value, style=style),
-                          "–" if c.mean is None else f"{c.mean:.2f}", "–" if c.share is None else f"{c.share:.2%}")
+                          "–" if c.mean is None else f"{c.mean:.2f}", "–" if c.share is None else f"{c.share:.2%}",
+                          "–" if c.flip is None else f"{c.flip:.4f}")
         out.print(table)
         for c in result.cases:
             if _flagged(c.status):

@@ -43,7 +43,7 @@ DEFAULT_SIZE = (160, 90)
 DEFAULT_PROFILE = "default"
 
 _TOP_KEYS = ("scenes", "profiles", "size", "goldens", "tolerance")
-_TOLERANCE_KEYS = ("mean", "pixel", "share")
+_TOLERANCE_KEYS = ("mean", "pixel", "share", "flip")
 
 
 # -- records -------------------------------------------------------------------------------------
@@ -101,6 +101,7 @@ class CheckOptions:
         update_goldens: Rewrite the golden of every rendered case.
         report: Report folder.
         lint: Run the linter (with the driver) first.
+        flip: ``--flip`` (largest mean FLIP error), overriding ``tolerance.flip``.
     """
 
     scenes: tuple[str, ...] = ()
@@ -110,6 +111,7 @@ class CheckOptions:
     update_goldens: bool = False
     report: Path = Path("check-report")
     lint: bool = True
+    flip: float | None = None
 
 
 # -- the pack folder and the configuration -------------------------------------------------------
@@ -268,7 +270,8 @@ class _ConfigReader:
             return Tolerance()
         keys = self.mapping(node, _TOLERANCE_KEYS, "tolerance")
         values = {}
-        limits = {"mean": (0.0, 255.0, False), "pixel": (0, 255, True), "share": (0.0, 1.0, False)}
+        limits = {"mean": (0.0, 255.0, False), "pixel": (0, 255, True), "share": (0.0, 1.0, False),
+                  "flip": (0.0, 1.0, False)}
         for key, value_node in keys.items():
             v = self.value(value_node)
             lo, hi, whole = limits[key]

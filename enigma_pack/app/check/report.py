@@ -127,12 +127,14 @@ def render_html(result: CheckResult, root: Path) -> str:
     rows = []
     for c in result.cases:
         golden_caption = "previous golden" if c.status == Status.WRITTEN else "golden"
-        thumbs = _figure(root, c.golden, golden_caption) + _figure(root, c.render, "render") + _figure(root, c.diff, "diff ×8")
+        thumbs = (_figure(root, c.golden, golden_caption) + _figure(root, c.render, "render")
+                  + _figure(root, c.diff, "diff ×8") + _figure(root, c.flip_map, "FLIP"))
         code = f" <code>{e(c.code)}</code>" if c.code else ""
         rows.append(
             f"<tr><td>{e(c.profile)}</td><td>{e(c.scene)}</td><td class=\"st st-{e(c.status)}\">{e(c.status)}</td>"
             f"<td class=\"num\">{_num(c.mean, '.2f')}</td><td class=\"num\">{_num(c.share, '.2%')}</td>"
-            f"<td class=\"num\">{_num(c.max, 'd')}</td><td>{e(c.message)}{code}</td><td>{thumbs}</td></tr>"
+            f"<td class=\"num\">{_num(c.max, 'd')}</td><td class=\"num\">{_num(c.flip, '.4f')}</td>"
+            f"<td>{e(c.message)}{code}</td><td>{thumbs}</td></tr>"
         )
     diag_items = "".join(
         f"<li class=\"sev-{e(d.severity.value)}\">{e(str(d.span) if d.span else '<pack>')}: {e(d.severity.value)} "
@@ -154,14 +156,14 @@ def render_html(result: CheckResult, root: Path) -> str:
 <style>{_CSS}</style></head><body>
 <h1>enigma-pack check — {e(str(result.pack))}</h1>
 <div class="meta">renderer {e(result.renderer or 'none')} · {result.size[0]}x{result.size[1]} ·
-goldens {e(str(result.goldens))} · tolerance: mean ≤ {tol.mean:g}, ≤ {tol.share:.2%} of pixels over {tol.pixel}
+goldens {e(str(result.goldens))} · tolerance: mean ≤ {tol.mean:g}, ≤ {tol.share:.2%} of pixels over {tol.pixel}{f", FLIP ≤ {tol.flip:g}" if tol.flip is not None else ""}
 {' · goldens updated' if result.update_goldens else ''} · {e(lint_line)}</div>
 <div class="summary {'ok' if ok else 'bad'}">{e(summary_line(result))}</div>
 {note}
 <table><thead><tr><th>profile</th><th>scene</th><th>status</th><th>mean |Δ|</th><th>share &gt; {tol.pixel}</th>
-<th>max</th><th>message</th><th>golden | render | diff</th></tr></thead>
+<th>max</th><th>FLIP</th><th>message</th><th>golden | render | diff | FLIP</th></tr></thead>
 <tbody>
-{''.join(rows) or '<tr><td colspan="8">no case ran</td></tr>'}
+{''.join(rows) or '<tr><td colspan="9">no case ran</td></tr>'}
 </tbody></table>
 <h2>Diagnostics ({len(result.diagnostics)})</h2>
 <ul class="diags">{diag_items or '<li>none</li>'}</ul>

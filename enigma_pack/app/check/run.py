@@ -14,6 +14,7 @@ anything else (a bug) is raised, and the old report folder is left as it was.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 import shutil
@@ -35,6 +36,7 @@ from ...lint.run import LintOptions, lint_pack
 from ...core.manifest import load
 from ...pack import PackPathError, PackSource
 from ...resolve.selection import Selection
+from ..flip import flip_heat_map
 from ..imagediff import METRIC, compare, heat_map
 from ..render import DebugOptions, open_context, render_frame
 from .config import (
@@ -249,8 +251,9 @@ def _judge(run: _Run, profile: str | None, ref: SceneRef, image: np.ndarray, non
     if golden is not None:
         paths["golden"] = stage("golden", lambda p: shutil.copyfile(png, p))
         if golden.shape == image.shape:
-            cmp = compare(golden, image, tol)
+            cmp = compare(golden, image, tol, flip=True)
             paths["diff"] = stage("diff", lambda p: write_png(heat_map(cmp.diff), p))
+            paths["flip_map"] = stage("flip", lambda p: write_png(flip_heat_map(cmp.flip_map), p))
     h, w = image.shape[:2]
     ev = Evidence(png, (w, h), golden, unreadable, cmp, _sidecar(meta) if golden is not None else None,
                   res.renderer, nonfinite)
@@ -268,7 +271,7 @@ def _judge(run: _Run, profile: str | None, ref: SceneRef, image: np.ndarray, non
             verdict = written(ev, tol)
     else:
         verdict = judge(ev, tol, run.diags)
-    metrics = {"mean": cmp.mean, "share": cmp.share, "max": cmp.max} if cmp is not None else {}
+    metrics = {"mean": cmp.mean, "share": cmp.share, "max": cmp.max, "flip": cmp.flip} if cmp is not None else {}
     return CaseResult(profile or DEFAULT_PROFILE, ref.key, verdict.status, verdict.message, verdict.code, **metrics,
                       **paths, golden_renderer=verdict.golden_renderer)
 
@@ -332,7 +335,10 @@ def run_check(pack: Path, options: CheckOptions | None = None, progress: Progres
     config = load_config(pack, diags)
     size = options.size or config.size or DEFAULT_SIZE
     goldens = options.goldens or config.goldens or pack_root(pack) / "goldens"
-    result = CheckResult(pack=pack, size=size, goldens=goldens, tolerance=config.tolerance,
+    tolerance = config.tolerance
+    if options.flip is not None:
+        tolerance = dataclasses.replace(tolerance, flip=options.flip)
+    result = CheckResult(pack=pack, size=size, goldens=goldens, tolerance=tolerance,
                          update_goldens=options.update_goldens, config=config.path)
     if options.profiles:
         profiles = tuple(None if p == DEFAULT_PROFILE else p for p in options.profiles)

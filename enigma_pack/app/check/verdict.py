@@ -91,8 +91,11 @@ class Verdict:
 
 
 def metrics_text(c: Comparison, tol: Tolerance) -> str:
-    return (f"mean |Δ| {c.mean:.2f} (limit {tol.mean:g}), {c.share:.2%} of pixels over {tol.pixel} "
+    text = (f"mean |Δ| {c.mean:.2f} (limit {tol.mean:g}), {c.share:.2%} of pixels over {tol.pixel} "
             f"(limit {tol.share:.2%}), max {c.max}")
+    if c.flip is not None:
+        text += f", FLIP {c.flip:.4f}" + (f" (limit {tol.flip:g})" if tol.flip is not None else "")
+    return text
 
 
 def judge(ev: Evidence, tol: Tolerance, diags: Diagnostics) -> Verdict:
@@ -153,10 +156,12 @@ class CaseResult:
         mean: Mean per-pixel difference, when compared.
         share: Share of pixels over the tolerance, when compared.
         max: Largest per-pixel difference, when compared.
+        flip: Mean LDR-FLIP error, when compared.
         golden_renderer: The renderer the golden's sidecar names.
         render: Report-relative path of the render PNG.
         golden: Report-relative path of the golden's copy.
         diff: Report-relative path of the difference heat map.
+        flip_map: Report-relative path of the FLIP error map.
         golden_file: The golden in the goldens folder.
     """
 
@@ -168,10 +173,12 @@ class CaseResult:
     mean: float | None = None
     share: float | None = None
     max: int | None = None
+    flip: float | None = None
     golden_renderer: str | None = None
     render: str | None = None
     golden: str | None = None
     diff: str | None = None
+    flip_map: str | None = None
     golden_file: str | None = None
 
     @property
@@ -191,8 +198,9 @@ class CaseResult:
             "mean": None if self.mean is None else round(self.mean, 4),
             "share": None if self.share is None else round(self.share, 6),
             "max": self.max,
+            "flip": None if self.flip is None else round(self.flip, 6),
             "golden_renderer": self.golden_renderer,
-            "paths": {"render": self.render, "golden": self.golden, "diff": self.diff,
+            "paths": {"render": self.render, "golden": self.golden, "diff": self.diff, "flip": self.flip_map,
                       "golden_file": self.golden_file},
             "message": self.message,
         }
