@@ -35,7 +35,7 @@ def tradeoff_plot(result, path: Path, size: tuple[int, int] = (720, 440)) -> Pat
     font = ImageFont.load_default()
     order = result.by_cost()
     max_ms = max(result.profile_ms(p) for p in order) or 1.0
-    max_ms = max([max_ms] + [c.frame_ms for c in result.cases])
+    max_ms = max([max_ms] + [c.frame_ms for c in result.cases if c.profile in order])
     max_err = max([0.05] + [c.error.flip for c in result.cases if c.error is not None and c.profile in order])
 
     def xy(ms: float, err: float) -> tuple[float, float]:
