@@ -40,8 +40,10 @@ const float CLOUD_FADE_DISTANCE = 1600.0;
 // Henyey-Greenstein phase function, normalised over the sphere.
 float henyeyGreenstein(float cosTheta, float g) {
     float g2 = g * g;
-    float denom = 1.0 + g2 - 2.0 * g * cosTheta;
-    return (1.0 - g2) / (4.0 * PI * denom * sqrt(max(denom, 1e-4)));
+    // Kept off zero on both uses: at g = 1 looking straight along the light the lobe is a delta,
+    // and (1 - g2) / denom would be 0 / 0. For |g| <= 0.99 the clamp never acts.
+    float denom = max(1.0 + g2 - 2.0 * g * cosTheta, 1e-4);
+    return (1.0 - g2) / (4.0 * PI * denom * sqrt(denom));
 }
 
 // How much cloud stands over world position `xz` (0 clear … 1 full body), before the height
