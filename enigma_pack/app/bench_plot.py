@@ -94,6 +94,14 @@ def tradeoff_plot(result, path: Path, size: tuple[int, int] = (720, 440)) -> Pat
     return path
 
 
+def _range_ticks(lo: float, hi: float) -> list[float]:
+    """About five round tick values between ``lo`` and ``hi``."""
+    step_list = _ticks(hi - lo)
+    step = step_list[1] if len(step_list) > 1 else (hi - lo) or 1.0
+    first = math.ceil(lo / step) * step
+    return [round(first + i * step, 10) for i in range(int((hi - first) / step) + 1)]
+
+
 def _ticks(span: float) -> list[float]:
     """About five round tick values from 0 to ``span``."""
     if span <= 0:
@@ -138,14 +146,17 @@ def sweep_plot(result, path: Path, size: tuple[int, int] = (720, 440)) -> Path:
               (f"mean FLIP vs {_label(result.reference)}", [result.profile_flip(p) for p in labels], mid + 20,
                h - bottom, (200, 40, 40)))
     for title, ys, y0, y1, colour in panels:
-        peak = max(ys + [1e-9]) * 1.15
+        # Each panel spans its own values (a flat error curve would hide its steps against zero).
+        lo, hi = min(ys), max(ys)
+        pad = (hi - lo) * 0.15 or abs(hi) * 0.05 or 1e-6
+        lo, hi = max(0.0, lo - pad), hi + pad
         draw.line([(left, y0), (left, y1), (w - right, y1)], fill=(0, 0, 0))
-        for tick in _ticks(peak):
-            y = y1 - (y1 - y0) * tick / peak
+        for tick in _range_ticks(lo, hi):
+            y = y1 - (y1 - y0) * (tick - lo) / (hi - lo)
             draw.line([(left - 4, y), (left, y)], fill=(0, 0, 0))
             draw.line([(left + 1, y), (w - right, y)], fill=(235, 235, 235))
-            draw.text((left - 44, y - 6), f"{tick:g}", fill=(0, 0, 0), font=font)
-        pts = [(x, y1 - (y1 - y0) * v / peak) for x, v in zip(xs, ys)]
+            draw.text((left - 50, y - 6), f"{tick:g}", fill=(0, 0, 0), font=font)
+        pts = [(x, y1 - (y1 - y0) * (v - lo) / (hi - lo)) for x, v in zip(xs, ys)]
         if len(pts) > 1:
             draw.line(pts, fill=colour, width=2)
         for (x, y), v in zip(pts, ys):
