@@ -164,6 +164,8 @@ def test_sweep_measures_one_option_and_draws_its_curve(disc, runner, tmp_path):
     labels = [p["profile"] for p in data["profiles"]]
     assert sorted(labels) == ["RING_SAMPLES=1", "RING_SAMPLES=2", "RING_SAMPLES=8"]
     assert {p["profile"]: p["defines"]["RING_SAMPLES"] for p in data["profiles"]}["RING_SAMPLES=2"] == "2"
+    # The pass the option drives, named for the curve (which one, timing noise may decide here).
+    assert data["sweep_pass"] in data["cases"][0]["passes"]
     curve = np.asarray(Image.open(tmp_path / "b.sweep.png").convert("RGB"))
     assert curve.shape == (440, 720, 3)
     blue = (curve[..., 2] > 150) & (curve[..., 0] < 80)

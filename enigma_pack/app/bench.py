@@ -205,6 +205,25 @@ class BenchResult:
         points = [(self.profile_ms(p), self.profile_flip(p)) for p in order]
         return [order[i] for i in pareto_front(points)]
 
+    def sweep_pass(self) -> str | None:
+        """For a sweep: the pass whose time follows the swept values most closely (rank correlation
+        with their order, then spread) — the pass the option drives; None for other runs."""
+        if self.kind != "sweep" or len(self.profiles) < 2:
+            return None
+        best, best_key = None, None
+        n = len(self.profiles)
+        for key in self.pass_order():
+            ms = [self.pass_ms(p, key) for p in self.profiles]
+            if any(v is None for v in ms):
+                continue
+            ranks = sorted(range(n), key=lambda i: ms[i])
+            rank_of = {i: r for r, i in enumerate(ranks)}
+            rho = 1 - 6 * sum((rank_of[i] - i) ** 2 for i in range(n)) / (n * (n * n - 1))
+            score = (round(rho, 6), max(ms) - min(ms))
+            if best is None or score > best:
+                best, best_key = score, key
+        return best_key
+
     def knee(self) -> str | None:
         """The front's knee (:func:`~enigma_pack.app.bench_variants.knee`), None for fewer than three."""
         order = self.by_cost()
@@ -248,6 +267,7 @@ class BenchResult:
             "reference": self.reference,
             "reference_made": self.reference_made,
             "kind": self.kind,
+            "sweep_pass": self.sweep_pass(),
             "failed": [profile_label(p) for p in self.failed],
             "metric": (f"per pixel max |ΔRGB| (0..255): mean, share > {PIXEL_TOL}, PSNR over RGB; "
                        "FLIP: mean LDR-FLIP (0..1) at 67 pixels per degree"),

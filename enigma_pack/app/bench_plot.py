@@ -131,8 +131,9 @@ def contact_sheet(result, path: Path) -> Path:
 
 
 def sweep_plot(result, path: Path, size: tuple[int, int] = (720, 440)) -> Path:
-    """One swept option: frame ms (top panel) and mean FLIP vs the reference (bottom panel)
-    against the option's values, in the order given. Written as a PNG."""
+    """One swept option: the ms of the pass it drives (:meth:`BenchResult.sweep_pass`; the frame
+    totals in the title) in the top panel, mean FLIP vs the reference in the bottom panel, against
+    the option's values in the order given. Written as a PNG."""
     w, h = size
     img = Image.new("RGB", size, (255, 255, 255))
     draw = ImageDraw.Draw(img)
@@ -142,7 +143,13 @@ def sweep_plot(result, path: Path, size: tuple[int, int] = (720, 440)) -> Path:
     option = labels[0].split("=", 1)[0] if labels and "=" in labels[0] else "value"
     left, right, top, mid, bottom = 70, 30, 40, h // 2, 50
     xs = [left + (w - left - right) * (i + 0.5) / max(1, len(labels)) for i in range(len(labels))]
-    panels = (("frame ms", [result.profile_ms(p) for p in labels], top, mid - 20, (31, 119, 180)),
+    driven = result.sweep_pass()
+    if driven is not None:
+        title = f"ms of `{driven}`, the pass {option} drives (frame: {', '.join(f'{result.profile_ms(p):.0f}' for p in labels)} ms)"
+        timing = [result.pass_ms(p, driven) or 0.0 for p in labels]
+    else:
+        title, timing = "frame ms", [result.profile_ms(p) for p in labels]
+    panels = ((title, timing, top, mid - 20, (31, 119, 180)),
               (f"mean FLIP vs {_label(result.reference)}", [result.profile_flip(p) for p in labels], mid + 20,
                h - bottom, (200, 40, 40)))
     for title, ys, y0, y1, colour in panels:
