@@ -530,6 +530,33 @@ int decodeMask(float stored) {
 }
 #line 8 5
 
+// World positions for patterns (clouds, caustics, waves): x and z wrap every WORLD_WRAP blocks.
+// A float32 world position 30,000,000 blocks out (the world border) has a step of 2 blocks, so
+// `playerPos + cameraPosition` would turn those patterns into blocks there. The camera's integer
+// part wraps exactly as an integer (cameraPositionInt), and the fraction and the player-space
+// offset stay small: the same view gives the same pattern anywhere in the world. The remainder
+// keeps the sign of the coordinate, so within WORLD_WRAP blocks of the origin (both sides)
+// nothing changes; 30,000,000 is a multiple of WORLD_WRAP, and crossing another multiple shifts
+// the patterns once.
+const int WORLD_WRAP = 10000;
+
+int wrapWorld(int v) {
+    int a = abs(v);
+    int r = a - (a / WORLD_WRAP) * WORLD_WRAP;
+    return v < 0 ? -r : r;
+}
+
+// The camera's world position with x and z wrapped (see WORLD_WRAP).
+vec3 wrappedCameraPosition() {
+    return vec3(float(wrapWorld(cameraPositionInt.x)), float(cameraPositionInt.y),
+                float(wrapWorld(cameraPositionInt.z))) + cameraPositionFract;
+}
+
+// A player-space position as a wrapped world position (see WORLD_WRAP).
+vec3 patternWorldPosition(vec3 playerPos) {
+    return playerPos + wrappedCameraPosition();
+}
+
 // Material IDs from block.properties: the tens digit is the class, the units digit the variant.
 const int MAT_STONE = 10;
 const int MAT_SOIL = 11;
@@ -854,7 +881,7 @@ vec3 waterGlint(vec3 n, vec3 v, vec3 l, vec3 lightColor, float roughness) {
     float vis = 1.0 / ((nDotL * (1.0 - k) + k) * (nDotV * (1.0 - k) + k));
     return lightColor * (d * f * vis * 0.25 * nDotL);
 }
-#line 7 8
+#line 8 8
 
 // Water layer thickness (blocks) at which refraction reaches full strength; shallower water bends
 // light less, so the shoreline stays still.
@@ -871,13 +898,13 @@ bool refractionIsWater(sampler2D waterTex, vec2 uv) {
 //   3. the offset pixel must be water too, with its floor behind this pixel's surface;
 // and any failed stage returns `uv` unchanged.
 vec2 refractionUv(sampler2D waterTex, sampler2D surfaceDepth, sampler2D opaqueDepth, vec2 uv) {
-#line 24 8
+#line 25 8
     if (!refractionIsWater(waterTex, uv)) {
         return uv;
     }
     float surface = texture(surfaceDepth, uv).r;
     vec3 viewPos = enigmaScreenToView(vec3(uv, surface));
-    vec3 worldPos = enigmaPlayerToWorld(enigmaViewToPlayer(viewPos));
+    vec3 worldPos = patternWorldPosition(enigmaViewToPlayer(viewPos));
     float dist = length(viewPos);
     // Noise that lives on the water (world xz, animated), not on the screen, so the warp moves with
     // the surface as the camera turns. Scaled by the projection's focal length (narrow FOV magnifies
@@ -898,7 +925,7 @@ vec2 refractionUv(sampler2D waterTex, sampler2D surfaceDepth, sampler2D opaqueDe
         return uv;
     }
     return moved;
-#line 53 8
+#line 54 8
 }
 #line 1 10
 // fog.glsl: distances through air or water -> fogged colours (border fog in air, squared-exponential

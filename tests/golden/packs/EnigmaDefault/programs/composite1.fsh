@@ -538,6 +538,33 @@ int decodeMask(float stored) {
 }
 #line 8 5
 
+// World positions for patterns (clouds, caustics, waves): x and z wrap every WORLD_WRAP blocks.
+// A float32 world position 30,000,000 blocks out (the world border) has a step of 2 blocks, so
+// `playerPos + cameraPosition` would turn those patterns into blocks there. The camera's integer
+// part wraps exactly as an integer (cameraPositionInt), and the fraction and the player-space
+// offset stay small: the same view gives the same pattern anywhere in the world. The remainder
+// keeps the sign of the coordinate, so within WORLD_WRAP blocks of the origin (both sides)
+// nothing changes; 30,000,000 is a multiple of WORLD_WRAP, and crossing another multiple shifts
+// the patterns once.
+const int WORLD_WRAP = 10000;
+
+int wrapWorld(int v) {
+    int a = abs(v);
+    int r = a - (a / WORLD_WRAP) * WORLD_WRAP;
+    return v < 0 ? -r : r;
+}
+
+// The camera's world position with x and z wrapped (see WORLD_WRAP).
+vec3 wrappedCameraPosition() {
+    return vec3(float(wrapWorld(cameraPositionInt.x)), float(cameraPositionInt.y),
+                float(wrapWorld(cameraPositionInt.z))) + cameraPositionFract;
+}
+
+// A player-space position as a wrapped world position (see WORLD_WRAP).
+vec3 patternWorldPosition(vec3 playerPos) {
+    return playerPos + wrappedCameraPosition();
+}
+
 // Material IDs from block.properties: the tens digit is the class, the units digit the variant.
 const int MAT_STONE = 10;
 const int MAT_SOIL = 11;
@@ -1068,8 +1095,10 @@ const float CLOUD_FADE_DISTANCE = 1600.0;
 // Henyey-Greenstein phase function, normalised over the sphere.
 float henyeyGreenstein(float cosTheta, float g) {
     float g2 = g * g;
-    float denom = 1.0 + g2 - 2.0 * g * cosTheta;
-    return (1.0 - g2) / (4.0 * PI * denom * sqrt(max(denom, 1e-4)));
+    // Kept off zero on both uses: at g = 1 looking straight along the light the lobe is a delta,
+    // and (1 - g2) / denom would be 0 / 0. For |g| <= 0.99 the clamp never acts.
+    float denom = max(1.0 + g2 - 2.0 * g * cosTheta, 1e-4);
+    return (1.0 - g2) / (4.0 * PI * denom * sqrt(denom));
 }
 
 // How much cloud stands over world position `xz` (0 clear … 1 full body), before the height
@@ -1135,7 +1164,7 @@ float cloudShadow(vec3 world, vec3 lightDir) {
 // distance to the cloud matter in blocks (CLOUD_MAX_DISTANCE where there is none).
 vec3 applyClouds(vec3 background, vec3 dir, float noise, float maxDistance, out vec2 depthInfo) {
     depthInfo = vec2(1.0, CLOUD_MAX_DISTANCE);
-    vec3 eye = cameraPosition;
+    vec3 eye = wrappedCameraPosition();
     float base = cloudHeight;
     float top = cloudHeight + CLOUD_THICKNESS;
     if (abs(dir.y) < 1e-4) {
@@ -1243,7 +1272,7 @@ vec3 volumetricLight(vec3 playerEnd, float dither, bool underwater) {
             // Outside the map: open air, but nothing to colour it under water.
             float air = 1.0;
 #line 75 9
-            air = cloudShadow(cameraPosition + p, lightDir);
+            air = cloudShadow(patternWorldPosition(p), lightDir);
 #line 77 9
             lit += underwater ? vec3(0.0) : vec3(air);
             continue;
@@ -1263,7 +1292,7 @@ vec3 volumetricLight(vec3 playerEnd, float dither, bool underwater) {
         // Clouds between this sample and the light: shafts through the gaps, not through bodies.
         // (Only a sample some light reaches needs the lookup.)
         if (opaque > 0.0) {
-            float cloud = cloudShadow(cameraPosition + p, lightDir);
+            float cloud = cloudShadow(patternWorldPosition(p), lightDir);
             open *= cloud;
             through *= cloud;
         }
@@ -1354,7 +1383,7 @@ void main() {
     vec2 cloudDepth = texelFetch(colortex7, ivec2(gl_FragCoord.xy), 0).rg;
     cloudClear = cloudDepth.r;
     vec3 sunWorld = enigmaSafeNormalize(mat3(gbufferModelViewInverse) * sunDirection());
-    sunClear = cloudShadow(cameraPosition, sunWorld);
+    sunClear = cloudShadow(wrappedCameraPosition(), sunWorld);
 #line 47 1
 
     vec3 shafts = volumetricLight(playerEnd, interleavedGradientNoise(gl_FragCoord.xy), underwater);

@@ -518,6 +518,33 @@ int decodeMask(float stored) {
 }
 #line 8 5
 
+// World positions for patterns (clouds, caustics, waves): x and z wrap every WORLD_WRAP blocks.
+// A float32 world position 30,000,000 blocks out (the world border) has a step of 2 blocks, so
+// `playerPos + cameraPosition` would turn those patterns into blocks there. The camera's integer
+// part wraps exactly as an integer (cameraPositionInt), and the fraction and the player-space
+// offset stay small: the same view gives the same pattern anywhere in the world. The remainder
+// keeps the sign of the coordinate, so within WORLD_WRAP blocks of the origin (both sides)
+// nothing changes; 30,000,000 is a multiple of WORLD_WRAP, and crossing another multiple shifts
+// the patterns once.
+const int WORLD_WRAP = 10000;
+
+int wrapWorld(int v) {
+    int a = abs(v);
+    int r = a - (a / WORLD_WRAP) * WORLD_WRAP;
+    return v < 0 ? -r : r;
+}
+
+// The camera's world position with x and z wrapped (see WORLD_WRAP).
+vec3 wrappedCameraPosition() {
+    return vec3(float(wrapWorld(cameraPositionInt.x)), float(cameraPositionInt.y),
+                float(wrapWorld(cameraPositionInt.z))) + cameraPositionFract;
+}
+
+// A player-space position as a wrapped world position (see WORLD_WRAP).
+vec3 patternWorldPosition(vec3 playerPos) {
+    return playerPos + wrappedCameraPosition();
+}
+
 // Material IDs from block.properties: the tens digit is the class, the units digit the variant.
 const int MAT_STONE = 10;
 const int MAT_SOIL = 11;
