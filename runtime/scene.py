@@ -18,6 +18,7 @@ A scene file is a mapping; every key is optional and defaults to the built-in de
     origin: [0, 0, 0]             # where the generated world sits: cameraPosition = camera + origin
     frame_time: 0.0               # frameTimeCounter of the first frame, seconds (Iris wraps at 3600)
     thunder: 0.0                  # thunderStrength 0..1
+    options: {BLOCK_LIGHT_STRENGTH: 1e6}   # pack options this scene builds with (over the profile)
 
 Conventions (the game's, so F3 coordinates carry over):
 
@@ -206,6 +207,9 @@ class Scene:
             can tell.
         frame_time: ``frameTimeCounter`` of the first frame in seconds (Iris wraps it at 3600).
         thunder: ``thunderStrength`` 0..1.
+        options: Pack options the scene is rendered with, ``(name, value)`` pairs sorted by name:
+            set on top of the profile by ``render``, ``check`` and ``bench`` (an option given with
+            ``-D`` still wins). ``extreme_emissive`` pushes block light far past half-float range.
     """
 
     name: str = DEFAULT_SCENE
@@ -218,6 +222,7 @@ class Scene:
     origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
     frame_time: float = 0.0
     thunder: float = 0.0
+    options: tuple[tuple[str, str], ...] = ()
 
 
 def celestial_angle(time_ticks: int) -> float:
@@ -358,11 +363,12 @@ def parse_scene(text: str, path: str | None = None, default_name: str = DEFAULT_
         origin=reader.vector(top["origin"], "origin") if "origin" in top else base.origin,
         frame_time=reader.number(top["frame_time"], "frame_time", 0.0, 3600.0) if "frame_time" in top else base.frame_time,
         thunder=reader.number(top["thunder"], "thunder", 0.0, 1.0) if "thunder" in top else base.thunder,
+        options=reader.options(top["options"]) if "options" in top else base.options,
     )
 
 
 _SCENE_KEYS = ("name", "camera", "time_ticks", "rain", "size", "world", "cull_camera", "origin", "frame_time",
-               "thunder")
+               "thunder", "options")
 _CAMERA_KEYS = ("position", "yaw", "pitch", "look_at", "fov", "near", "far")
 _WORLD_KEYS = tuple(f.name for f in fields(WorldSettings))
 _MAX_SIZE = 8192
@@ -394,6 +400,23 @@ class _Reader:
                 raise self.fail(key_node, f"Key `{label}` is given twice")
             out[key] = value_node
         return out
+
+    def options(self, node: yaml.Node) -> tuple[tuple[str, str], ...]:
+        """``options:``: a mapping of option names to scalar values (booleans as ``true``/``false``)."""
+        if not isinstance(node, yaml.MappingNode):
+            raise self.fail(node, "`options` must be a mapping of option names to values")
+        out: dict[str, str] = {}
+        for key_node, value_node in node.value:
+            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
+            if not isinstance(key, str) or not key.isidentifier():
+                raise self.fail(key_node, "`options` keys must be option names")
+            if key in out:
+                raise self.fail(key_node, f"Option `{key}` is given twice")
+            value = self.scalar(value_node, f"options.{key}", "a number, a word or true/false")
+            if value is None or isinstance(value, (list, dict)):
+                raise self.fail(value_node, f"`options.{key}` must be a number, a word or true/false")
+            out[key] = ("true" if value else "false") if isinstance(value, bool) else str(value)
+        return tuple(sorted(out.items()))
 
     def scalar(self, node: yaml.Node, where: str, kind: str) -> Any:
         if not isinstance(node, yaml.ScalarNode):

@@ -488,3 +488,32 @@ def test_flip_tolerance_gates_a_change_the_pixel_metric_lets_through(check, make
     (pack / "enigma-check.yaml").write_text(_CONFIG + "tolerance: {flip: 2}\n")
     bad = check(pack, "--no-lint")
     assert bad.exit_code == 1 and "tolerance.flip" in bad.output
+
+
+@pytest.mark.gl
+def test_a_scene_with_options_renders_with_them_in_check_render_and_bench(check, runner, make_pack, tmp_path, gl):
+    """`options:` in a scene builds the pack with them for that scene: the box is 0.5 grey without
+    BRIGHT (0.8 with it), while the other scene of the same profile keeps the profile's build."""
+    dim = _SCENE.replace("name: tiny", "name: dim") + "options: {BRIGHT: false}\n"
+    config = "scenes: [scenes/tiny.yaml, scenes/dim.yaml]\nsize: [64, 36]\n"
+    pack = make_pack(tiny_files(config=config, **{"scenes/dim.yaml": dim}))
+    assert check(pack, "--update-goldens", "--no-lint").exit_code == 0
+    bright = png(pack / "goldens" / "default" / "tiny.png")[BOX_ROWS, BOX_COLS, 0]
+    dark = png(pack / "goldens" / "default" / "dim.png")[BOX_ROWS, BOX_COLS, 0]
+    assert abs(int(bright.mean()) - 204) <= 1 and abs(int(dark.mean()) - 128) <= 1
+    # render: the same image; and -D still wins over the scene's options.
+    out = tmp_path / "r.png"
+    r = runner.invoke(main, ["render", str(pack), "--scene", str(pack / "scenes" / "dim.yaml"), "--size", "64x36",
+                             "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert np.array_equal(png(out), png(pack / "goldens" / "default" / "dim.png"))
+    r = runner.invoke(main, ["render", str(pack), "--scene", str(pack / "scenes" / "dim.yaml"), "--size", "64x36",
+                             "-D", "BRIGHT=true", "-o", str(out)])
+    assert r.exit_code == 0 and abs(int(png(out)[BOX_ROWS, BOX_COLS, 0].mean()) - 204) <= 1
+    # bench: each scene on its own build.
+    r = runner.invoke(main, ["bench", str(pack), "--scene", str(pack / "scenes" / "tiny.yaml"), "--scene",
+                             str(pack / "scenes" / "dim.yaml"), "--size", "64x36", "--frames", "1", "--warmup", "0",
+                             "--plot", str(tmp_path / "b.png"), "--images", str(tmp_path / "img")])
+    assert r.exit_code == 0, r.output
+    assert abs(int(png(tmp_path / "img" / "default" / "dim.png")[BOX_ROWS, BOX_COLS, 0].mean()) - 128) <= 1
+    assert abs(int(png(tmp_path / "img" / "default" / "tiny.png")[BOX_ROWS, BOX_COLS, 0].mean()) - 204) <= 1

@@ -23,7 +23,7 @@ def test_the_extreme_scenes_are_there():
     assert len(EXTREMES) >= 8
     for name in ("extreme_origin", "extreme_far", "extreme_time", "extreme_sun_horizon", "extreme_new_moon_midnight",
                  "extreme_inside_block", "extreme_near_plane", "extreme_fov_narrow", "extreme_fov_wide",
-                 "extreme_storm"):
+                 "extreme_storm", "extreme_emissive"):
         assert name in EXTREMES
 
 
@@ -58,16 +58,28 @@ def test_scene_keys_are_checked():
         parse_scene("thunder: 2\n")
     with pytest.raises(SceneError, match="origin"):
         parse_scene("origin: [1, 2]\n")
+    assert parse_scene("options: {B: true, A: 1.5e6}\n").options == (("A", "1.5e6"), ("B", "true"))
+    with pytest.raises(SceneError, match="options"):
+        parse_scene("options: [A]\n")
+    with pytest.raises(SceneError, match="options"):
+        parse_scene("options: {A: [1]}\n")
 
 
 @pytest.fixture(scope="module")
 def builds(tmp_path_factory):
+    """(profile, scene options) -> the EnigmaDefault build folder."""
+    from enigma_pack.app.render import scene_selection
+    from enigma_runtime.scene import Scene, load_scene
+
     base = tmp_path_factory.mktemp("extreme")
     out = {}
     for prof in PROFILES:
-        r = build_pack(REPO / "packs" / "EnigmaDefault", base / prof, Selection(profile=prof))
-        assert r.ok, [d.concise() for d in r.errors]
-        out[prof] = base / prof
+        for options in sorted({load_scene(name).options for name in EXTREMES}):
+            folder = base / f"{prof}-{len(out)}"
+            selection = scene_selection(Selection(profile=prof), Scene(options=options))
+            r = build_pack(REPO / "packs" / "EnigmaDefault", folder, selection)
+            assert r.ok, [d.concise() for d in r.errors]
+            out[(prof, options)] = folder
     return out
 
 
@@ -78,16 +90,51 @@ def test_every_extreme_scene_is_finite_at_every_profile(gl, builds, prof):
     from enigma_runtime.pipeline import Pipeline
     from enigma_runtime.scene import load_scene
 
-    root = builds[prof]
-    pipe = Pipeline.from_manifest(load(root), root, gl, (48, 27))
+    pipes = {}
     try:
         for name in EXTREMES:
+            scene = load_scene(name)
+            if scene.options not in pipes:
+                root = builds[(prof, scene.options)]
+                pipes[scene.options] = Pipeline.from_manifest(load(root), root, gl, (48, 27))
             checker = FiniteChecker()
-            image = render_frames(pipe, load_scene(name), 2, observers=[checker])
+            image = render_frames(pipes[scene.options], scene, 2, observers=[checker])
             assert checker.finding is None, f"{name} at {prof}: {checker.finding}"
             assert image[..., :3].max() > 0, f"{name} at {prof} is black"
     finally:
+        for pipe in pipes.values():
+            pipe.release()
+
+
+@pytest.mark.gl
+def test_the_emissive_extreme_goes_past_half_float_range(gl, builds):
+    """Not vacuous: with the scene's options the deferred pass's HDR colour reaches the largest
+    half float (the pack clamps there instead of storing inf), and the frame stays finite."""
+    from enigma_runtime.debug import FiniteChecker, render_frames
+    from enigma_runtime.pipeline import Pipeline
+    from enigma_runtime.scene import load_scene
+
+    scene = load_scene("extreme_emissive")
+    assert dict(scene.options)["BLOCK_LIGHT_STRENGTH"] == "1000000.0"
+    root = builds[("HIGH", scene.options)]
+    pipe = Pipeline.from_manifest(load(root), root, gl, (48, 27))
+    peak = []
+
+    class Peak:
+        def after_pass(self, pipeline, index, spec):
+            if spec.get("id") == "deferred1":
+                peak.append(float(np.abs(pipeline.read_target("colortex0", "alt")).max()))
+
+        def after_frame(self, pipeline):
+            pass
+
+    try:
+        checker = FiniteChecker()
+        render_frames(pipe, scene, 1, observers=[checker, Peak()])
+    finally:
         pipe.release()
+    assert checker.finding is None
+    assert peak and peak[0] >= 65504.0
 
 
 @pytest.mark.gl
@@ -100,7 +147,7 @@ def test_the_world_30_million_blocks_out_looks_like_the_origin(gl, builds, prof,
     from enigma_runtime.pipeline import Pipeline
     from enigma_runtime.scene import load_scene
 
-    root = builds[prof]
+    root = builds[(prof, ())]
     pipe = Pipeline.from_manifest(load(root), root, gl, (160, 90))
     try:
         images = {name: [pipe.render(load_scene(name)) for _ in range(2)][-1] for name in ("extreme_origin", "extreme_far")}

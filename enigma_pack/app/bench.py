@@ -348,6 +348,7 @@ class _Run:
         self.on_case, self.on_error = on_case, on_error
         self.meshes: dict = {}
         self.options: dict[str, dict] = {}  # variant label -> the manifest's options record
+        self.builds: list[Path] = []
 
     def measure(self, variants: list[Variant], reference, supersample, accumulate, kind) -> BenchResult | None:
         gl = self.gl
@@ -400,15 +401,19 @@ class _Run:
                 continue
         return total
 
-    def _build(self, v: Variant):
-        out = self.tmp / f"v{len(self.options)}"
-        selection = Selection(profile=v.profile, defines={**self.defines, **dict(v.defines)}, sub_bundle=self.sub_bundle)
+    def _build(self, v: Variant, scene_options: dict | None = None):
+        out = self.tmp / f"v{len(self.builds)}"
+        self.builds.append(out)
+        # A scene's options sit under `-D` and the variant's own (a sweep's value wins).
+        defines = {**(scene_options or {}), **self.defines, **dict(v.defines)}
+        selection = Selection(profile=v.profile, defines=defines, sub_bundle=self.sub_bundle)
         built = build_pack(self.pack, out, selection)
         self.diags.extend(built.diagnostics)
         if not built.ok:
             return None
         manifest = load(out)
-        self.options[v.label] = manifest.get("options") or {}
+        if not scene_options:
+            self.options[v.label] = manifest.get("options") or {}
         return manifest, out
 
     def _pipeline(self, v: Variant, manifest: dict, out: Path):
@@ -427,41 +432,48 @@ class _Run:
         return self.meshes[key]
 
     def _variant(self, v: Variant, result: BenchResult) -> bool:
-        """Measure one variant on every scene; False after build errors."""
-        built = self._build(v)
-        if built is None:
-            return False
-        manifest, out = built
-        try:
-            pipe = self._pipeline(v, manifest, out)
-        except PipelineError as exc:
-            # One variant that does not run on this driver must not hide the others' numbers.
-            if self.on_error is None:
-                raise
-            self.on_error(v.label, exc)
-            result.failed.append(v.label)
-            for scene in self.scenes:
-                if self.on_case is not None:
-                    self.on_case(v.label, scene.name)
-            return True
-        try:
-            for index, spec in enumerate(pipe.passes):
-                result.pass_kinds.setdefault(pass_key(pipe.passes, index), str(spec.get("kind", "")))
-            for scene in self.scenes:
-                case = _measure(pipe, scene, self._scene_meshes(manifest, scene), v, self.frames, self.warmup)
-                case.bytes = pass_bytes(pipe)
-                case.counters = frame_counters(pipe, shadow_coverage=True)
-                result.cases.append(case)
-                if result.copy_gbps is None:
-                    result.copy_gbps = copy_bandwidth(self.gl, self.size, timing_method_for(self.gl)
-                                                      if self.method == "auto" else self.method)
-                if result.method == "auto":
-                    # What `auto` measured with: the pipeline chose it for this context.
-                    result.method = timing_method_for(self.gl)
-                if self.on_case is not None:
-                    self.on_case(v.label, scene.name)
-        finally:
-            pipe.release()
+        """Measure one variant on every scene (scenes with ``options:`` on a build of their own,
+        one per set of options); False after build errors."""
+        groups: dict[tuple, list] = {}
+        for scene in self.scenes:
+            groups.setdefault(tuple(getattr(scene, "options", ()) or ()), []).append(scene)
+        cases: dict[str, BenchCase] = {}
+        for options, scenes in groups.items():
+            built = self._build(v, dict(options))
+            if built is None:
+                return False
+            manifest, out = built
+            try:
+                pipe = self._pipeline(v, manifest, out)
+            except PipelineError as exc:
+                # One variant that does not run on this driver must not hide the others' numbers.
+                if self.on_error is None:
+                    raise
+                self.on_error(v.label, exc)
+                result.failed.append(v.label)
+                for scene in self.scenes:
+                    if self.on_case is not None:
+                        self.on_case(v.label, scene.name)
+                return True
+            try:
+                for index, spec in enumerate(pipe.passes):
+                    result.pass_kinds.setdefault(pass_key(pipe.passes, index), str(spec.get("kind", "")))
+                for scene in scenes:
+                    case = _measure(pipe, scene, self._scene_meshes(manifest, scene), v, self.frames, self.warmup)
+                    case.bytes = pass_bytes(pipe)
+                    case.counters = frame_counters(pipe, shadow_coverage=True)
+                    cases[scene.name] = case
+                    if result.copy_gbps is None:
+                        result.copy_gbps = copy_bandwidth(self.gl, self.size, timing_method_for(self.gl)
+                                                          if self.method == "auto" else self.method)
+                    if result.method == "auto":
+                        # What `auto` measured with: the pipeline chose it for this context.
+                        result.method = timing_method_for(self.gl)
+                    if self.on_case is not None:
+                        self.on_case(v.label, scene.name)
+            finally:
+                pipe.release()
+        result.cases.extend(cases[scene.name] for scene in self.scenes)
         return True
 
     def _moves(self, v: Variant) -> bool:

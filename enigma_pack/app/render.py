@@ -295,6 +295,7 @@ def render_pack(pack: Path, scene_spec: str | None = None, *, size: tuple[int, i
                    help="Add a `cull_camera:` mapping with the fields of `camera:` to the scene file")
         return RenderResult(diagnostics=diags, failure=RenderFailure.NO_CULL_CAMERA, scene=scene)
     width, height = size or tuple(scene.size or DEFAULT_SIZE)
+    selection = scene_selection(selection or Selection(), scene)
     with tempfile.TemporaryDirectory(prefix="enigma-render-") as tmp:
         built = build_pack(pack, Path(tmp) / "build", selection)
         if not built.ok:
@@ -303,6 +304,13 @@ def render_pack(pack: Path, scene_spec: str | None = None, *, size: tuple[int, i
         result = render_manifest(Path(tmp) / "build", scene, (width, height), debug, fullscreen)
     result.build_diagnostics = built.diagnostics
     return result
+
+
+def scene_selection(selection: Selection, scene: Scene) -> Selection:
+    """``selection`` with the scene's ``options:`` under its own defines (``-D`` wins)."""
+    if not getattr(scene, "options", ()):
+        return selection
+    return dataclasses.replace(selection, defines={**dict(scene.options), **selection.defines})
 
 
 def save_png(image: np.ndarray, out: Path, diags: Diagnostics) -> bool:

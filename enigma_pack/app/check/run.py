@@ -38,7 +38,7 @@ from ...pack import PackPathError, PackSource
 from ...resolve.selection import Selection
 from ..flip import flip_heat_map
 from ..imagediff import METRIC, compare, heat_map
-from ..render import DebugOptions, open_context, render_frame
+from ..render import DebugOptions, open_context, render_frame, scene_selection
 from .config import (
     CONFIG_NAME,
     DEFAULT_PROFILE,
@@ -299,6 +299,7 @@ def _check_profile(run: _Run, profile: str | None, refs: tuple[SceneRef, ...], s
         elif run.ctx is None:
             broken = ("EP508", "No OpenGL context to render with")
         manifest = None if broken else load(out)
+        extra: dict = {}  # scene options -> that build's (manifest, folder), or why it failed
         for ref in refs:
             scene = scenes[ref.key]
             if broken is None and isinstance(scene, tuple):
@@ -306,7 +307,15 @@ def _check_profile(run: _Run, profile: str | None, refs: tuple[SceneRef, ...], s
             elif broken is not None:
                 res.cases.append(CaseResult(label, ref.key, Status.ERROR, broken[1], broken[0]))
             else:
-                image, nonfinite, error, compile_failed = _render(run, manifest, out, scene, res.size)
+                built = _scene_build(run, profile, label, scene, (manifest, out), extra, Path(tmp))
+                if isinstance(built, tuple) and isinstance(built[0], str):
+                    res.cases.append(CaseResult(label, ref.key, Status.ERROR, built[1], built[0]))
+                    tick(ref)
+                    continue
+                image, nonfinite, error, compile_failed = _render(run, built[0], built[1], scene, res.size)
+                if error is not None and scene.options:
+                    # The scene's own build failed to compile: the profile's other scenes may not.
+                    compile_failed = False
                 if error is not None:
                     res.cases.append(CaseResult(label, ref.key, Status.ERROR, error, "EP508"))
                     if compile_failed:
@@ -315,6 +324,25 @@ def _check_profile(run: _Run, profile: str | None, refs: tuple[SceneRef, ...], s
                 else:
                     res.cases.append(_judge(run, profile, ref, image, nonfinite))
             tick(ref)
+
+
+def _scene_build(run: _Run, profile: str | None, label: str, scene, base: tuple, extra: dict, tmp: Path):
+    """The (manifest, folder) a scene renders with: the profile's build, or — for a scene with
+    ``options:`` — a build of the profile with them on top (made once per set of options); or
+    ``(code, message)`` when that build fails."""
+    if not scene.options:
+        return base
+    if scene.options not in extra:
+        out = tmp / f"build-{len(extra) + 1}"
+        built = build_pack(run.pack, out, scene_selection(Selection(profile=profile), scene))
+        run.diags.extend(built.diagnostics)
+        if built.ok:
+            extra[scene.options] = (load(out), out)
+        else:
+            first = built.errors[0]
+            extra[scene.options] = ("EP507", (f"The pack does not build with profile `{label}` and the options of "
+                                              f"scene `{scene.name}`: first {first.concise()}"))
+    return extra[scene.options]
 
 
 def run_check(pack: Path, options: CheckOptions | None = None, progress: Progress | None = None) -> CheckResult:
