@@ -4,6 +4,12 @@ include DAG), and into preview renders.
 A :class:`Watcher` polls the pack's files (stat signatures, no extra dependency), and on a change
 rebuilds with a :class:`~enigma_pack.resolve.cache.BuildCache`: flattened stages whose include closure
 did not change are reused, so touching one shared header re-flattens exactly its dependants.
+
+Its own outputs are not edits: the output folder and the preview PNG (``ignore``), and the
+temporary siblings their atomic writes make (``.NAME.…``), are left out of the snapshot wherever
+they lie — ``cd MyPack && enigma-pack watch . -o build --render preview.png`` rebuilds only when
+the author saves. A change is built once the files have been still for ``settle`` seconds, so an
+editor's several writes of one save make one rebuild.
 """
 
 from __future__ import annotations
@@ -20,7 +26,7 @@ from ..manifest.build import build_manifest, dump
 from ..pack import open_pack
 from ..resolve.cache import BuildCache
 from ..resolve.resolver import ResolvedPack, Selection
-from .render import RenderFailure, RenderResult, load_scene, render_manifest
+from .render import RenderFailure, RenderResult, load_scene, open_context, render_manifest
 
 __all__ = ["WatchEvent", "Watcher"]
 
@@ -55,6 +61,8 @@ class Watcher:
         out: Output folder, replaced atomically by every successful build.
         selection: Profile and options to build with.
         cache: Flattened stages kept between builds.
+        ignore: Paths that are the watch's own outputs (files or folders), never edits.
+        settle: Seconds the files must stay unchanged before a change is built.
         resolved: The last pack that resolved (None before the first).
     """
 
@@ -62,19 +70,39 @@ class Watcher:
     out: Path | None = None
     selection: Selection | None = None
     cache: BuildCache = field(default_factory=BuildCache)
+    ignore: list[Path] = field(default_factory=list)
+    settle: float = 0.2
     resolved: ResolvedPack | None = field(default=None, init=False)
     _stamp: dict[str, tuple] = field(default_factory=dict, init=False, repr=False)
+    _ctx: object = field(default=None, init=False, repr=False)  # GL context for compile(); False: none here
 
     def _root(self) -> Path:
         p = Path(self.pack)
         return p.parent if p.name == "shaders" and not (p / "shaders").is_dir() else p
 
+    def _ignored(self) -> tuple[set[str], set[tuple[str, str]]]:
+        """(absolute paths to skip, (folder, name prefix) pairs of their temporary siblings)."""
+        paths = [p for p in [*self.ignore, self.out] if p is not None]
+        exact = {os.path.abspath(p) for p in paths}
+        prefixes = {(os.path.dirname(a), f".{os.path.basename(a)}.") for a in exact}
+        return exact, prefixes
+
     def snapshot(self) -> dict[str, tuple]:
-        """Pack-relative path -> (mtime, size) of every file under the pack folder."""
+        """Pack-relative path -> (mtime, size) of every file under the pack folder, the watch's
+        own outputs left out."""
         root = self._root()
+        exact, prefixes = self._ignored()
         out: dict[str, tuple] = {}
-        for dirpath, _dirs, files in os.walk(root):
+
+        def skip(folder: str, name: str) -> bool:
+            full = os.path.join(folder, name)
+            return full in exact or any(folder == d and name.startswith(p) for d, p in prefixes)
+
+        for dirpath, dirs, files in os.walk(os.path.abspath(root)):
+            dirs[:] = [d for d in dirs if not skip(dirpath, d)]
             for f in files:
+                if skip(dirpath, f):
+                    continue
                 full = os.path.join(dirpath, f)
                 try:
                     st = os.stat(full)
@@ -104,16 +132,60 @@ class Watcher:
         )
 
     def start(self) -> WatchEvent:
+        event = self.build([])
+        # After the first build: the output it wrote (wherever it lies) is not an edit.
         self._stamp = self.snapshot()
-        return self.build([])
+        return event
 
     def poll(self) -> WatchEvent | None:
+        """Build if anything changed since the last build (once the files are still), else None."""
         now = self.snapshot()
-        changed = sorted(k for k in set(now) | set(self._stamp) if now.get(k) != self._stamp.get(k))
-        if not changed:
+        if now == self._stamp:
             return None
+        # Debounce: an editor's save is often several writes; build once they stop.
+        deadline = time.monotonic() + max(2.0, self.settle * 10)
+        while self.settle > 0 and time.monotonic() < deadline:
+            time.sleep(self.settle)
+            later = self.snapshot()
+            if later == now:
+                break
+            now = later
+        changed = sorted(k for k in set(now) | set(self._stamp) if now.get(k) != self._stamp.get(k))
         self._stamp = now
         return self.build(changed)
+
+    def compile(self, keys: list[str]) -> list[Diagnostic]:
+        """Compile programs ``keys`` of the last build through the GL driver (a build does not), so
+        a GLSL error shows at its pack line on every save; every failing program's diagnostics,
+        or one EP430 when there is no OpenGL here."""
+        diags = Diagnostics()
+        if self.resolved is None or not keys:
+            return []
+        if self._ctx is None:
+            self._ctx = open_context(diags, quick=True)
+            if self._ctx is None:
+                self._ctx = False
+                return diags.sorted()
+        if self._ctx is False:
+            return []
+        # reason: the compiler loads moderngl; a watch that only builds never needs it.
+        from enigma_runtime.programs import PipelineError, compile_program
+
+        with tempfile.TemporaryDirectory(prefix="enigma-watch-") as tmp:
+            root = Path(tmp) / "m"
+            manifest = build_manifest(self.resolved, open_pack(self.pack).read_bytes)
+            dump(manifest, root)
+            records = manifest.data.get("programs") or {}
+            for key in keys:
+                if key not in records:
+                    continue
+                try:
+                    program, _rewritten = compile_program(self._ctx, root, key, records[key])
+                except PipelineError as exc:
+                    diags.extend(exc.diagnostics() if hasattr(exc, "diagnostics") else [])
+                    continue
+                program.program.release()
+        return diags.sorted()
 
     def preview(self, size: tuple[int, int]) -> RenderResult:
         """Render the default scene with the last resolved pack."""

@@ -36,29 +36,48 @@ __all__ = ["watch"]
 @click.option("--size", "size", metavar="WxH", default="320x180", show_default=True, help="Preview size.")
 @click.option("--interval", type=click.FloatRange(min=0.05), default=0.5, show_default=True, help="Seconds between polls.")
 @click.option("--once", is_flag=True, help="Build once and exit (what a first iteration does).")
+@click.option("--compile/--no-compile", "compile_", default=True, show_default=True,
+              help="Compile the programs a change invalidates through the GL driver, so GLSL errors show "
+                   "without --render (skipped where there is no OpenGL).")
 @with_selection
 @FORMAT_OPT
 @NO_CACHE_OPT
-def watch(pack: Path, out, render_to, size, interval, once, profile, defines, sub_bundle, dimension, fmt) -> None:
+def watch(pack: Path, out, render_to, size, interval, once, compile_, profile, defines, sub_bundle, dimension,
+          fmt) -> None:
     try:
         size_wh = parse_size(size)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--size") from None
-    w = Watcher(pack, out, selection(profile, defines, sub_bundle, dimension))
+    # Its own outputs are not edits, even inside the pack (`cd MyPack && enigma-pack watch . --render p.png`).
+    w = Watcher(pack, out, selection(profile, defines, sub_bundle, dimension),
+                ignore=[p for p in (render_to,) if p is not None])
     outc = console.stdout()
     fmt = output_format(fmt)
 
     def show(ev: WatchEvent) -> None:
+        if ev.ok and compile_ and render_to is None:
+            # The render compiles every program anyway; without it, compile what the edit touched.
+            found = w.compile(ev.invalidated)
+            ev.diagnostics = sorted([*ev.diagnostics, *found], key=lambda d: d.sort_key())
+            ev.ok = not any(d.severity.value == "error" for d in found)
         report(ev.diagnostics, pack, fmt)
-        what = "rebuilt" if ev.ok else "[diag.error]failed[/]"
+        errors = sum(1 for d in ev.diagnostics if d.severity.value == "error")
+        what = "rebuilt" if ev.ok else f"[diag.error]failed[/] ({errors} error{'s' * (errors != 1)})"
         changed = (", ".join(ev.changed[:4]) + (" …" if len(ev.changed) > 4 else "")) if ev.changed else "initial build"
-        outc.print(f"{what} in {ev.seconds:.2f}s — {changed}: {len(ev.invalidated)} programs invalidated, "
-                   f"{ev.reflattened} stages re-flattened", highlight=False)
+        line = (f"{what} in {ev.seconds:.2f}s — {changed}: {len(ev.invalidated)} programs invalidated, "
+                f"{ev.reflattened} stages re-flattened")
+        if not ev.ok and render_to is not None and render_to.is_file():
+            line += f"; preview kept: {render_to} shows the last good build"
+        outc.print(line, highlight=False)
         if ev.ok and render_to is not None:
             _preview(w, render_to, size_wh, pack, fmt)
 
-    show(w.start())
+    first = w.start()
+    show(first)
     if once:
+        # A one-shot watch is a check: a failed build or compile is exit 1.
+        if not first.ok:
+            raise SystemExit(1)
         return
     outc.print(f"watching {pack} (Ctrl-C to stop)", highlight=False)
     try:
@@ -76,6 +95,8 @@ def _preview(w: Watcher, render_to: Path, size: tuple[int, int], pack: Path, fmt
     result = w.preview(size)
     if result.failure is not None:
         report_failure(result.diagnostics, pack, fmt, result.failure.value)
+        if render_to.is_file():
+            console.stdout().print(f"preview kept: {render_to} shows the last build that rendered", highlight=False)
         return
     diags = Diagnostics()
     if not save_png(result.image, render_to, diags):
