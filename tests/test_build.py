@@ -315,7 +315,12 @@ def test_cli_profile_and_define(runner, tmp_path, make_pack):
     r = runner.invoke(main, ["build", str(pack), "-o", str(tmp_path / "d"), "--profile", "LOW", "-D", "BLOOM=true"])
     assert "float bloom" in (tmp_path / "d" / "programs" / "composite.fsh").read_text()
     r = runner.invoke(main, ["build", str(pack), "-o", str(tmp_path / "x"), "--profile", "ULTRA"])
-    assert r.exit_code == 1 and "EP231" in r.stderr
+    # What the command line asked for does not exist: a usage error (exit 2), as click's are.
+    assert r.exit_code == 2 and "EP231" in r.stderr
+    r = runner.invoke(main, ["build", str(pack), "-o", str(tmp_path / "x"), "-D", "BLOMM=true"])
+    assert r.exit_code == 2 and "did you mean `BLOOM`?" in r.stderr
+    r = runner.invoke(main, ["render", str(pack), "-o", str(tmp_path / "no" / "such" / "x.png")])
+    assert r.exit_code == 2 and "does not exist" in r.output and not (tmp_path / "no").exists()
 
 
 def test_shaderbundle_yml_selection(tmp_path, make_pack):

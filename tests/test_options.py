@@ -590,7 +590,8 @@ def test_unknown_option_suggests_and_uses_override_span(small_pack):
     )
     (d,) = list(diags)
     assert d.severity is Severity.ERROR and d.span == where
-    assert d.message == "Unknown option `SHADOW`" and d.help == "Did you mean `SHADOWS`?"
+    assert d.message == "Unknown option `SHADOW`; did you mean `SHADOWS`?"
+    assert d.help.startswith("Did you mean `SHADOWS`?")
 
 
 def test_override_of_ambiguous_name_explains(options_pack):
@@ -762,9 +763,18 @@ def test_unknown_profile_is_error_with_suggestion(small_pack, profiles):
     sel = resolve_selection(small_pack, profs, profile="HGIH", overrides={}, diags=diags)
     (d,) = list(diags)
     assert d.code == "EP231" and d.severity is Severity.ERROR
+    assert d.message == "Unknown profile `HGIH`; did you mean `HIGH`? (profiles: LOW, MEDIUM, HIGH, ULTRA)"
     assert d.help == "Did you mean `HIGH`?"
     assert d.notes == ("known profiles: `LOW`, `MEDIUM`, `HIGH`, `ULTRA`",)
     assert sel.profile is None and sel.changed == {}
+
+
+def test_a_profile_in_the_wrong_case_is_suggested(small_pack, profiles):
+    profs, _ = profiles
+    diags = Diagnostics()
+    resolve_selection(small_pack, profs, profile="high", overrides={}, diags=diags)
+    (d,) = list(diags)
+    assert d.help == "Did you mean `HIGH`?"
 
 
 def test_without_profile_the_matching_profile_is_reported(small_pack, profiles):

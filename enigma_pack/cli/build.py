@@ -11,7 +11,18 @@ from rich.tree import Tree
 
 from .. import console
 from ..build import build_pack, resolve
-from .common import NO_CACHE_OPT, FORMAT_OPT, PACK_ARG, WARNINGS_OPT, command, output_format, report, selection, with_selection
+from .common import (
+    FORMAT_OPT,
+    NO_CACHE_OPT,
+    PACK_ARG,
+    WARNINGS_OPT,
+    command,
+    exit_status,
+    output_format,
+    report,
+    selection,
+    with_selection,
+)
 
 __all__ = ["build", "graph"]
 
@@ -29,7 +40,7 @@ def build(pack: Path, out: Path, profile, defines, sub_bundle, dimension, fmt, s
     if not result.ok:
         n = len(result.errors)
         console.stderr().print(f"[diag.error]build failed[/]: {n} error{'s' if n != 1 else ''}; `{out}` left untouched")
-        sys.exit(1)
+        sys.exit(exit_status(result.errors))
     n = result.manifest.counts()
     console.stdout().print(
         f"[result.ok]built[/] {n['passes']} passes, {n['programs']} programs, "

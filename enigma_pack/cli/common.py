@@ -153,10 +153,21 @@ def report_failure(diags: Diagnostics, pack: Path, fmt: str, what: str, verb: st
     console.stderr().print(f"[diag.error]{verb} failed[/]: {what}" + (f" ({n} error{'s' if n != 1 else ''})" if n else ""))
 
 
+#: Diagnostics about what the command line asked for (an unknown option, profile, sub-bundle or
+#: dimension): when they are the only errors, the command exits 2, as for click's usage errors.
+USAGE_CODES = frozenset({"EP230", "EP231", "EP266", "EP267"})
+
+
+def exit_status(diags) -> int:
+    """2 when every error is a :data:`USAGE_CODES` one (a usage error), else 1."""
+    errors = [d for d in diags if d.severity.value == "error"]
+    return 2 if errors and all(d.code in USAGE_CODES for d in errors) else 1
+
+
 def fail(diags: Diagnostics, pack: Path, fmt: str, what: str, verb: str = "render") -> NoReturn:
-    """:func:`report_failure`, then exit 1."""
+    """:func:`report_failure`, then exit 1 (2 for a usage error: :func:`exit_status`)."""
     report_failure(diags, pack, fmt, what, verb)
-    sys.exit(1)
+    sys.exit(exit_status(diags))
 
 
 selection_options = [

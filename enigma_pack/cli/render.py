@@ -17,7 +17,17 @@ from .. import console
 from ..app.options import default_pack
 from ..app.render import DebugOptions, RenderFailure, RenderResult, render_pack, save_png
 from ..core.diagnostics import Diagnostics
-from .common import NO_CACHE_OPT, WARNINGS_OPT, command, fail, output_format, report, selection, size_option
+from .common import (
+    NO_CACHE_OPT,
+    WARNINGS_OPT,
+    command,
+    exit_status,
+    fail,
+    output_format,
+    report,
+    selection,
+    size_option,
+)
 
 __all__ = ["input_lines", "render", "show_debug"]
 
@@ -39,9 +49,9 @@ def counter_lines(counters: dict | None) -> list[str]:
     """What the frame ran and allocated, in a few lines (``render --timings``)."""
     if not counters:
         return []
-    lines = [f"passes: {counters['passes_run']} run, {len(counters['passes_skipped'])} skipped; "
-             f"{counters['draws']} draws; terrain regions: {counters['regions_drawn']} drawn, "
-             f"{counters['regions_culled']} culled; clears skipped: {counters['clears_skipped']}",
+    lines = [(f"passes: {counters['passes_run']} run, {len(counters['passes_skipped'])} skipped; "
+              f"{counters['draws']} draws; terrain regions: {counters['regions_drawn']} drawn, "
+              f"{counters['regions_culled']} culled; clears skipped: {counters['clears_skipped']}"),
              f"targets: {counters['targets_allocated']} allocated, {counters['target_bytes'] / 2**20:.1f} MiB"]
     coverage = counters.get("shadow_texels_covered")
     if coverage is not None:
@@ -118,6 +128,9 @@ def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, tic
            check_finite, debug_views, cull_camera, inputs, fullscreen, warmup, show_warnings) -> None:
     fmt = output_format(fmt)
     pack = pack or default_pack()
+    if not out.parent.is_dir():
+        # An output in a folder that does not exist is a typo more often than a wish for new folders.
+        raise click.BadParameter(f"folder `{out.parent}` does not exist", param_hint="'-o'")
     debug = DebugOptions(frames, timings, dump_dir, check_finite, "regions" in debug_views, cull_camera, inputs,
                          warmup)
     result = render_pack(pack, scene_spec, size=size, selection=selection(profile, defines, None, None),
@@ -128,7 +141,7 @@ def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, tic
     if result.failure is RenderFailure.BUILD:
         n = sum(1 for d in result.build_diagnostics if d.severity.value == "error")
         console.stderr().print(f"[diag.error]render failed[/]: the pack has {n} error{'s' if n != 1 else ''}")
-        sys.exit(1)
+        sys.exit(exit_status(result.build_diagnostics))
     if result.failure is not None:
         fail(result.diagnostics, pack, fmt, result.failure.value)
     show_debug(result, debug)

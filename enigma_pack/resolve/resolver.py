@@ -17,6 +17,7 @@ the pack's files and the selection):
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import hashlib
 from dataclasses import dataclass, field
 from typing import Mapping
@@ -269,10 +270,12 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     if sub_name:
         sub_set = layout.sub_bundles.get(sub_name)
         if sub_set is None:
+            near = difflib.get_close_matches(sub_name, sorted(layout.sub_bundles), n=1)
             diags.emit(
                 "EP266",
                 persisted.get("span") if not selection.sub_bundle else None,
-                f"Unknown sub-bundle `{sub_name}`",
+                f"Unknown sub-bundle `{sub_name}`" + (f"; did you mean `{near[0]}`?" if near else "")
+                + f" (sub-bundles: {', '.join(sorted(layout.sub_bundles)) or 'none'})",
                 help="Available: " + (", ".join(sorted(layout.sub_bundles)) or "(none: the pack has no `shaders/bundle/` folders)"),
             )
     dim_id, base_set = _pick_dimension(layout, selection.dimension, diags)

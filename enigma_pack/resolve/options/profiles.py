@@ -17,8 +17,14 @@ from .records import OptionSet, Profile, StringOption
 
 
 def _did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
-    near = difflib.get_close_matches(name, sorted(set(candidates)), n=1, cutoff=0.6)
-    return near[0] if near else None
+    """The closest candidate: one equal but for case first (`high` → `HIGH`), else difflib's."""
+    pool = sorted(set(candidates))
+    same = [c for c in pool if c.lower() == name.lower()]
+    if same:
+        return same[0]
+    folded = {c.lower(): c for c in pool}
+    near = difflib.get_close_matches(name.lower(), sorted(folded), n=1, cutoff=0.6)
+    return folded[near[0]] if near else None
 
 
 @dataclass(frozen=True, slots=True)

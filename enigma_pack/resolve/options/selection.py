@@ -71,7 +71,8 @@ def resolve_selection(
             diags.emit(
                 "EP231",
                 override_span,
-                f"Unknown profile `{profile}`",
+                f"Unknown profile `{profile}`" + (f"; did you mean `{near}`?" if near else "")
+                + (f" (profiles: {', '.join(known)})" if known else " (the pack defines no profiles)"),
                 help=f"Did you mean `{near}`?" if near else None,
                 notes=(
                     ("known profiles: " + ", ".join(f"`{p}`" for p in known),)
@@ -109,8 +110,9 @@ def resolve_selection(
             diags.emit(
                 "EP230",
                 override_span,
-                f"Unknown option `{name}`",
-                help=f"Did you mean `{near}`?" if near else None,
+                f"Unknown option `{name}`" + (f"; did you mean `{near}`?" if near else ""),
+                help=(f"Did you mean `{near}`? " if near else "")
+                + "The options are under `options` in the built manifest.json",
                 notes=notes,
             )
 
