@@ -86,6 +86,11 @@ def gl():
     try:
         ctx = create_context()
     except ContextError as exc:
+        import os
+
+        if os.environ.get("ENIGMA_PACK_REQUIRE_GL"):
+            # A CI that demands the GL tests (`.ci/run`) must not pass by skipping them.
+            pytest.fail(f"ENIGMA_PACK_REQUIRE_GL is set, but there is no GL context: {exc}")
         pytest.skip(str(exc))
     yield ctx
     ctx.release()

@@ -55,3 +55,15 @@ def assert_golden_dir(produced: Path, name: str, update: bool, engine_programs: 
                 )
             )
             raise AssertionError(f"golden {name}/{rel} differs (pytest --update-goldens to accept):\n{diff[:6000]}")
+
+
+def no_gl(reason: str):
+    """Skip a test that needs a GL driver this machine lacks — or fail it when the run demands the
+    GL tests (``ENIGMA_PACK_REQUIRE_GL``, set by ``.ci/run``)."""
+    import os
+
+    import pytest
+
+    if os.environ.get("ENIGMA_PACK_REQUIRE_GL"):
+        pytest.fail(f"ENIGMA_PACK_REQUIRE_GL is set, but {reason}")
+    pytest.skip(reason)

@@ -9,10 +9,11 @@ import textwrap
 from pathlib import Path
 
 import pytest
+from helpers import no_gl
 
-from enigma_pack.lint import driver as driver_mod
 from enigma_pack.core.driverlog import map_entry, source_column
 from enigma_pack.core.glsl.prepare import prepare_text
+from enigma_pack.lint import driver as driver_mod
 from enigma_pack.lint.driver import Driver, DriverUnavailable
 
 REPO = Path(__file__).resolve().parent.parent
@@ -23,7 +24,7 @@ def gl():
     try:
         d = Driver(compat=True)
     except DriverUnavailable as exc:
-        pytest.skip(f"no GL driver: {exc}")
+        no_gl(f"no GL driver: {exc}")
     yield d
     d.close()
 
@@ -234,7 +235,7 @@ def test_falls_back_to_a_child_when_this_process_already_has_plain_gl():
     )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=REPO)
     if proc.returncode == 3:
-        pytest.skip("no EGL in a child process")
+        no_gl("no EGL in a child process")
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout.strip().splitlines()[-1])
     assert data["isolated"] is True

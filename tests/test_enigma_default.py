@@ -19,12 +19,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import no_gl
+from probe import build_probe
 
 from enigma_pack.build import build_pack
 from enigma_pack.core.manifest import load
 from enigma_pack.resolve.resolver import Selection
-
-from probe import build_probe
 
 REPO = Path(__file__).resolve().parent.parent
 PACK = REPO / "packs" / "EnigmaDefault"
@@ -201,7 +201,7 @@ def test_lint_clean(sub, all_profiles, variants):
     selection = Selection(sub_bundle=sub, use_selection_file=False)
     result = lint_pack(PACK, LintOptions(selection=selection, all_profiles=all_profiles))
     if result.driver is None:
-        pytest.skip("no GL driver")
+        no_gl("no GL driver")
     # Clean: no errors, no warnings (notes such as "program disabled by the profile" are fine).
     assert [d.concise() for d in result.diagnostics if d.severity.value in ("error", "warning")] == []
     assert len(result.variants) == variants
@@ -214,7 +214,7 @@ def _lint_findings(selection, **options):
 
     result = lint_pack(PACK, LintOptions(selection=selection, **options))
     if result.driver is None:
-        pytest.skip("no GL driver")
+        no_gl("no GL driver")
     return result, [d.concise() for d in result.diagnostics if d.severity.value in ("error", "warning")]
 
 

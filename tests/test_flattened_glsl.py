@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import pytest
+from helpers import no_gl
 
 from enigma_pack.build import build_pack
 
@@ -22,7 +23,7 @@ def gl():
     try:
         ctx = moderngl.create_standalone_context(backend="egl")
     except Exception as exc:  # pragma: no cover - depends on the machine
-        pytest.skip(f"no EGL context: {exc}")
+        no_gl(f"no EGL context: {exc}")
     yield ctx
     ctx.release()
 

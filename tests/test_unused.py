@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
+from helpers import no_gl
 
 from enigma_pack.core.glsl.unused import mask_source, remove_unused_functions
 
@@ -253,7 +254,7 @@ def gl():
     try:
         ctx = moderngl.create_standalone_context(backend="egl")
     except Exception as exc:  # pragma: no cover - depends on the machine
-        pytest.skip(f"no EGL context: {exc}")
+        no_gl(f"no EGL context: {exc}")
     yield ctx
     ctx.release()
 
