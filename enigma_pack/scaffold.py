@@ -120,24 +120,29 @@ goldens: goldens
 tolerance: {mean: 1.5, pixel: 24, share: 0.01}
 """
 
-_WORKFLOW = """# A CI gate for this pack: lint through Mesa's software GL driver, render the scenes of
-# enigma-check.yaml and compare them with goldens/ (commit those after `--update-goldens`).
+#: The Action the scaffold's workflow uses: this repository's `action.yml` (installs enigma-pack
+#: from the action's own checkout, so it needs no package index).
+ACTION_REF = "enigma-pack/enigma-pack@main"
+
+_WORKFLOW = """# A CI gate for this pack: lint through Mesa's software GL driver (SARIF to code scanning), render
+# the scenes of enigma-check.yaml and compare them with goldens/ (commit those after
+# `enigma-pack check . --update-goldens`). The report is kept as an artifact.
 name: shaders
 on: [push, pull_request]
+permissions:
+  contents: read
+  security-events: write   # the lint SARIF
 jobs:
   check:
     runs-on: ubuntu-latest
     steps:
       - uses: actions/checkout@v4
-      - uses: actions/setup-python@v5
-        with: {python-version: "3.11"}
-      - run: sudo apt-get install -y libegl1 libgl1-mesa-dri
-      - run: pip install enigma-pack   # or the wheel / git URL you install it from
-      - run: enigma-pack lint . --all-profiles --format sarif > lint.sarif || true
-      - run: enigma-pack check . --format github
-      - if: always()
-        uses: actions/upload-artifact@v4
-        with: {name: check-report, path: check-report}
+      - uses: """ + ACTION_REF + """
+        with:
+          pack: .
+          # A large grid: a matrix of shards, then a job that runs `enigma-pack check . --merge DIR …`
+          # over the downloaded `enigma-check-*` artifacts.
+          # shard: ${{ matrix.shard }}/4
 """
 
 

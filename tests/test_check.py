@@ -336,7 +336,7 @@ def test_golden_from_another_renderer_only_warns(check, make_pack, tmp_path, gl)
     assert case["status"] == "RENDERER-DIFFERS" and case["code"] == "EP512"
     assert case["golden_renderer"] == "NVIDIA H100 80GB HBM3/PCIe/SSE2" and case["share"] > 0.01
     assert "beyond tolerance" in case["message"]
-    assert any(ln.startswith("::warning title=enigma-pack check::default/tiny: RENDERER-DIFFERS")
+    assert any(ln.startswith("::warning file=") and ",line=1,title=enigma-pack check::default/tiny: RENDERER-DIFFERS" in ln
                for ln in r.stderr.splitlines()), r.stderr
     assert "check passed: 1 case, 1 warning" in r.stderr
     page = (tmp_path / "report" / "index.html").read_text()
@@ -353,8 +353,12 @@ def test_github_format_annotates_failures_and_writes_the_step_summary(check, mak
     summary.write_text("earlier step\n")
     r = check(pack, "--no-lint", "--format", "github", env={"GITHUB_STEP_SUMMARY": str(summary)})
     assert r.exit_code == 1, r.output
-    errors = [ln for ln in r.stderr.splitlines() if ln.startswith("::error title=enigma-pack check::")]
-    assert errors and errors[0].startswith("::error title=enigma-pack check::default/tiny: MISSING")
+    errors = [ln for ln in r.stderr.splitlines() if ln.startswith("::error file=") and "title=enigma-pack check::" in ln]
+    # The annotation names the golden file (from the working folder), so GitHub attaches it there.
+    assert errors and "title=enigma-pack check::default/tiny: MISSING" in errors[0]
+    where = errors[0].split("::")[1].split(" ", 1)[1]
+    file = dict(kv.split("=", 1) for kv in where.split(","))["file"]
+    assert (Path.cwd() / file).resolve() == (pack / "goldens" / "default" / "tiny.png").resolve()
     text = summary.read_text()
     assert text.startswith("earlier step\n")  # appended, not replaced
     assert "| profile | scene | status |" in text and "| default | tiny | ❌ MISSING |" in text
@@ -517,3 +521,51 @@ def test_a_scene_with_options_renders_with_them_in_check_render_and_bench(check,
     assert r.exit_code == 0, r.output
     assert abs(int(png(tmp_path / "img" / "default" / "dim.png")[BOX_ROWS, BOX_COLS, 0].mean()) - 128) <= 1
     assert abs(int(png(tmp_path / "img" / "default" / "tiny.png")[BOX_ROWS, BOX_COLS, 0].mean()) - 204) <= 1
+
+
+def test_shards_are_disjoint_and_cover_the_grid():
+    from enigma_pack.app.check.config import SceneRef
+    from enigma_pack.app.check.run import shard_cases
+
+    profiles = ("LOW", "HIGH", None)
+    refs = tuple(SceneRef(f"s{i}", f"s{i}") for i in range(5))
+    every = shard_cases(profiles, refs, None)
+    for n in (1, 2, 3, 4, 7, 20):
+        parts = [shard_cases(profiles, refs, (k, n)) for k in range(1, n + 1)]
+        flat = [c for part in parts for c in part]
+        assert sorted(flat, key=every.index) == every and len(flat) == len(set(flat))
+        assert max(map(len, parts)) - min(map(len, parts)) <= 1  # balanced
+    assert shard_cases(profiles, refs, (2, 3)) == shard_cases(profiles, refs, (2, 3))  # deterministic
+
+
+@pytest.mark.gl
+def test_sharded_checks_merge_into_the_report_of_one_run(check, make_pack, tmp_path, gl):
+    dim = _SCENE.replace("name: tiny", "name: dim").replace("time_ticks: 6000", "time_ticks: 13000")
+    config = "scenes: [scenes/tiny.yaml, scenes/dim.yaml]\nsize: [64, 36]\n"
+    pack = make_pack(tiny_files(config=config, **{"scenes/dim.yaml": dim}))
+    assert check(pack, "--update-goldens", "--no-lint").exit_code == 0
+    whole = check(pack, "--no-lint", "--format", "json", "--report", str(tmp_path / "whole"))
+    shards = []
+    for k in (1, 2):
+        r = check(pack, "--no-lint", "--shard", f"{k}/2", "--format", "json", "--report", str(tmp_path / f"s{k}"))
+        assert r.exit_code == 0, r.output
+        assert len(json.loads(r.stdout)["cases"]) == 1
+        shards.append(str(tmp_path / f"s{k}"))
+    joined = [arg for shard in shards for arg in ("--merge", shard)]
+    merged = check(pack, *joined, "--format", "json", "--report", str(tmp_path / "merged"))
+    assert merged.exit_code == 0, merged.output
+    a, b = json.loads(whole.stdout), json.loads(merged.stdout)
+    assert [(c["profile"], c["scene"], c["status"]) for c in a["cases"]] == \
+        [(c["profile"], c["scene"], c["status"]) for c in b["cases"]]
+    assert b["totals"] == a["totals"]
+    for case in b["cases"]:
+        for key in ("render", "golden", "diff", "flip"):
+            assert (tmp_path / "merged" / case["paths"][key]).is_file()
+    assert (tmp_path / "merged" / "index.html").is_file()
+    # One shard failing fails the merge.
+    (pack / "shaders" / "composite.fsh").write_text(_FSH % "0.2")
+    assert check(pack, "--no-lint", "--shard", "1/2", "--report", shards[0]).exit_code == 1
+    assert check(pack, *joined, "--report", str(tmp_path / "merged")).exit_code == 1
+    bad = check(pack, "--merge", str(tmp_path), "--report", str(tmp_path / "m2"))
+    assert bad.exit_code == 1 and "EP518" in bad.output
+    assert check(pack, "--shard", "3/2").exit_code == 2

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from PIL import Image
 
 from enigma_pack.cli import main
+
+REPO = Path(__file__).resolve().parent.parent
 
 
 def test_new_refuses_bad_names_and_non_empty_folders(runner, tmp_path):
@@ -46,8 +50,17 @@ def test_new_pack_is_gated_by_check_from_the_start(runner, tmp_path, monkeypatch
     config = yaml.safe_load((dest / "enigma-check.yaml").read_text())
     assert config["profiles"] == ["LOW", "HIGH"] and "default" in config["scenes"]
     workflow = yaml.safe_load((dest / ".github" / "workflows" / "shaders.yml").read_text())
-    steps = [s.get("run", "") for s in workflow["jobs"]["check"]["steps"]]
-    assert any("enigma-pack check ." in s for s in steps) and any("libgl1-mesa-dri" in s for s in steps)
+    steps = workflow["jobs"]["check"]["steps"]
+    # The workflow uses this repository's Action, which installs Mesa, lints to SARIF and checks.
+    from enigma_pack.scaffold import ACTION_REF
+
+    (gate,) = [s for s in steps if s.get("uses") == ACTION_REF]
+    assert gate["with"]["pack"] == "."
+    assert workflow["permissions"]["security-events"] == "write"
+    action = yaml.safe_load((REPO / "action.yml").read_text())
+    run = "\n".join(s.get("run", "") for s in action["runs"]["steps"])
+    assert "libgl1-mesa-dri" in run and "enigma-pack" in run and "check" in run
+    assert set(gate["with"]) <= set(action["inputs"])
     monkeypatch.chdir(dest)
     # Small renders keep the test quick; the config's scenes and profiles still apply.
     r = runner.invoke(main, ["check", ".", "--size", "48x27", "--update-goldens", "--format", "concise"])
@@ -55,3 +68,26 @@ def test_new_pack_is_gated_by_check_from_the_start(runner, tmp_path, monkeypatch
     assert len(list((dest / "goldens").rglob("*.png"))) == len(config["scenes"]) * len(config["profiles"])
     r = runner.invoke(main, ["check", ".", "--size", "48x27", "--format", "concise"])
     assert r.exit_code == 0 and r.output.count("PASS") == 4, r.output
+
+
+def test_pre_commit_hooks_lint_a_new_pack(runner, tmp_path, monkeypatch):
+    import shlex
+
+    import yaml
+
+    hooks = {h["id"]: h for h in yaml.safe_load((REPO / ".pre-commit-hooks.yaml").read_text())}
+    assert set(hooks) == {"enigma-pack-lint", "enigma-pack-lint-driver"}
+    for h in hooks.values():
+        assert h["language"] == "python" and h["pass_filenames"] is False and h["entry"].startswith("enigma-pack lint")
+    dest = tmp_path / "Hooked"
+    assert runner.invoke(main, ["new", "Hooked", "-o", str(dest)]).exit_code == 0
+    monkeypatch.chdir(dest)
+    fast = hooks["enigma-pack-lint"]
+    argv = shlex.split(fast["entry"])[1:] + fast["args"]
+    assert "--no-driver" in argv
+    r = runner.invoke(main, argv)
+    assert r.exit_code == 0, r.output
+    program = sorted((dest / "shaders").rglob("*.fsh"))[0]
+    program.write_text(program.read_text() + '#include "/lib/no_such_file.glsl"\n', encoding="utf-8")
+    blocked = runner.invoke(main, argv)
+    assert blocked.exit_code == 1 and "EP201" in blocked.output  # the hook blocks the commit

@@ -18,6 +18,7 @@ from rich.text import Text
 
 from .. import console
 from ..app.check import FAILING, CheckOptions, CheckResult, Status, github_summary, run_check, summary_line
+from ..app.check.merge import merge_reports
 from .common import NO_CACHE_OPT, command, output_format, progress_bar, report, size_option
 
 __all__ = ["check"]
@@ -37,18 +38,33 @@ __all__ = ["check"]
 @click.option("--report", "report_dir", type=click.Path(file_okay=False, path_type=Path), default=Path("check-report"),
               show_default=True, metavar="DIR", help="Report folder (results.json, index.html, images).")
 @click.option("--no-lint", is_flag=True, help="Skip the lint step.")
+@click.option("--shard", "shard", metavar="K/N",
+              help="Check only the K-th of N deterministic slices of the profile × scene cases (a CI matrix: one "
+                   "runner per K; lint runs in shard 1); join the reports with --merge.")
+@click.option("--merge", "merge", multiple=True, type=click.Path(file_okay=False, exists=True, path_type=Path),
+              metavar="DIR", help="Join the report folders of `--shard` runs into one report (--report) and exit "
+                                  "with their joint verdict; renders nothing (repeatable).")
 @click.option("--flip", "flip", type=click.FloatRange(0.0, 1.0), metavar="MAX",
               help="Also fail a case whose mean LDR-FLIP error against its golden exceeds MAX (0..1; "
                    "overrides `tolerance.flip`). FLIP is always measured and shown.")
 @click.option("--format", "fmt", type=click.Choice(["full", "concise", "json", "github"]), default=None,
               help="Output format (default: full on a terminal, concise otherwise); json prints results.json.")
 @NO_CACHE_OPT
-def check(pack: Path, scenes, profiles, size, goldens, update_goldens, report_dir, no_lint, flip, fmt) -> None:
+def check(pack: Path, scenes, profiles, size, goldens, update_goldens, report_dir, no_lint, shard, merge, flip,
+          fmt) -> None:
     """Settings come from PACK/enigma-check.yaml (`scenes`, `profiles`, `size`, `goldens`, `tolerance`);
     options override them."""
     fmt = output_format(fmt)
+    if merge:
+        if shard is not None:
+            raise click.UsageError("--merge joins shards; it takes no --shard")
+        result = merge_reports(list(merge), report_dir, pack)
+        _print(result, pack, fmt)
+        sys.exit(0 if result.ok else 1)
+    shard_kn = _shard(shard) if shard is not None else None
     options = CheckOptions(scenes=tuple(scenes), profiles=tuple(profiles), size=size, goldens=goldens,
-                           update_goldens=update_goldens, report=report_dir, lint=not no_lint, flip=flip)
+                           update_goldens=update_goldens, report=report_dir, lint=not no_lint, flip=flip,
+                           shard=shard_kn)
     err = console.stderr()
     with progress_bar(err) as bar:
         tasks: dict[str, object] = {}
@@ -63,6 +79,20 @@ def check(pack: Path, scenes, profiles, size, goldens, update_goldens, report_di
         result = run_check(pack, options, progress)
     _print(result, pack, fmt)
     sys.exit(0 if result.ok else 1)
+
+
+def _shard(text: str) -> tuple[int, int]:
+    k, sep, n = text.partition("/")
+    if not sep or not k.isdigit() or not n.isdigit() or not 1 <= int(k) <= int(n):
+        raise click.BadParameter(f"`{text}` is not K/N with 1 <= K <= N", param_hint="--shard")
+    return int(k), int(n)
+
+
+def _relative(path: str) -> str:
+    try:
+        return os.path.relpath(path).replace(os.sep, "/")
+    except ValueError:  # another drive (Windows)
+        return path
 
 
 def _flagged(status: Status) -> bool:
@@ -99,7 +129,10 @@ def _print(result: CheckResult, pack: Path, fmt: str) -> None:
             if _flagged(c.status):
                 kind = "error" if c.status in FAILING else "warning"
                 msg = f"{c.name}: {c.status} {c.message}".replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
-                err.print(Text(f"::{kind} title=enigma-pack check::{msg}"), soft_wrap=True)
+                # The annotation points at the golden the case is judged against (a path from the
+                # workspace, where the workflow runs), on its first line.
+                where = f"file={_relative(c.golden_file)},line=1," if c.golden_file else ""
+                err.print(Text(f"::{kind} {where}title=enigma-pack check::{msg}"), soft_wrap=True)
         summary = os.environ.get("GITHUB_STEP_SUMMARY")
         if summary:
             try:

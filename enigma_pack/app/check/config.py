@@ -102,6 +102,8 @@ class CheckOptions:
         report: Report folder.
         lint: Run the linter (with the driver) first.
         flip: ``--flip`` (largest mean FLIP error), overriding ``tolerance.flip``.
+        shard: ``(K, N)`` from ``--shard K/N``: check only the K-th of N deterministic slices of the
+            (profile, scene) cases (lint runs in shard 1 only); None: every case.
     """
 
     scenes: tuple[str, ...] = ()
@@ -112,6 +114,7 @@ class CheckOptions:
     report: Path = Path("check-report")
     lint: bool = True
     flip: float | None = None
+    shard: tuple[int, int] | None = None
 
 
 # -- the pack folder and the configuration -------------------------------------------------------

@@ -54,7 +54,7 @@ from .config import (
 from .report import staging_dir, write_report
 from .verdict import CaseResult, CheckResult, Evidence, Status, Verdict, judge, written
 
-__all__ = ["Progress", "run_check"]
+__all__ = ["Progress", "run_check", "shard_cases"]
 
 Progress = Callable[[str, int, int, str], None]
 
@@ -326,6 +326,16 @@ def _check_profile(run: _Run, profile: str | None, refs: tuple[SceneRef, ...], s
             tick(ref)
 
 
+def shard_cases(profiles: tuple, refs: tuple, shard: tuple[int, int] | None) -> list[tuple]:
+    """The (profile, scene) cases of shard ``(K, N)``: every N-th case of the profile-major order,
+    starting with the K-th — deterministic, and the shards of one grid are disjoint and cover it."""
+    cases = [(p, r) for p in profiles for r in refs]
+    if shard is None:
+        return cases
+    k, n = shard
+    return [c for i, c in enumerate(cases) if i % n == k - 1]
+
+
 def _scene_build(run: _Run, profile: str | None, label: str, scene, base: tuple, extra: dict, tmp: Path):
     """The (manifest, folder) a scene renders with: the profile's build, or — for a scene with
     ``options:`` — a build of the profile with them on top (made once per set of options); or
@@ -367,7 +377,7 @@ def run_check(pack: Path, options: CheckOptions | None = None, progress: Progres
     if options.flip is not None:
         tolerance = dataclasses.replace(tolerance, flip=options.flip)
     result = CheckResult(pack=pack, size=size, goldens=goldens, tolerance=tolerance,
-                         update_goldens=options.update_goldens, config=config.path)
+                         update_goldens=options.update_goldens, config=config.path, shard=options.shard)
     if options.profiles:
         profiles = tuple(None if p == DEFAULT_PROFILE else p for p in options.profiles)
     else:
@@ -388,14 +398,18 @@ def run_check(pack: Path, options: CheckOptions | None = None, progress: Progres
     run = _Run(pack, options, result, diags, staging, progress)
     try:
         if not diags.has_errors:
-            if options.lint:
-                _lint(run, profiles)
-            scenes = _load_scenes(run, refs, pack_source(pack))
+            cases = shard_cases(profiles, refs, options.shard)
+            if options.lint and (options.shard is None or options.shard[0] == 1):
+                _lint(run, tuple(dict.fromkeys(p for p, _r in cases)) or profiles)
+            mine = {(p, r.key) for p, r in cases}
+            scenes = _load_scenes(run, tuple(dict.fromkeys(r for _p, r in cases)), pack_source(pack))
             _open_context(run)
             done = [0]
             try:
                 for prof in profiles:
-                    _check_profile(run, prof, refs, scenes, done, len(profiles) * len(refs))
+                    these = tuple(r for r in refs if (prof, r.key) in mine)
+                    if these:
+                        _check_profile(run, prof, these, scenes, done, len(cases))
             finally:
                 if run.ctx is not None:
                     run.ctx.release()

@@ -223,6 +223,7 @@ class CheckResult:
         lint: ``ran``, ``profiles``, ``errors``, ``warnings`` of the lint step.
         report: The report folder once written, else None.
         config: The configuration file read, if any.
+        shard: ``(K, N)`` of a ``--shard K/N`` run, else None.
     """
 
     pack: Path
@@ -237,6 +238,7 @@ class CheckResult:
     lint: dict = field(default_factory=lambda: {"ran": False, "profiles": [], "errors": 0, "warnings": 0})
     report: Path | None = None
     config: Path | None = None
+    shard: tuple[int, int] | None = None
 
     @property
     def errors(self) -> list[Diagnostic]:
@@ -277,6 +279,7 @@ class CheckResult:
             "tolerance": self.tolerance.to_json(),
             "totals": self.totals(),
             "lint": dict(self.lint),
+            "shard": list(self.shard) if self.shard else None,
             "cases": [c.to_json() for c in self.cases],
             "diagnostics": [d.to_json() for d in self.diagnostics],
         }

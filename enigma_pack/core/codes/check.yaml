@@ -144,3 +144,11 @@ EP517:
   why: Goldens change only when asked.
   example: enigma-pack check PACK --update-goldens
   fix: Review the report's diff column, then commit the goldens folder.
+EP518:
+  name: check-shard-unreadable
+  severity: error
+  summary: A shard's report cannot be read for `check --merge`
+  what: "`check --merge DIR …` reads each DIR/results.json that `check --shard K/N --report DIR` wrote; this one is missing or is not valid JSON."
+  why: A merged report without one shard's cases would pass a grid that was never checked whole.
+  example: enigma-pack check MyPack --merge shard-1 shard-2 --report check-report
+  fix: Pass the report folders of every shard (download each runner's artifact first).
