@@ -91,3 +91,39 @@ def test_pre_commit_hooks_lint_a_new_pack(runner, tmp_path, monkeypatch):
     program.write_text(program.read_text() + '#include "/lib/no_such_file.glsl"\n', encoding="utf-8")
     blocked = runner.invoke(main, argv)
     assert blocked.exit_code == 1 and "EP201" in blocked.output  # the hook blocks the commit
+
+
+@pytest.mark.gl
+def test_new_iris_pack_lints_clean_renders_and_passes_check(runner, tmp_path, monkeypatch):
+    import json
+
+    monkeypatch.setenv("ENIGMA_PACK_CACHE", str(tmp_path / "cache"))
+    dest = tmp_path / "IrisPack"
+    r = runner.invoke(main, ["new", "IrisPack", "--layout", "iris", "-o", str(dest)])
+    assert r.exit_code == 0, r.output
+    shaders = dest / "shaders"
+    # The Iris layout: programs at shaders/, no bundle.json, a program set per dimension.
+    assert not (shaders / "bundle.json").exists() and not (shaders / "include").exists()
+    for folder in (shaders, shaders / "world-1", shaders / "world1"):
+        for program in ("gbuffers_terrain", "deferred", "composite", "final"):
+            assert (folder / f"{program}.vsh").is_file() and (folder / f"{program}.fsh").is_file()
+    # No engine includes: it runs in Iris as it is.
+    assert not any('"/include/core.glsl"' in p.read_text() for p in shaders.rglob("*sh*"))
+    r = runner.invoke(main, ["lint", str(dest), "--all-profiles", "--format", "concise"])
+    assert r.exit_code == 0 and "0 errors, 0 warnings" in r.stderr, r.stderr
+    out = tmp_path / "f.png"
+    r = runner.invoke(main, ["render", str(dest), "--size", "64x36", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    r_, g, b = Image.open(out).convert("RGB").getpixel((32, 2))
+    assert b > 140 and b > r_, (r_, g, b)  # sky kept by the deferred pass
+    # The Nether build takes world-1's programs, with their dimension define.
+    r = runner.invoke(main, ["build", str(dest), "-o", str(tmp_path / "nether"), "--dimension", "nether"])
+    assert r.exit_code == 0, r.output
+    manifest = json.loads((tmp_path / "nether" / "manifest.json").read_text())
+    layers = {p["id"]: p["resolution"]["layer"] for p in manifest["passes"] if p.get("resolution")}
+    assert layers["composite"] == layers["deferred"] == layers["gbuffers_terrain_solid"] == "world-1"
+    assert "#define DIMENSION_NETHER" in (tmp_path / "nether" / "programs" / "composite.fsh").read_text()
+    monkeypatch.chdir(dest)
+    assert runner.invoke(main, ["check", ".", "--size", "48x27", "--update-goldens", "--format", "concise"]).exit_code == 0
+    r = runner.invoke(main, ["check", ".", "--size", "48x27", "--format", "concise"])
+    assert r.exit_code == 0 and "check passed: 4 cases" in r.output, r.output

@@ -38,7 +38,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "lint": ("enigma_pack.cli.lint:lint",
              ("Report every diagnostic of PACK: properties, includes, directives, fallbacks, pack rules, and GLSL "
               "compile + link errors from the real driver, each at its pack file and line.")),
-    "new": ("enigma_pack.cli.misc:new", "Create a new Enigma ShaderBundle NAME that lints clean and renders."),
+    "new": ("enigma_pack.cli.misc:new", "Create a new pack NAME (Enigma ShaderBundle or Iris layout) that lints clean and renders."),
     "render": ("enigma_pack.cli.render:render",
                "Render one frame of PACK (default: EnigmaDefault, else the engine pack) to a PNG."),
     "watch": ("enigma_pack.cli.watch:watch",

@@ -41,10 +41,13 @@ def explain(code: str | None) -> None:
 @command("new")
 @click.argument("name")
 @click.option("-o", "--out", "out", type=click.Path(path_type=Path), default=None, help="Folder to create (default: ./NAME).")
-def new(name: str, out: Path | None) -> None:
+@click.option("--layout", type=click.Choice(["enigma", "iris"]), default="enigma", show_default=True,
+              help="enigma: an Enigma ShaderBundle on the engine library; iris: an Iris/OptiFine pack that runs "
+                   "in Iris as it is (programs at shaders/, world-1/ and world1/ examples).")
+def new(name: str, out: Path | None, layout: str) -> None:
     dest = out or Path(name)
     try:
-        files = scaffold(dest, name)
+        files = scaffold(dest, name, layout)
     except (ValueError, FileExistsError) as exc:
         raise click.UsageError(str(exc)) from None
     console.stdout().print(f"[result.ok]created[/] {len(files)} files in [result.path]{dest}[/] — try `enigma-pack render {dest}`")
