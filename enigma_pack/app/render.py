@@ -149,7 +149,8 @@ def load_scene(spec: str | None, diags: Diagnostics) -> Scene | None:
     try:
         return _runtime_load_scene(spec)
     except (SceneError, OSError, ValueError) as exc:
-        diags.emit("EP439", Span(str(spec), 1, 1) if spec else None, f"Scene `{spec or 'default'}` cannot be loaded: {exc}")
+        # Not a file of the pack: the message names the scene (and its file and line, when it has one).
+        diags.emit("EP439", None, f"Scene `{spec or 'default'}` cannot be loaded: {exc}")
     return None
 
 

@@ -188,9 +188,10 @@ def _dimension_properties(source: PackSource, diags: Diagnostics) -> dict[str, l
 def discover_layout(source: PackSource, known_programs: set[str], diags: Diagnostics) -> PackLayout | None:
     files = source.files()
     if not any(f.startswith(ROOT + "/") for f in files):
+        # The pack itself is the place: no file of it to point into (shown as `<pack>`).
         diags.emit(
             "EP102",
-            Span(source.name, 1, 1),
+            None,
             f"`{source.name}` has no `shaders/` folder",
             help="Point at the folder that holds `shaders/` (or at `shaders/` itself)",
         )
@@ -278,7 +279,7 @@ def discover_layout(source: PackSource, known_programs: set[str], diags: Diagnos
         else:
             diags.emit(
                 "EP102",
-                Span(source.name, 1, 1),
+                None,
                 "The pack has no program files",
                 help="Add programs such as `composite.fsh` (Iris layout) or `program/composite.fsh` (Enigma layout)",
             )
