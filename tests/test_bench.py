@@ -133,15 +133,31 @@ def test_bench_measures_every_profile_and_compares_with_the_reference(two_profil
 
 
 @pytest.mark.gl
-def test_bench_defaults_to_every_profile_and_the_costliest_reference(two_profiles, runner, tmp_path):
+def test_bench_defaults_to_every_profile_and_the_richest_reference(two_profiles, runner, tmp_path):
+    """The default reference is the profile asking for the most (QUALITY=1 here), whatever three
+    noisy frames say about their times; run it a few times to be sure timing cannot flip it."""
+    for i in range(3):
+        js = tmp_path / f"b{i}.json"
+        r = runner.invoke(main, ["bench", str(two_profiles), "--size", "16x9", "--frames", "1", "--warmup", "0",
+                                 "--plot", str(tmp_path / "p.png"), "--json", str(js)])
+        assert r.exit_code == 0, r.output
+        data = json.loads(js.read_text())
+        assert {p["profile"] for p in data["profiles"]} == {"FAST", "SLOW"}
+        assert data["reference"] == "SLOW" and "richest" in data["reference_made"]
+
+
+@pytest.mark.gl
+def test_the_richest_profile_counts_effects_first(make_pack, runner, tmp_path):
+    # LOW turns the effect off but raises a value; HIGH keeps the effect on: HIGH is the reference.
+    fsh = FSH.replace("#define QUALITY 0 // [0 1]", "#define QUALITY 0 // [0 1]\n#define GLOW // an effect").replace(
+        "    out0 = vec4(v, v, v, 1.0);", "#ifdef GLOW\n    v *= 1.0;\n#endif\n    out0 = vec4(v, v, v, 1.0);")
+    pack = make_pack({"shaders/composite.vsh": VSH, "shaders/composite.fsh": fsh,
+                      "shaders/shaders.properties": "profile.LOW = !GLOW QUALITY=1\nprofile.HIGH = GLOW QUALITY=0\n"})
     js = tmp_path / "b.json"
-    r = runner.invoke(main, ["bench", str(two_profiles), "--size", "16x9", "--frames", "1", "--warmup", "0",
+    r = runner.invoke(main, ["bench", str(pack), "--size", "16x9", "--frames", "1", "--warmup", "0",
                              "--plot", str(tmp_path / "p.png"), "--json", str(js)])
     assert r.exit_code == 0, r.output
-    data = json.loads(js.read_text())
-    measured = {p["profile"]: p["frame_ms"] for p in data["profiles"]}
-    assert set(measured) == {"FAST", "SLOW"}
-    assert data["reference"] == max(measured, key=measured.get)
+    assert json.loads(js.read_text())["reference"] == "HIGH"
 
 
 def test_bench_reference_must_be_measured(two_profiles, runner, tmp_path):

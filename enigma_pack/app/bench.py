@@ -5,7 +5,7 @@ and a speed/accuracy table.
 frame, and how far its image lands from a reference. The variants
 (:mod:`enigma_pack.app.bench_variants`) are the pack's profiles, one option swept over its values
 (``--sweep``) or effects turned off one at a time (``--ablate``); the reference is a measured
-variant (by default the costliest) or the *converged* reference — the profile asking for the most
+variant (by default the richest: most effects on, then most samples) or the *converged* reference — the profile asking for the most
 samples with every sample count at its maximum, supersampled and, when the image moves from frame
 to frame, accumulated — so that every profile, the costliest included, gets a true error. Every
 variant is built once, every scene rendered with per-pass timings (GL timer queries on a GPU;
@@ -304,8 +304,8 @@ def run_bench(pack: Path, profiles: list, scenes: list, size: tuple[int, int], d
         frames: Measured frames per case; the pass times are their medians.
         warmup: Untimed frames first (compilation and first-use allocation).
         method: ``auto``, ``query`` or ``sync`` (``Pipeline.timing_method``).
-        reference: The variant images are compared with; default the costliest measured;
-            ``converged`` builds the converged reference from the costliest
+        reference: The variant images are compared with; default the richest measured (most
+            effects on, then samples, then time); ``converged`` builds the converged reference from it
             (:func:`~enigma_pack.app.bench_variants.converged_variant`).
         defines: Options set on top of every variant.
         sub_bundle: Sub-bundle to build.
@@ -366,11 +366,11 @@ class _Run:
                 return result
             if reference in result.failed:
                 reference = None
-            costliest = max(result.profiles, key=result.profile_ms)
+            # The richest variant — the most effects on, then the most samples asked for, then the
+            # slowest — not the slowest alone: three noisy frames once made a cheaper profile the
+            # reference on a small pack.
+            costliest = max(result.profiles, key=lambda p: (self._richness(p), result.profile_ms(p)))
             if reference == "converged":
-                # The base is the variant that asks for the most samples (every sample option as a
-                # share of its largest value), so frame-time noise cannot pick a cheaper profile.
-                costliest = max(result.profiles, key=lambda p: (self._sample_share(p), result.profile_ms(p)))
                 base = result.variants[costliest]
                 frames = accumulate if accumulate is not None else (8 if self._moves(base) else 1)
                 ref = converged_variant(base.profile, self.options.get(costliest, {}), supersample, frames)
@@ -380,14 +380,22 @@ class _Run:
                 if not self._variant(ref, result) or ref.label in result.failed:
                     return None
                 result.reference = ref.label
-                result.reference_made = f"converged: {ref.describe()} (from {costliest}, the most samples)"
+                result.reference_made = f"converged: {ref.describe()} (from {costliest}, the richest measured)"
             else:
                 result.reference = reference if reference is not None else costliest
                 result.reference_made = (f"the profile {result.reference}" if reference is not None
-                                         else f"the costliest measured, {result.reference}")
+                                         else f"the richest measured (most effects on, then samples), "
+                                              f"{result.reference}")
         for case in result.cases:
             case.error = image_error(case.image, result.case(result.reference, case.scene).image)
         return result
+
+    def _richness(self, label: str) -> tuple[int, float]:
+        """(boolean options on, :meth:`_sample_share`) of a built variant: how much it asks for."""
+        options = self.options.get(label, {})
+        values = options.get("values") or {}
+        on = sum(1 for name in options.get("booleans") or [] if str(values.get(name, "")).lower() == "true")
+        return on, self._sample_share(label)
 
     def _sample_share(self, label: str) -> float:
         """How much of the sample-count options' largest values a built variant asks for (0..n)."""

@@ -45,9 +45,9 @@ _BEFORE_MEASURING = (BenchFailure.NO_SCENE, BenchFailure.AMBIGUOUS_SCENES, Bench
               help="Untimed frames first (with 0, drivers that compile shaders at first draw, like llvmpipe, "
                    "time the compilation too).")
 @click.option("--reference", metavar="NAME|converged",
-              help="What the images are compared with: a measured profile, or `converged` (the costliest "
+              help="What the images are compared with: a measured profile, or `converged` (the richest "
                    "profile with every sample count at its maximum, supersampled, accumulated over frames when "
-                   "the image moves). Default: the costliest measured (the base with --ablate).")
+                   "the image moves). Default: the richest measured — most effects on, then samples (the base with --ablate).")
 @click.option("--supersample", type=click.IntRange(1, 4), default=2, show_default=True,
               help="Supersampling factor per axis of the converged reference.")
 @click.option("--accumulate", type=click.IntRange(1, 64), default=None,
