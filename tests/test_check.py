@@ -397,7 +397,12 @@ def test_index_html_is_self_contained(check, make_pack, tmp_path, gl):
     page = (tmp_path / "report" / "index.html").read_text()
     assert "check failed: 1 of 1 case failed" in page
     assert 'class="st st-FAIL"' in page
-    assert page.count('src="data:image/png;base64,') == 4  # golden | render | diff | FLIP, inlined
+    # golden | render | diff | FLIP: the report folder's own files, referenced (each stored once).
+    import re
+
+    sources = re.findall(r'<img class="thumb" src="([^"]+)"', page)
+    assert len(sources) == 4 and "data:" not in page
+    assert all((tmp_path / "report" / src).is_file() for src in sources)
     assert "http://" not in page and "https://" not in page and "<script" not in page
 
 

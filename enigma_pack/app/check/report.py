@@ -1,31 +1,25 @@
 """The check report: a :class:`~enigma_pack.app.check.verdict.CheckResult` turns into ``results.json``,
-a self-contained ``index.html`` and a GitHub step summary, written into a staging folder beside the
+an ``index.html`` that needs nothing outside the report folder, and a GitHub step summary, written into a staging folder beside the
 report folder that replaces it only once complete (:func:`enigma_pack.core.atomic.replace_dir`).
 
-The report folder holds ``results.json``, ``index.html`` and ``<profile>/<scene>.{render,golden,diff}.png``.
+The report folder holds ``results.json``, ``index.html`` and ``<profile>/<scene>.{render,golden,diff,flip}.png``;
+the page shows those files, each stored once.
 """
 
 from __future__ import annotations
 
-import base64
 import html
-import io
 import json
 import os
 import tempfile
 from pathlib import Path
-
-from PIL import Image
 
 from ... import __version__
 from ...core.diagnostics import Diagnostics
 from ..imagediff import METRIC
 from .verdict import CheckResult, Status, summary_line
 
-__all__ = ["THUMB_MAX", "github_summary", "render_html", "staging_dir", "write_report"]
-
-#: Largest width of an image embedded in ``index.html`` (wider renders are downscaled there).
-THUMB_MAX = 320
+__all__ = ["github_summary", "render_html", "staging_dir", "write_report"]
 
 
 # -- the report folder ---------------------------------------------------------------------------
@@ -92,27 +86,13 @@ ul.diags{font-family:ui-monospace,monospace;font-size:12px} .sev-error{color:#8a
 """
 
 
-def _data_uri(path: Path) -> str | None:
-    try:
-        with Image.open(path) as img:
-            if img.width > THUMB_MAX:
-                img = img.convert("RGB")
-                img.thumbnail((THUMB_MAX, THUMB_MAX * img.height // max(img.width, 1) + 1), Image.Resampling.BOX)
-                buf = io.BytesIO()
-                img.save(buf, format="PNG")
-                data = buf.getvalue()
-            else:
-                data = path.read_bytes()
-    except OSError:
-        return None
-    return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
-
-
 def _figure(root: Path, rel: str | None, caption: str) -> str:
-    uri = _data_uri(root / rel) if rel else None
-    if uri is None:
+    # The image is the report folder's own file, referenced, not inlined: each is stored once, and
+    # the folder (an artifact) stays viewable offline. The CSS scales large renders down.
+    if not rel or not (root / rel).is_file():
         return f'<figure><div class="none">no {html.escape(caption)}</div>{html.escape(caption)}</figure>'
-    return (f'<figure><a href="{html.escape(rel)}"><img class="thumb" src="{uri}" alt="{html.escape(caption)}"></a>'
+    src = html.escape(rel)
+    return (f'<figure><a href="{src}"><img class="thumb" src="{src}" alt="{html.escape(caption)}" loading="lazy"></a>'
             f"{html.escape(caption)}</figure>")
 
 
@@ -121,7 +101,8 @@ def _num(value, fmt: str) -> str:
 
 
 def render_html(result: CheckResult, root: Path) -> str:
-    """``index.html``: self-contained (images inlined as data URIs, no external assets)."""
+    """``index.html``: nothing outside the report folder (its images referenced by relative path, no
+    external assets or scripts)."""
     e = html.escape
     ok = result.ok
     rows = []
