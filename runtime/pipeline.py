@@ -30,11 +30,11 @@ from enigma_pack.core.diagnostics import Diagnostics, Span
 from .binding import Binder, history_targets
 from .capture import read_rgba8, read_texture
 from .clears import ClearPlan, plan_clears
-from .counters import FrameCounters
 from .context import IndexedGL
+from .counters import FrameCounters
 from .lowering import FULLSCREEN_MODES, FullscreenLowering, LoweringEntry
-from .meshcache import scene_meshes
 from .mesh import build_scene_meshes
+from .meshcache import scene_meshes
 from .mipmaps import MipmapGenerator
 from .passes import RUNNERS, FrameProgress, OutputImage, present_colortex0
 from .programs import CompiledProgram, PipelineError, ProgramError, RenderError, compile_program
@@ -181,6 +181,9 @@ class Pipeline:
         self.counters = FrameCounters()
         self.state_cache = StateCache(ctx)
         self.observers: list = []
+        # Called as pass_hook(index, spec) after every pass: progress reporting only (unlike an
+        # observer it reads nothing, so the frame keeps its skipped clears).
+        self.pass_hook = None
         self.last_timings: dict[str, float] | None = None
         # Program key -> stages rewritten from the compatibility profile (enigma_pack.core.glsl.compat).
         self.compat_programs: dict[str, list[str]] = {}
@@ -330,6 +333,8 @@ class Pipeline:
                 self.counters.passes_run.append(str(spec.get("id", index)))
             for observer in self.observers:
                 observer.after_pass(self, index, spec)
+            if self.pass_hook is not None:
+                self.pass_hook(index, spec)
         if not self.progress.final_done:
             present_colortex0(self)
         for observer in self.observers:

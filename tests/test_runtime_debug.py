@@ -670,3 +670,19 @@ def test_render_cli_cull_camera_needs_a_scene_camera(runner, tmp_path):
     assert r.exit_code == 1
     assert "EP447" in r.output and "cull_camera" in r.output
     assert not (tmp_path / "x.png").exists()
+
+
+@pytest.mark.gl
+def test_render_reports_its_progress_pass_by_pass(tmp_path):
+    from enigma_pack.app.render import DebugOptions, render_pack
+
+    seen = []
+    result = render_pack(PACKS / "shadows", None, size=(32, 18),
+                         debug=DebugOptions(frames=2, progress=lambda what, done, total: seen.append((what, done, total))))
+    assert result.failure is None
+    whats = [w for w, _d, _t in seen]
+    assert whats[0] == "building" and whats[1].startswith("compiling ")
+    frames = [w for w in whats if w.startswith("frame ")]
+    assert any(w.startswith("frame 1 · ") for w in frames) and any(w.startswith("frame 2 · ") for w in frames)
+    passes = [(d, t) for w, d, t in seen if w.startswith("frame ")]
+    assert all(1 <= d <= t for d, t in passes) and passes[-1][0] == passes[-1][1]  # a frame ends at its last pass

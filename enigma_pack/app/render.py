@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
@@ -86,6 +87,8 @@ class DebugOptions:
         warmup: Frames rendered first and thrown away; ``None`` (auto): none for a pack without
             state across frames, else until the image settles (:data:`WARMUP_SETTLED`, at most
             :data:`WARMUP_MAX`) — auto-exposure and temporal filters start from empty history.
+        progress: Called as ``progress(what, done, total)`` while the render goes (building,
+            compiling, then pass by pass; ``total`` 0 while unknown): a progress bar's feed.
     """
 
     frames: int = 1
@@ -96,6 +99,7 @@ class DebugOptions:
     cull_camera: bool = False
     inputs: bool = False
     warmup: int | None = None
+    progress: Callable[[str, int, int], None] | None = None
 
 
 @dataclass
@@ -222,9 +226,22 @@ def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int,
     checker = debug.FiniteChecker() if options.check_finite else None
     dumpers = [debug.TargetDumper(options.dump_dir)] if options.dump_dir is not None else []
     pipe = None
+    progress = options.progress
     try:
+        if progress is not None:
+            progress(f"compiling {len(manifest.get('programs') or {})} programs", 0, 0)
         pipe = pipeline.Pipeline.from_manifest(manifest, root, ctx, tuple(size), diagnostics=diags,
                                                fullscreen=fullscreen)
+        if progress is not None:
+            passes = len(pipe.passes)
+            count = [0]
+
+            def hook(index: int, spec: dict) -> None:
+                count[0] += 1
+                progress(f"frame {count[0] // max(passes, 1) + 1} · {spec.get('id', index)}", count[0] % passes or passes,
+                         passes)
+
+            pipe.pass_hook = hook
         if options.cull_camera:
             pipe.cull_camera = scene.cull_camera
         result.warmup_frames = warm_up(pipe, scene, options.warmup)
@@ -297,6 +314,8 @@ def render_pack(pack: Path, scene_spec: str | None = None, *, size: tuple[int, i
         return RenderResult(diagnostics=diags, failure=RenderFailure.NO_CULL_CAMERA, scene=scene)
     width, height = size or tuple(scene.size or DEFAULT_SIZE)
     selection = scene_selection(selection or Selection(), scene)
+    if debug.progress is not None:
+        debug.progress("building", 0, 0)
     with tempfile.TemporaryDirectory(prefix="enigma-render-") as tmp:
         built = build_pack(pack, Path(tmp) / "build", selection)
         if not built.ok:

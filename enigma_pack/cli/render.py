@@ -24,6 +24,7 @@ from .common import (
     exit_status,
     fail,
     output_format,
+    progress_bar,
     report,
     selection,
     size_option,
@@ -131,10 +132,18 @@ def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, tic
     if not out.parent.is_dir():
         # An output in a folder that does not exist is a typo more often than a wish for new folders.
         raise click.BadParameter(f"folder `{out.parent}` does not exist", param_hint="'-o'")
-    debug = DebugOptions(frames, timings, dump_dir, check_finite, "regions" in debug_views, cull_camera, inputs,
-                         warmup)
-    result = render_pack(pack, scene_spec, size=size, selection=selection(profile, defines, None, None),
-                         ticks=ticks, debug=debug, fullscreen=fullscreen)
+    err = console.stderr()
+    with progress_bar(err) as bar:
+        # On a terminal, a long render (a big size, many frames) shows where it is; piped, nothing.
+        task = bar.add_task("render", total=None)
+
+        def progress(what: str, done: int, total: int) -> None:
+            bar.update(task, description=what[:60], completed=done, total=total or None)
+
+        debug = DebugOptions(frames, timings, dump_dir, check_finite, "regions" in debug_views, cull_camera,
+                             inputs, warmup, progress if err.is_terminal else None)
+        result = render_pack(pack, scene_spec, size=size, selection=selection(profile, defines, None, None),
+                             ticks=ticks, debug=debug, fullscreen=fullscreen)
     if result.failure in (RenderFailure.NO_SCENE, RenderFailure.NO_CULL_CAMERA):
         fail(result.diagnostics, pack, fmt, result.failure.value)
     report(result.build_diagnostics, pack, fmt, warnings=show_warnings)
