@@ -24,7 +24,8 @@ THEME = Theme(
 
 
 def _color() -> bool:
-    return "NO_COLOR" not in os.environ
+    # https://no-color.org: colour is off when NO_COLOR is set *and not empty*.
+    return not os.environ.get("NO_COLOR")
 
 
 def stdout() -> Console:

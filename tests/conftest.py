@@ -88,7 +88,7 @@ def gl():
     except ContextError as exc:
         import os
 
-        if os.environ.get("ENIGMA_PACK_REQUIRE_GL"):
+        if os.environ.get("ENIGMA_PACK_REQUIRE_GL") or os.environ.get("ENIGMA_REQUIRE_GL"):
             # A CI that demands the GL tests (`.ci/run`) must not pass by skipping them.
             pytest.fail(f"ENIGMA_PACK_REQUIRE_GL is set, but there is no GL context: {exc}")
         pytest.skip(str(exc))

@@ -59,11 +59,11 @@ def assert_golden_dir(produced: Path, name: str, update: bool, engine_programs: 
 
 def no_gl(reason: str):
     """Skip a test that needs a GL driver this machine lacks — or fail it when the run demands the
-    GL tests (``ENIGMA_PACK_REQUIRE_GL``, set by ``.ci/run``)."""
+    GL tests (``ENIGMA_PACK_REQUIRE_GL`` or ``ENIGMA_REQUIRE_GL``, set by ``.ci/run``)."""
     import os
 
     import pytest
 
-    if os.environ.get("ENIGMA_PACK_REQUIRE_GL"):
+    if os.environ.get("ENIGMA_PACK_REQUIRE_GL") or os.environ.get("ENIGMA_REQUIRE_GL"):
         pytest.fail(f"ENIGMA_PACK_REQUIRE_GL is set, but {reason}")
     pytest.skip(reason)

@@ -321,6 +321,8 @@ def test_cli_profile_and_define(runner, tmp_path, make_pack):
     assert r.exit_code == 2 and "did you mean `BLOOM`?" in r.stderr
     r = runner.invoke(main, ["render", str(pack), "-o", str(tmp_path / "no" / "such" / "x.png")])
     assert r.exit_code == 2 and "does not exist" in r.output and not (tmp_path / "no").exists()
+    r = runner.invoke(main, ["render", str(pack), "--size", "16x9", "--parents", "-o", str(tmp_path / "no" / "such" / "x.png")])
+    assert r.exit_code == 0 and (tmp_path / "no" / "such" / "x.png").is_file()
 
 
 def test_shaderbundle_yml_selection(tmp_path, make_pack):
@@ -348,3 +350,15 @@ def test_build_never_imports_moderngl(tmp_path):
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO)
     assert r.returncode == 0, r.stderr
+
+
+def test_no_color_follows_its_spec(monkeypatch):
+    """https://no-color.org: set and non-empty turns colour off; empty does not."""
+    from enigma_pack import console
+
+    monkeypatch.setenv("NO_COLOR", "")
+    assert console._color() and not console.stdout().no_color
+    monkeypatch.setenv("NO_COLOR", "1")
+    assert not console._color() and console.stdout().no_color
+    monkeypatch.delenv("NO_COLOR")
+    assert console._color()

@@ -33,5 +33,9 @@ def test_gl_tests_skip_without_a_driver_and_fail_when_demanded(tmp_path):
         env["ENIGMA_PACK_REQUIRE_GL"] = "1"
         failed = subprocess.run(cmd, cwd=TESTS.parent, env=env, capture_output=True, text=True, timeout=120)
         assert failed.returncode == 1 and "ENIGMA_PACK_REQUIRE_GL is set" in failed.stdout, failed.stdout[-2000:]
+        del env["ENIGMA_PACK_REQUIRE_GL"]
+        env["ENIGMA_REQUIRE_GL"] = "1"  # the shorter name works too
+        again = subprocess.run(cmd, cwd=TESTS.parent, env=env, capture_output=True, text=True, timeout=120)
+        assert again.returncode == 1, again.stdout[-2000:]
     finally:
         probe.unlink(missing_ok=True)

@@ -96,6 +96,7 @@ def _warmup_option(value: str) -> int | None:
 @click.option("--size", "size", metavar="WxH", callback=size_option, help="Image size in pixels (default: the scene's, 320x180).")
 @click.option("-o", "--out", "out", type=click.Path(dir_okay=False, path_type=Path), default=Path("render.png"),
               show_default=True, help="PNG file to write.")
+@click.option("--parents", is_flag=True, help="Create the folder of -o if it does not exist.")
 @click.option("--profile", "profile", metavar="NAME", help="Quality profile (`profile.NAME` in shaders.properties).")
 @click.option("-D", "defines", multiple=True, metavar="NAME=VALUE", help="Set an option (repeatable).")
 @click.option("--time", "ticks", type=click.IntRange(min=0), metavar="TICKS", help="Time of day in ticks (0 = sunrise, 6000 = noon).")
@@ -126,12 +127,14 @@ def _warmup_option(value: str) -> int | None:
 @WARNINGS_OPT
 @NO_CACHE_OPT
 def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, ticks, fmt, frames, timings, dump_dir,
-           check_finite, debug_views, cull_camera, inputs, fullscreen, warmup, show_warnings) -> None:
+           check_finite, debug_views, cull_camera, inputs, fullscreen, warmup, show_warnings, parents) -> None:
     fmt = output_format(fmt)
     pack = pack or default_pack()
     if not out.parent.is_dir():
         # An output in a folder that does not exist is a typo more often than a wish for new folders.
-        raise click.BadParameter(f"folder `{out.parent}` does not exist", param_hint="'-o'")
+        if not parents:
+            raise click.BadParameter(f"folder `{out.parent}` does not exist (--parents creates it)", param_hint="'-o'")
+        out.parent.mkdir(parents=True, exist_ok=True)
     err = console.stderr()
     with progress_bar(err) as bar:
         # On a terminal, a long render (a big size, many frames) shows where it is; piped, nothing.
