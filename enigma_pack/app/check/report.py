@@ -79,6 +79,7 @@ th{background:#f0f0f2} td.num{text-align:right;font-variant-numeric:tabular-nums
 .st-PASS,.st-WRITTEN{color:#15631f;background:#e7f7e9} .st-RENDERER-DIFFERS{color:#7a5300;background:#fff4d6}
 .st-FAIL,.st-MISSING,.st-NONFINITE,.st-ERROR{color:#8a1c17;background:#fde2e1}
 figure{display:inline-block;margin:0 6px 0 0;text-align:center;font-size:12px;color:#555}
+tr.images td{border-top:none;padding-top:0} td.msg{min-width:18em}
 img.thumb{width:192px;height:auto;image-rendering:pixelated;border:1px solid #ccc;display:block;background:#000}
 .none{width:192px;height:108px;border:1px dashed #ccc;display:flex;align-items:center;justify-content:center}
 ul.diags{font-family:ui-monospace,monospace;font-size:12px} .sev-error{color:#8a1c17} .sev-warning{color:#7a5300}
@@ -115,7 +116,9 @@ def render_html(result: CheckResult, root: Path) -> str:
             f"<tr><td>{e(c.profile)}</td><td>{e(c.scene)}</td><td class=\"st st-{e(c.status)}\">{e(c.status)}</td>"
             f"<td class=\"num\">{_num(c.mean, '.2f')}</td><td class=\"num\">{_num(c.share, '.2%')}</td>"
             f"<td class=\"num\">{_num(c.max, 'd')}</td><td class=\"num\">{_num(c.flip, '.4f')}</td>"
-            f"<td>{e(c.message)}{code}</td><td>{thumbs}</td></tr>"
+            f"<td class=\"msg\">{e(c.message)}{code}</td></tr>"
+            # The images get a row of their own, as wide as the table: golden | render | diff | FLIP.
+            f"<tr class=\"images\"><td></td><td colspan=\"7\">{thumbs}</td></tr>"
         )
     diag_items = "".join(
         f"<li class=\"sev-{e(d.severity.value)}\">{e(str(d.span) if d.span else '<pack>')}: {e(d.severity.value)} "
@@ -142,9 +145,9 @@ goldens {e(str(result.goldens))} · tolerance: mean ≤ {tol.mean:g}, ≤ {tol.s
 <div class="summary {'ok' if ok else 'bad'}">{e(summary_line(result))}</div>
 {note}
 <table><thead><tr><th>profile</th><th>scene</th><th>status</th><th>mean |Δ|</th><th>share &gt; {tol.pixel}</th>
-<th>max</th><th>FLIP</th><th>message</th><th>golden | render | diff | FLIP</th></tr></thead>
+<th>max</th><th>FLIP</th><th>message</th></tr></thead>
 <tbody>
-{''.join(rows) or '<tr><td colspan="9">no case ran</td></tr>'}
+{''.join(rows) or '<tr><td colspan="8">no case ran</td></tr>'}
 </tbody></table>
 <h2>Diagnostics ({len(result.diagnostics)})</h2>
 <ul class="diags">{diag_items or '<li>none</li>'}</ul>
