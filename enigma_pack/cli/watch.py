@@ -3,14 +3,17 @@ one line per rebuild, and a re-rendered preview PNG."""
 
 from __future__ import annotations
 
+import io
 import time
 from pathlib import Path
 
 import click
+from PIL import Image
 
 from .. import console
 from ..app.options import parse_size
 from ..app.render import save_png
+from ..app.live import LivePreview
 from ..app.watch import Watcher, WatchEvent
 from ..core.diagnostics import Diagnostics
 from .common import (
@@ -36,14 +39,18 @@ __all__ = ["watch"]
 @click.option("--size", "size", metavar="WxH", default="320x180", show_default=True, help="Preview size.")
 @click.option("--interval", type=click.FloatRange(min=0.05), default=0.5, show_default=True, help="Seconds between polls.")
 @click.option("--once", is_flag=True, help="Build once and exit (what a first iteration does).")
+@click.option("--serve", is_flag=True, help="Show the latest preview and diagnostics on a page at http://127.0.0.1:PORT/ "
+                                           "that refreshes on every rebuild (loopback only).")
+@click.option("--port", type=click.IntRange(0, 65535), default=8000, show_default=True,
+              help="Port of --serve (0: any free port).")
 @click.option("--compile/--no-compile", "compile_", default=True, show_default=True,
               help="Compile the programs a change invalidates through the GL driver, so GLSL errors show "
                    "without --render (skipped where there is no OpenGL).")
 @with_selection
 @FORMAT_OPT
 @NO_CACHE_OPT
-def watch(pack: Path, out, render_to, size, interval, once, compile_, profile, defines, sub_bundle, dimension,
-          fmt) -> None:
+def watch(pack: Path, out, render_to, size, interval, once, serve, port, compile_, profile, defines, sub_bundle,
+          dimension, fmt) -> None:
     try:
         size_wh = parse_size(size)
     except ValueError as exc:
@@ -54,8 +61,10 @@ def watch(pack: Path, out, render_to, size, interval, once, compile_, profile, d
     outc = console.stdout()
     fmt = output_format(fmt)
 
+    live = LivePreview(str(pack)) if serve else None
+
     def show(ev: WatchEvent) -> None:
-        if ev.ok and compile_ and render_to is None:
+        if ev.ok and compile_ and render_to is None and live is None:
             # The render compiles every program anyway; without it, compile what the edit touched.
             found = w.compile(ev.invalidated)
             ev.diagnostics = sorted([*ev.diagnostics, *found], key=lambda d: d.sort_key())
@@ -69,9 +78,23 @@ def watch(pack: Path, out, render_to, size, interval, once, compile_, profile, d
         if not ev.ok and render_to is not None and render_to.is_file():
             line += f"; preview kept: {render_to} shows the last good build"
         outc.print(line, highlight=False)
-        if ev.ok and render_to is not None:
-            _preview(w, render_to, size_wh, pack, fmt)
+        png = None
+        if ev.ok and (render_to is not None or live is not None):
+            png = _preview(w, render_to, size_wh, pack, fmt, ev)
+        if live is not None:
+            plain = line.replace("[diag.error]", "").replace("[/]", "")
+            if ev.ok and png is None:
+                errors = sum(1 for d in ev.diagnostics if d.severity.value == "error")
+                plain = f"built, but the preview failed ({errors} error{'s' * (errors != 1)}); last good preview kept — {plain}"
+            live.update(ev.ok and png is not None, plain, [d.concise() for d in ev.diagnostics], png)
 
+    if live is not None:
+        try:
+            url = live.start(port)
+        except OSError as exc:
+            raise click.BadParameter(f"cannot serve on 127.0.0.1:{port}: {exc.strerror or exc}",
+                                     param_hint="--port") from None
+        outc.print(f"serving the preview at {url}", highlight=False)
     first = w.start()
     show(first)
     if once:
@@ -88,19 +111,27 @@ def watch(pack: Path, out, render_to, size, interval, once, compile_, profile, d
                 show(ev)
     except KeyboardInterrupt:
         outc.print("stopped", highlight=False)
+    finally:
+        if live is not None:
+            live.stop()
 
 
-def _preview(w: Watcher, render_to: Path, size: tuple[int, int], pack: Path, fmt: str) -> None:
-    """Render the preview; a failure is reported and the watch goes on."""
+def _preview(w: Watcher, render_to: Path | None, size: tuple[int, int], pack: Path, fmt: str, ev: WatchEvent):
+    """Render the preview (to ``render_to`` when given); its PNG bytes, or None when it failed — a
+    failure is reported (its diagnostics join the event's) and the watch goes on."""
     result = w.preview(size)
     if result.failure is not None:
         report_failure(result.diagnostics, pack, fmt, result.failure.value)
-        if render_to.is_file():
+        ev.diagnostics = [*ev.diagnostics, *result.diagnostics.sorted()]
+        if render_to is not None and render_to.is_file():
             console.stdout().print(f"preview kept: {render_to} shows the last build that rendered", highlight=False)
-        return
-    diags = Diagnostics()
-    if not save_png(result.image, render_to, diags):
-        report_failure(diags, pack, fmt, "no image written")
-        return
-    console.stdout().print(f"preview → {render_to}", highlight=False)
-
+        return None
+    buf = io.BytesIO()
+    Image.fromarray(result.image).save(buf, format="PNG")
+    if render_to is not None:
+        diags = Diagnostics()
+        if not save_png(result.image, render_to, diags):
+            report_failure(diags, pack, fmt, "no image written")
+        else:
+            console.stdout().print(f"preview → {render_to}", highlight=False)
+    return buf.getvalue()
