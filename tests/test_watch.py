@@ -105,3 +105,30 @@ def test_a_glsl_error_shows_at_its_line_without_render(runner, make_pack, tmp_pa
     assert "failed (1 error" in r.output or "failed (2 errors" in r.output
     quiet = runner.invoke(main, ["watch", str(pack), "-o", str(tmp_path / "o2"), "--once", "--no-compile"])
     assert quiet.exit_code == 0 and "rebuilt" in quiet.output and "EP431" not in quiet.output
+
+
+def test_file_events_wake_the_watch_on_an_edit(tmp_path):
+    import threading
+    import time
+
+    from enigma_pack.app.fsevents import FolderEvents
+
+    (tmp_path / "shaders" / "lib").mkdir(parents=True)
+    (tmp_path / "shaders" / "a.glsl").write_text("// a\n")
+    events = FolderEvents(tmp_path)
+    if not events.available:
+        pytest.skip("no inotify here")
+    try:
+        assert events.wait(0.05) is False  # nothing happened
+        threading.Timer(0.1, lambda: (tmp_path / "shaders" / "a.glsl").write_text("// b\n")).start()
+        start = time.monotonic()
+        assert events.wait(5.0) is True
+        assert time.monotonic() - start < 4.0  # woken by the write, not by the timeout
+        # A folder created later is watched too.
+        (tmp_path / "shaders" / "new").mkdir()
+        assert events.wait(2.0) is True
+        threading.Timer(0.1, lambda: (tmp_path / "shaders" / "new" / "x.glsl").write_text("// x\n")).start()
+        assert events.wait(5.0) is True
+    finally:
+        events.close()
+    assert not events.available

@@ -76,6 +76,10 @@ class Watcher:
     _stamp: dict[str, tuple] = field(default_factory=dict, init=False, repr=False)
     _ctx: object = field(default=None, init=False, repr=False)  # GL context for compile(); False: none here
 
+    def root(self) -> Path:
+        """The folder watched (the pack folder, above its `shaders/`)."""
+        return self._root()
+
     def _root(self) -> Path:
         p = Path(self.pack)
         return p.parent if p.name == "shaders" and not (p / "shaders").is_dir() else p

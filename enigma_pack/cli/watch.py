@@ -4,21 +4,21 @@ one line per rebuild, and a re-rendered preview PNG."""
 from __future__ import annotations
 
 import io
-import time
 from pathlib import Path
 
 import click
 from PIL import Image
 
 from .. import console
+from ..app.fsevents import FolderEvents
+from ..app.live import LivePreview
 from ..app.options import parse_size
 from ..app.render import save_png
-from ..app.live import LivePreview
 from ..app.watch import Watcher, WatchEvent
 from ..core.diagnostics import Diagnostics
 from .common import (
-    NO_CACHE_OPT,
     FORMAT_OPT,
+    NO_CACHE_OPT,
     PACK_ARG,
     command,
     output_format,
@@ -37,7 +37,8 @@ __all__ = ["watch"]
 @click.option("--render", "render_to", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Re-render this PNG preview after every successful rebuild.")
 @click.option("--size", "size", metavar="WxH", default="320x180", show_default=True, help="Preview size.")
-@click.option("--interval", type=click.FloatRange(min=0.05), default=0.5, show_default=True, help="Seconds between polls.")
+@click.option("--interval", type=click.FloatRange(min=0.05), default=0.5, show_default=True,
+              help="Seconds between polls where the OS gives no file events (Linux's inotify wakes the watch on an edit).")
 @click.option("--once", is_flag=True, help="Build once and exit (what a first iteration does).")
 @click.option("--serve", is_flag=True, help="Show the latest preview and diagnostics on a page at http://127.0.0.1:PORT/ "
                                            "that refreshes on every rebuild (loopback only).")
@@ -103,15 +104,18 @@ def watch(pack: Path, out, render_to, size, interval, once, serve, port, compile
             raise SystemExit(1)
         return
     outc.print(f"watching {pack} (Ctrl-C to stop)", highlight=False)
+    # Woken by inotify on an edit (a timer where there is none): the stat snapshot then says what changed.
+    events = FolderEvents(w.root())
     try:
         while True:
-            time.sleep(interval)
+            events.wait(interval if not events.available else max(interval, 5.0))
             ev = w.poll()
             if ev is not None:
                 show(ev)
     except KeyboardInterrupt:
         outc.print("stopped", highlight=False)
     finally:
+        events.close()
         if live is not None:
             live.stop()
 
