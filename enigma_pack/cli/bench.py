@@ -18,6 +18,7 @@ from .common import (
     NO_CACHE_OPT,
     command,
     defines_option,
+    exit_status,
     fail,
     output_format,
     progress_bar,
@@ -112,7 +113,7 @@ def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, refere
     report(diags.sorted(), pack, fmt)
     if outcome.failure is not None:
         console.stderr().print(f"[diag.error]bench failed[/]: {outcome.failure.value}")
-        sys.exit(1)
+        sys.exit(exit_status(diags))
 
     out = console.stdout()
     out.print(_pass_table(result))

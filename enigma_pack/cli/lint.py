@@ -16,6 +16,7 @@ from .common import (
     FORMAT_OPT,
     PACK_ARG,
     command,
+    exit_status,
     output_format,
     progress_bar,
     report,
@@ -73,4 +74,4 @@ def lint(pack: Path, profile, defines, sub_bundle, dimension, fmt, no_driver, al
         style = "diag.error" if n_err else ("diag.warning" if n_warn else "result.ok")
         err.print(f"[{style}]{n_err} error{'s' if n_err != 1 else ''}, {n_warn} warning{'s' if n_warn != 1 else ''}[/]"
                   f" — {how}{variants}", markup=True, highlight=False)
-    sys.exit(1 if result.errors else 0)
+    sys.exit(exit_status(result.errors) if result.errors else 0)
