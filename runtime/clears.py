@@ -19,9 +19,11 @@ written last, as :func:`enigma_runtime.binding.read_side`):
   accepts for that draw buffer: one fullscreen triangle, pass-through vertex shader, no
   ``discard``, no blending, the output declared and stored at every pixel — makes the side fresh.
 
-A side never read stale skips its clear; everything else is cleared as before.
-Depth and integer targets, and every target while observers watch the frame (target dumps, NaN
-watch: they read sides between passes), are always cleared. The test suite renders every fixture
+A side never read stale skips its clear; everything else is cleared as before. Depth targets follow
+the same rule — a geometry pass depth-tests against its depth attachment (a read), a depth snapshot
+through ``glCopyImageSubData`` overwrites its target whole (``depthtex1``, ``shadowtex1``).
+Integer targets, and every target while observers watch the frame (target dumps, NaN watch: they
+read sides between passes), are always cleared. The test suite renders every fixture
 pack and EnigmaDefault with and without the skips and compares every pixel.
 """
 
@@ -31,6 +33,7 @@ import re
 from dataclasses import dataclass, field
 
 from .binding import target_for
+from .context import ImageCopy
 from .glsl_text import code_view
 from .lowering import _OUT_COLOR_NAME, _pass_layouts, explain_lowering
 from .programs import read_stage
@@ -57,12 +60,13 @@ def plan_clears(pipe) -> ClearPlan:
     specs = pipe.targets.specs
     kept: dict[str, str] = {}
     candidates = set()
+    exact_copies = ImageCopy().available
     for name, spec in specs.items():
-        if not spec.clear or spec.kind not in ("colortex", "shadowcolor"):
+        if not spec.clear or spec.kind == "noisetex":
             continue
-        if spec.layout.depth or spec.layout.integer:
+        if spec.layout.integer:
             for s in ("main", "alt"):
-                kept[(name, s)] = "depth and integer targets are always cleared"
+                kept[(name, s)] = "integer targets are always cleared"
             continue
         candidates.add(name)
     stale = {(n, s) for n in candidates for s in ("main", "alt")}
@@ -153,6 +157,10 @@ def plan_clears(pipe) -> ClearPlan:
                     if a.get("blend", "off") != "off" or spec.get("blend", "off") != "off":
                         read(name, a.get("side", "main"), f"pass `{pid}` blends onto it")
                     write(name, a.get("side", "main"), False, f"pass `{pid}` draws geometry into it")
+                if kind == "geometry":
+                    # Its depth attachment: tested against, and written where geometry lands.
+                    depth = "shadowtex0" if spec.get("group") == "shadow" else "depthtex0"
+                    read(depth, "main", f"pass `{pid}` depth-tests against it")
             for a in colors:
                 name = a.get("target", "")
                 if name in specs:
@@ -162,7 +170,10 @@ def plan_clears(pipe) -> ClearPlan:
             if isinstance(copy, dict):
                 src, dst = copy.get("from", ""), copy.get("to", "")
                 read(src, latest.get(src, "main"), f"pass `{pid}` copies it")
-                write(dst, "main", False, f"pass `{pid}` copies into it")
+                # A depth snapshot through glCopyImageSubData overwrites every texel of its target.
+                whole = (exact_copies and src in specs and dst in specs and specs[src].layout.depth
+                         and specs[dst].layout.depth and specs[src].size == specs[dst].size)
+                write(dst, "main", whole, f"pass `{pid}` copies into it")
             for c in spec.get("copies") or []:
                 target = c.get("target", "")
                 read(target, c.get("from", "alt"), f"pass `{pid}` copies it")

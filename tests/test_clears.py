@@ -202,6 +202,9 @@ def test_skipped_clears_change_no_pixel_of_enigma_default(gl, default_builds, pr
         skipped = pipes[True].clear_plan.skipped
         assert ("colortex4", "alt") in skipped and ("colortex0", "alt") in skipped, skipped
         assert ("colortex0", "main") not in skipped  # the sky and terrain draw into it
+        # The depth snapshots are copied whole before anything reads them; depthtex0 is depth-tested.
+        assert ("depthtex1", "main") in skipped and ("shadowtex1", "main") in skipped
+        assert "depth-tests against it" in pipes[True].clear_plan.kept[("depthtex0", "main")]
         for shot in SHOTS:
             scene = load_scene(shot)
             a, b = _frames(pipes[True], scene, 2), _frames(pipes[False], scene, 2)
