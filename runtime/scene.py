@@ -393,8 +393,9 @@ class _Reader:
             label = key if where == "scene" else f"{where}.{key}"
             if key not in allowed:
                 close = difflib.get_close_matches(str(key), allowed, n=1)
-                suggestion = close[0] if where == "scene" or not close else f"{where}.{close[0]}"
-                hint = f"; did you mean `{suggestion}`?" if close else ""
+                # (No close match at the top level once raised IndexError; found by tests/test_fuzz.py.)
+                suggestion = (close[0] if where == "scene" else f"{where}.{close[0]}") if close else None
+                hint = f"; did you mean `{suggestion}`?" if suggestion else ""
                 raise self.fail(key_node, f"Unknown key `{label}`{hint}")
             if key in out:
                 raise self.fail(key_node, f"Key `{label}` is given twice")

@@ -302,7 +302,15 @@ def load_config(pack: Path, diags: Diagnostics) -> CheckConfig:
     except (PackPathError, OSError):
         return CheckConfig()
     path = pack_root(pack) / CONFIG_NAME if pack.is_dir() else pack / CONFIG_NAME
-    loader = yaml.SafeLoader(text)
+    try:
+        loader = yaml.SafeLoader(text)
+    except yaml.YAMLError as exc:
+        # The reader refuses some characters (NUL, …) before parsing anything; found by fuzzing.
+        where = int(getattr(exc, "position", 0) or 0)
+        line = text.count("\n", 0, where) + 1
+        column = where - (text.rfind("\n", 0, where) + 1) + 1
+        diags.emit("EP500", Span(CONFIG_NAME, line, column), f"Invalid YAML: {getattr(exc, 'reason', None) or exc}")
+        return CheckConfig(path=path)
     try:
         try:
             root = loader.get_single_node()

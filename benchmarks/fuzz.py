@@ -1,0 +1,59 @@
+"""The long fuzzing profile: every target of `tests/fuzz_targets.py` with many examples, printed as
+a table (examples run, failures, the first failing input, seconds). Asserts nothing; a failure is
+a crash to fix and then keep as a fixture in `tests/test_fuzz.py`.
+
+    python3 benchmarks/fuzz.py [--examples 10000] [--target NAME …] [--seed N]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "tests"))
+
+
+import click  # noqa: E402
+from hypothesis import HealthCheck, given, seed, settings  # noqa: E402
+from rich.console import Console  # noqa: E402
+from rich.table import Table  # noqa: E402
+
+
+@click.command()
+@click.option("--examples", type=click.IntRange(1, 10**7), default=10000, show_default=True)
+@click.option("--target", "targets", multiple=True, help="Only these targets (default: all).")
+@click.option("--seed", "seed_value", type=int, default=0, show_default=True)
+def main(examples, targets, seed_value) -> None:
+    from fuzz_targets import TARGETS
+
+    table = Table(title=f"Fuzzing: {examples} examples per target (seed {seed_value})")
+    for col in ("target", "examples", "failures", "first failing input", "s"):
+        table.add_column(col, justify="right" if col in ("examples", "failures", "s") else "left")
+    for name, (strategy, check) in TARGETS.items():
+        if targets and name not in targets:
+            continue
+        count = [0]
+        failure: list[str] = []
+
+        @seed(seed_value)
+        @settings(max_examples=examples, deadline=None, database=None, report_multiple_bugs=False,
+                  suppress_health_check=list(HealthCheck))
+        @given(strategy)
+        def run(value):
+            count[0] += 1
+            check(value)
+
+        start = time.perf_counter()
+        try:
+            run()
+        except Exception as exc:  # noqa: BLE001 - a crash is the finding: report it, go on
+            failure.append(f"{type(exc).__name__}: {str(exc).splitlines()[0][:60] if str(exc) else ''}")
+        table.add_row(name, str(count[0]), str(len(failure)), failure[0] if failure else "-",
+                      f"{time.perf_counter() - start:.0f}")
+    Console(width=160).print(table)
+
+
+if __name__ == "__main__":
+    main()
