@@ -123,6 +123,20 @@ class PackSource:
         return cached
 
 
+def _undecodable(name: str) -> bool:
+    """A file name that was not valid UTF-8 on disk (os.walk hands such bytes back as surrogates)."""
+    try:
+        name.encode("utf-8")
+    except UnicodeEncodeError:
+        return True
+    return False
+
+
+def _escaped(name: str) -> str:
+    """``name`` with its undecodable bytes written as ``\\xNN`` (printable, and the same every time)."""
+    return name.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+
+
 class DirSource(PackSource):
     def __init__(self, root: Path) -> None:
         self.root = Path(root)
@@ -130,6 +144,7 @@ class DirSource(PackSource):
         self.name = self.root.name
         self._files: list[str] | None = None
         self.escapes: list[tuple[str, str]] = []  # (virtual path, target) of symlinks pointing out
+        self.undecodable: list[str] = []  # names that are not valid UTF-8, escaped (left out)
         self._real_dirs: dict[str, str] = {}  # pack folder -> its real path (resolved once)
 
     def _inside(self, real: str) -> bool:
@@ -154,10 +169,19 @@ class DirSource(PackSource):
                         # are still readable by explicit path when the link stays inside the root.
                         continue
                     keep.append(d)
-                dirnames[:] = keep
+                dirnames[:] = []
+                for d in keep:
+                    if _undecodable(d):
+                        self.undecodable.append(_escaped(f"{rel_dir}/{d}/" if rel_dir else f"{d}/"))
+                    else:
+                        dirnames.append(d)
                 for f in sorted(filenames):
                     full = os.path.join(dirpath, f)
                     vpath = f"{rel_dir}/{f}" if rel_dir else f
+                    if _undecodable(f):
+                        # No pack text can name it, and no manifest can hold it: left out, said once.
+                        self.undecodable.append(_escaped(vpath))
+                        continue
                     if os.path.islink(full):
                         real = os.path.realpath(full)
                         if not self._inside(real):

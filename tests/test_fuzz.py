@@ -36,3 +36,26 @@ FOUND: list[tuple[str, object]] = [
 @pytest.mark.parametrize("target, value", FOUND, ids=[f"found-{i}" for i in range(len(FOUND))])
 def test_found_crashes_stay_fixed(target, value):
     {"build": check_build, "scene": check_scene, "config": check_config}[target](value)
+
+
+def test_a_file_name_that_is_not_utf8_is_left_out_with_a_warning(tmp_path, runner):
+    """Latin-1 bytes in a file or folder name: built, the file left out, an escaped name in EP109
+    (the manifest could not hold the name; before, `build` ended in a UnicodeEncodeError)."""
+    import os
+
+    from enigma_pack.cli import main
+
+    root = tmp_path / "pack"
+    (root / "shaders").mkdir(parents=True)
+    (root / "shaders" / "composite.fsh").write_text("#version 330 core\nvoid main() {}\n")
+    shaders = os.fsencode(root / "shaders")
+    with open(shaders + b"/caf\xe9.fsh", "wb") as f:
+        f.write(b"#version 330 core\nvoid main() {}\n")
+    os.makedirs(shaders + b"/d\xff")
+    with open(shaders + b"/d\xff/x.glsl", "wb") as f:
+        f.write(b"// x\n")
+    r = runner.invoke(main, ["build", str(root), "-o", str(tmp_path / "out"), "--warnings", "--format", "concise"])
+    assert r.exit_code == 0, r.output
+    assert "Traceback" not in r.output
+    assert "EP109 `shaders/caf\\xe9.fsh`" in r.stderr and "EP109 `shaders/d\\xff/`" in r.stderr
+    assert (tmp_path / "out" / "manifest.json").is_file()

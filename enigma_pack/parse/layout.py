@@ -196,6 +196,13 @@ def discover_layout(source: PackSource, known_programs: set[str], diags: Diagnos
             help="Point at the folder that holds `shaders/` (or at `shaders/` itself)",
         )
         return None
+    for name in getattr(source, "undecodable", []):
+        diags.emit(
+            "EP109",
+            None,
+            f"`{name}` has a name that is not valid UTF-8 and is left out of the pack",
+            help="Rename it with plain UTF-8 characters (a program or include can only be named in UTF-8)",
+        )
     for vpath, target in getattr(source, "escapes", []):
         diags.emit(
             "EP103",

@@ -63,3 +63,12 @@ EP108:
   example: |
     MyPack/shaders/shaders.properties   (no .vsh/.fsh files)
   fix: Add the programs the pack should override, or keep it as a settings-only pack and ignore the warning.
+EP109:
+  name: undecodable-file-name
+  severity: warning
+  summary: A file name in the pack is not valid UTF-8
+  what: A file (or folder) of the pack has a name whose bytes are not UTF-8 (shown with `\xNN` escapes); it is left out of the pack.
+  why: Programs, includes and properties name files in UTF-8 text, so nothing can refer to it, and a manifest (JSON) cannot hold its name; before, building such a pack failed with a traceback.
+  example: |
+    MyPack/shaders/caf\xe9.fsh   (Latin-1 bytes, not UTF-8)
+  fix: Rename it with UTF-8 characters.
