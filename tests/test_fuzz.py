@@ -48,6 +48,9 @@ def test_a_file_name_that_is_not_utf8_is_left_out_with_a_warning(tmp_path, runne
     root = tmp_path / "pack"
     (root / "shaders").mkdir(parents=True)
     (root / "shaders" / "composite.fsh").write_text("#version 330 core\nvoid main() {}\n")
+    # The same pack without the odd names first: the build cache must not serve its (EP109-free)
+    # result for the pack with them.
+    assert runner.invoke(main, ["build", str(root), "-o", str(tmp_path / "plain")]).exit_code == 0
     shaders = os.fsencode(root / "shaders")
     with open(shaders + b"/caf\xe9.fsh", "wb") as f:
         f.write(b"#version 330 core\nvoid main() {}\n")

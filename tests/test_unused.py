@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import re
-import time
 from pathlib import Path
 
 import pytest
@@ -233,16 +232,13 @@ def _big_source(functions: int) -> str:
     return "\n".join(parts)
 
 
-def test_ten_thousand_lines_are_fast():
+def test_ten_thousand_lines_are_handled():
+    # (Its speed is measured by benchmarks/bench_hotloops.py; tests assert no wall-clock times.)
     source = _big_source(2000)
     assert source.count("\n") >= 10_000
-    best = float("inf")
-    for _ in range(3):
-        t0 = time.perf_counter()
-        out, names = remove_unused_functions(source)
-        best = min(best, time.perf_counter() - t0)
+    out, names = remove_unused_functions(source)
     assert len(names) == 2000 - 11 and "helper10" not in names and "helper0" not in names
-    assert best < 0.1, f"{best * 1000:.0f} ms"
+    assert out.count("\n") == source.count("\n")  # every line kept (removed bodies blanked)
 
 
 # --------------------------------------------------------------------------------- real driver

@@ -268,6 +268,8 @@ class BuildStore:
         files = source.files()  # first: listing the folder is what records the links that leave it
         parts: list[str] = [type(source).__name__, str(getattr(source, "name", ""))]
         parts += [f"escape:{v}->{t}" for v, t in sorted(set(getattr(source, "escapes", []) or []))]
+        # Names left out for not being UTF-8 change the diagnostics (EP109), not the files read.
+        parts += [f"undecodable:{n}" for n in sorted(set(getattr(source, "undecodable", []) or []))]
         root = getattr(source, "root", None)
         index_key = digest("index", os.path.realpath(root)) if root is not None else None
         index: dict = (self.index.get_object(index_key, dict) if index_key is not None else None) or {}
