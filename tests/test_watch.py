@@ -109,7 +109,6 @@ def test_a_glsl_error_shows_at_its_line_without_render(runner, make_pack, tmp_pa
 
 def test_file_events_wake_the_watch_on_an_edit(tmp_path):
     import threading
-    import time
 
     from enigma_pack.app.fsevents import FolderEvents
 
@@ -121,9 +120,7 @@ def test_file_events_wake_the_watch_on_an_edit(tmp_path):
     try:
         assert events.wait(0.05) is False  # nothing happened
         threading.Timer(0.1, lambda: (tmp_path / "shaders" / "a.glsl").write_text("// b\n")).start()
-        start = time.monotonic()
-        assert events.wait(5.0) is True
-        assert time.monotonic() - start < 4.0  # woken by the write, not by the timeout
+        assert events.wait(5.0) is True  # True: woken by the write (a timeout returns False)
         # A folder created later is watched too.
         (tmp_path / "shaders" / "new").mkdir()
         assert events.wait(2.0) is True
