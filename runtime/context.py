@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import functools
 import os
 
 __all__ = ["ContextError", "create_context", "IndexedGL", "REQUIRED_GL", "proc_address_loader", "use_shader_cache"]
@@ -103,8 +104,14 @@ def create_context(require: int = REQUIRED_GL, backend: str = "egl", *, quick: b
     return ctx
 
 
+@functools.cache
 def proc_address_loader():
-    """Return ``name -> address`` for GL entry points of the current context, or None."""
+    """Return ``name -> address`` for GL entry points of the current context, or None.
+
+    Found once per process: ``ctypes.util.find_library`` runs ``ldconfig`` (~5 ms), and every
+    helper of the runtime (image copies, texture clears, indexed blending, …) asks for it; the
+    loader itself looks each name up in whatever context is current.
+    """
     for lib, fn in (("EGL", "eglGetProcAddress"), ("GL", "glXGetProcAddressARB")):
         path = ctypes.util.find_library(lib)
         if path is None:

@@ -16,7 +16,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .floors import texel_bytes
 
 __all__ = ["FrameCounters", "frame_counters"]
 
@@ -50,7 +49,7 @@ def frame_counters(pipe, shadow_coverage: bool = False) -> dict:
     for (name, side), _tex in pipe.targets.allocated_sides():
         spec = pipe.targets.specs[name]
         label = f"{name}.{side}" if spec.kind in ("colortex", "shadowcolor") and spec.alt else name
-        targets[label] = spec.size[0] * spec.size[1] * texel_bytes(spec.layout)
+        targets[label] = spec.size[0] * spec.size[1] * spec.layout.texel_bytes
     out = {
         "passes_run": len(c.passes_run),
         "passes_skipped": dict(c.passes_skipped),

@@ -14,7 +14,6 @@ efficiency.
 
 from __future__ import annotations
 
-import re
 import statistics
 import time
 
@@ -22,24 +21,15 @@ from .binding import target_for
 from .context import ImageCopy
 from .timing import pass_key
 
-__all__ = ["copy_bandwidth", "pass_bytes", "texel_bytes"]
+__all__ = ["copy_bandwidth", "pass_bytes"]
 
-_DTYPE_BYTES = re.compile(r"(\d+)$")
-
-
-def texel_bytes(layout) -> int:
-    """Bytes per texel of a :class:`enigma_runtime.formats.TextureLayout` (depth: 4)."""
-    if layout.depth:
-        return 4
-    m = _DTYPE_BYTES.search(layout.dtype)
-    return layout.components * (int(m.group(1)) if m else 1)
 
 
 def _target_bytes(pipe, name: str) -> int | None:
     spec = pipe.targets.specs.get(name)
     if spec is None or spec.size is None:
         return None
-    return spec.size[0] * spec.size[1] * texel_bytes(spec.layout)
+    return spec.size[0] * spec.size[1] * spec.layout.texel_bytes
 
 
 def pass_bytes(pipe) -> dict[str, int]:

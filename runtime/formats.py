@@ -79,6 +79,14 @@ class TextureLayout:
     padded: bool = False
     requested: str = ""
 
+    @property
+    def texel_bytes(self) -> int:
+        """Bytes per texel as stored (depth: 4; ``f2``/``nu2``/``i2``… count their digits)."""
+        if self.depth:
+            return 4
+        digits = "".join(c for c in self.dtype if c.isdigit())
+        return self.components * (int(digits) if digits else 4)
+
 
 def layout_for(name: str) -> TextureLayout:
     """Return the texture layout of a manifest format name, before any renderability check.

@@ -314,9 +314,7 @@ class Resources:
         return self._images
 
     def _zero_image(self, tex, layout, dims) -> None:
-        itemsize = {"f1": 1, "u1": 1, "i1": 1, "f2": 2, "u2": 2, "i2": 2, "f4": 4, "u4": 4, "i4": 4}.get(
-            layout.dtype.lstrip("n"), 4)
-        count = layout.components * itemsize
+        count = layout.texel_bytes
         for d in dims:
             count *= d
         tex.write(bytes(count))

@@ -328,7 +328,7 @@ def render_pack(pack: Path, scene_spec: str | None = None, *, size: tuple[int, i
 
 def scene_selection(selection: Selection, scene: Scene) -> Selection:
     """``selection`` with the scene's ``options:`` under its own defines (``-D`` wins)."""
-    if not getattr(scene, "options", ()):
+    if not scene.options:
         return selection
     return dataclasses.replace(selection, defines={**dict(scene.options), **selection.defines})
 

@@ -22,6 +22,7 @@ from pathlib import Path
 
 from ..build import build_pack
 from ..core.diagnostics import Diagnostic, Diagnostics
+from ..core.manifest import load
 from ..manifest.build import build_manifest, dump
 from ..pack import open_pack
 from ..resolve.cache import BuildCache
@@ -176,10 +177,15 @@ class Watcher:
         from enigma_runtime.programs import PipelineError, compile_program
 
         with tempfile.TemporaryDirectory(prefix="enigma-watch-") as tmp:
-            root = Path(tmp) / "m"
-            manifest = build_manifest(self.resolved, open_pack(self.pack).read_bytes)
-            dump(manifest, root)
-            records = manifest.data.get("programs") or {}
+            if self.out is not None and (Path(self.out) / "manifest.json").is_file():
+                # The successful build just wrote it: compile from there, not from a second copy.
+                root = Path(self.out)
+                records = load(root).get("programs") or {}
+            else:
+                root = Path(tmp) / "m"
+                manifest = build_manifest(self.resolved, open_pack(self.pack).read_bytes)
+                dump(manifest, root)
+                records = manifest.data.get("programs") or {}
             for key in keys:
                 if key not in records:
                     continue

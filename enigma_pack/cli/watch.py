@@ -81,7 +81,7 @@ def watch(pack: Path, out, render_to, size, interval, once, serve, port, compile
         outc.print(line, highlight=False)
         png = None
         if ev.ok and (render_to is not None or live is not None):
-            png = _preview(w, render_to, size_wh, pack, fmt, ev)
+            png = _preview(w, render_to, size_wh, pack, fmt, ev, encode=live is not None)
         if live is not None:
             plain = line.replace("[diag.error]", "").replace("[/]", "")
             if ev.ok and png is None:
@@ -120,9 +120,11 @@ def watch(pack: Path, out, render_to, size, interval, once, serve, port, compile
             live.stop()
 
 
-def _preview(w: Watcher, render_to: Path | None, size: tuple[int, int], pack: Path, fmt: str, ev: WatchEvent):
-    """Render the preview (to ``render_to`` when given); its PNG bytes, or None when it failed — a
-    failure is reported (its diagnostics join the event's) and the watch goes on."""
+def _preview(w: Watcher, render_to: Path | None, size: tuple[int, int], pack: Path, fmt: str, ev: WatchEvent,
+             encode: bool = False):
+    """Render the preview (to ``render_to`` when given); its PNG bytes when ``encode`` (the live
+    page), ``b""`` otherwise, or None when it failed — a failure is reported (its diagnostics join
+    the event's) and the watch goes on."""
     result = w.preview(size)
     if result.failure is not None:
         report_failure(result.diagnostics, pack, fmt, result.failure.value)
@@ -130,12 +132,15 @@ def _preview(w: Watcher, render_to: Path | None, size: tuple[int, int], pack: Pa
         if render_to is not None and render_to.is_file():
             console.stdout().print(f"preview kept: {render_to} shows the last build that rendered", highlight=False)
         return None
-    buf = io.BytesIO()
-    Image.fromarray(result.image).save(buf, format="PNG")
+    png = b""
+    if encode:
+        buf = io.BytesIO()
+        Image.fromarray(result.image).save(buf, format="PNG")
+        png = buf.getvalue()
     if render_to is not None:
         diags = Diagnostics()
         if not save_png(result.image, render_to, diags):
             report_failure(diags, pack, fmt, "no image written")
         else:
             console.stdout().print(f"preview → {render_to}", highlight=False)
-    return buf.getvalue()
+    return png
