@@ -17,6 +17,8 @@ from pathlib import Path
 
 from hypothesis import strategies as st
 
+from enigma_pack.core.lines import split_lines
+
 __all__ = ["TARGETS", "check_build", "check_scene", "check_config"]
 
 _IDENT = st.sampled_from(["SHADOWS", "BLOOM", "QUALITY", "FOG", "X", "Y_2", "MC_VERSION", "ENIGMA", "a", "_"])
@@ -127,7 +129,8 @@ def _spans_in_bounds(root: Path, diagnostics) -> None:
             continue
         f = root / s.path
         assert f.is_file(), f"{d.code} points at `{s.path}`, not a file of the pack"
-        lines = f.read_bytes().split(b"\n")
+        # The pack's one line convention (CR LF, CR, LF: enigma_pack.core.lines), as an editor counts.
+        lines = split_lines(f.read_bytes().decode("utf-8", "replace"))
         assert 1 <= s.line <= len(lines) + 1, f"{d.code} {s}: line out of bounds ({len(lines)} lines)"
         assert s.column >= 1, f"{d.code} {s}: column {s.column}"
 

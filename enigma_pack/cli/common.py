@@ -16,6 +16,7 @@ from .. import console
 from ..app.options import parse_defines, parse_size
 from ..build import PACK_OPEN_ERRORS
 from ..core.diagnostics import Diagnostics
+from ..core.lines import split_lines
 from ..pack import PackPathError, open_pack
 from ..report.render import RENDERERS
 from ..resolve.selection import Selection
@@ -87,7 +88,7 @@ def _line_reader(pack: Path):
             return None
         if path not in cache:
             try:
-                cache[path] = src.read_text(path).splitlines()
+                cache[path] = split_lines(src.read_text(path))
             except (PackPathError, OSError):
                 cache[path] = []
         lines = cache[path]

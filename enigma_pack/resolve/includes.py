@@ -18,6 +18,7 @@ from typing import Callable, Iterable
 import networkx as nx
 
 from ..core.diagnostics import Diagnostics, Span
+from ..core.lines import split_lines
 from ..pack import PackPathError, normalize
 from .cpp import conditionals_balanced
 
@@ -214,7 +215,7 @@ class IncludeGraph:
             text = read(path)
             if text is None:
                 continue
-            lines = text.splitlines()
+            lines = split_lines(text)
             node = FileNode(path, lines, hashlib.sha256(text.encode("utf-8", "replace")).hexdigest())
             g.nodes[path] = node
             g.graph.add_node(path)

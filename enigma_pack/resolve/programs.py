@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import networkx as nx
 
 from ..core.diagnostics import Diagnostics, Span
+from ..core.lines import split_lines
 from ..parse.layout import ProgramSet
 
 
@@ -79,7 +80,7 @@ def load_rules(text: str | None, path: str, diags: Diagnostics, base: FallbackRu
     if not isinstance(fb, dict):
         diags.emit("EP264", Span(path, 1, 1), "`fallbacks` must map program names to a fallback name or null")
         fb = {}
-    lines = text.splitlines()
+    lines = split_lines(text)
 
     def where(key: str) -> Span:
         for i, line in enumerate(lines, start=1):

@@ -26,6 +26,7 @@ import yaml
 
 from .._paths import pack_path
 from ..core.diagnostics import Diagnostics, Span
+from ..core.lines import split_lines
 from ..pack import DirSource, PackPathError, PackSource
 from ..parse.ast import PropEntry
 from ..parse.layout import PackLayout, ProgramSet, discover_layout
@@ -315,7 +316,7 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     def file_lines(path: str) -> list[str]:
         if path not in edited:
             node = graph.nodes.get(path)
-            lines = node.lines if node else (reader.text(path) or "").splitlines()
+            lines = node.lines if node else split_lines(reader.text(path) or "")
             edited[path] = lines if path.startswith(ENGINE_PREFIX) else apply_options(path, lines, options, sel.values)
         return edited[path]
 

@@ -11,6 +11,7 @@ import yaml
 
 from ...core.diagnostics import Diagnostics, Span
 from ...core.formats import canonical_format
+from ...core.lines import split_lines
 from ...pack import PackPathError, normalize
 from ...parse.layout import PackLayout
 from ..properties import ShaderProperties
@@ -146,7 +147,7 @@ def _sidecar(rel: str, reader, layout: PackLayout, diags: Diagnostics) -> dict:
 
 
 def _line_of(text: str, key) -> int:
-    for i, line in enumerate(text.splitlines(), start=1):
+    for i, line in enumerate(split_lines(text), start=1):
         if line.lstrip().startswith(str(key)) or f'"{key}"' in line:
             return i
     return 1
