@@ -9,6 +9,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -157,7 +158,7 @@ def test_a_damaged_entry_is_detected_and_rebuilt_never_used(tmp_path, store, dam
 
 
 def test_store_checks_evicts_least_recently_used_and_survives_a_read_only_folder(tmp_path):
-    s = Store("t", "1", root=tmp_path, max_bytes=10_000)
+    s = Store("t", "1", root=tmp_path, max_bytes=10_500)  # a scan evicts down to 80 %: 8,400
     a, b, c = (os.urandom(4000) for _ in range(3))  # incompressible: sizes stay what they are
     assert s.put("a" * 64, a) and s.put("b" * 64, b)
     os.utime(s.path("a" * 64), (1, 1))
@@ -176,6 +177,39 @@ def test_store_checks_evicts_least_recently_used_and_survives_a_read_only_folder
     blocked.write_text("")
     r = Store("t", "1", root=blocked)
     assert r.put("d" * 64, b"z") is False and r.get("d" * 64) is None
+
+
+def test_store_scans_its_entries_only_when_the_ledger_says_the_bound_is_near(tmp_path, monkeypatch):
+    """Listing every entry costs ~0.1 s per 10,000 (it cost a fuzzed build 0.3 s of its 0.4): after
+    the first scan, evict() only moves the ledger until the bytes written reach the bound, then it
+    scans and evicts down to 80 %; a day-old ledger is rescanned; a second Store (another
+    process) adds to the same ledger."""
+    scans = []
+    real = Store.entries
+    monkeypatch.setattr(Store, "entries", lambda self: scans.append(1) or real(self))
+    s = Store("t", "1", root=tmp_path, max_bytes=120_000, compress=False)  # entries ~1,030 bytes
+    assert s.evict() == 0 and scans == []  # nothing written: nothing to do
+    s.put("0" * 64, os.urandom(1000))
+    assert s.evict() == 0 and len(scans) == 1  # no ledger yet: one scan
+    for i in range(1, 60):
+        s.put(f"{i:064x}", os.urandom(1000))
+        assert s.evict() == 0
+    assert len(scans) == 1, "evict() listed the store although the ledger was far below the bound"
+    other = Store("t", "1", root=tmp_path, max_bytes=120_000, compress=False)
+    for i in range(60, 100):
+        other.put(f"{i:064x}", os.urandom(1000))
+    assert other.evict() == 0 and len(scans) == 1
+    for i in range(100, 120):  # past 120,000 bytes by the ledger: a scan, down to 96,000
+        s.put(f"{i:064x}", os.urandom(1000))
+    removed = s.evict()
+    assert len(scans) == 2 and removed > 20
+    assert sum(size for _, size, _ in real(s)) <= 96_000
+    # A ledger a day old is not trusted.
+    total, _ = (s.folder / ".usage").read_text().split()
+    (s.folder / ".usage").write_text(f"{total} {time.time() - 2 * Store.LEDGER_TTL_S}\n")
+    s.put("f" * 64, b"x")
+    s.evict()
+    assert len(scans) == 3
 
 
 def _build_into(args) -> tuple:

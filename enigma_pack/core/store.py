@@ -12,7 +12,11 @@ entry holds never reads an old one.
 - **Concurrent runs** are safe: an entry is written to a temporary file in its folder and renamed
   into place (atomic on POSIX), so readers see the old entry, the new one or none.
 - **Bounded**: after a batch of writes the store evicts least-recently-used entries (a hit refreshes the
-  file's mtime) until it is under ``max_bytes`` (``$ENIGMA_PACK_CACHE_MAX_MB``, default 1024 MB).
+  file's mtime) once it is over ``max_bytes`` (``$ENIGMA_PACK_CACHE_MAX_MB``, default 1024 MB), down to
+  80 % of it so the next scan is far off. Listing every entry costs ~0.1 s per 10,000, so it is not
+  done after every build: a ledger (``.usage``: the bytes found at the last scan plus what writers
+  added since) says when the bound is near, and a scan happens then, or a day after the last one
+  (the ledger is approximate under concurrent writers; the daily scan sets it right).
 - A cache folder that cannot be written (read-only home, full disk) only costs time.
 """
 
@@ -99,6 +103,7 @@ class Store:
         self.enabled = enabled
         self.compress = compress
         self.hits = self.misses = self.corrupt = 0
+        self._written = 0  # bytes this instance wrote since its last evict()
 
     def path(self, key: str) -> Path:
         return self.folder / key[:2] / key
@@ -160,9 +165,11 @@ class Store:
             p.parent.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=".", suffix=".tmp")
             try:
+                blob = _wrap(payload, self.compress)
                 with os.fdopen(fd, "wb") as fh:
-                    fh.write(_wrap(payload, self.compress))
+                    fh.write(blob)
                 os.replace(tmp, p)
+                self._written += len(blob)
             except BaseException:
                 try:
                     os.unlink(tmp)
@@ -197,22 +204,56 @@ class Store:
         out.sort()
         return out
 
-    def evict(self) -> int:
-        """Remove least-recently-used entries until the store fits ``max_bytes``; returns how many."""
+    #: A scan evicts down to this share of ``max_bytes``; the ledger is trusted for this long.
+    LOW_WATER = 0.8
+    LEDGER_TTL_S = 86400.0
+
+    def evict(self, force: bool = False) -> int:
+        """After a batch of writes: when the ledger says the store may be over ``max_bytes`` (or its
+        last scan is a day old, or ``force``), list every entry and remove least-recently-used ones
+        down to ``LOW_WATER`` of the bound; returns how many went. Otherwise only the ledger moves."""
+        if not self.enabled or (self._written == 0 and not force):
+            return 0
+        ledger = self.folder / ".usage"
+        now = time.time()
+        if not force:
+            try:
+                total_s, scanned_s = ledger.read_text().split()
+                total, scanned = int(total_s), float(scanned_s)
+            except (OSError, ValueError):
+                total = scanned = None
+            if total is not None and 0 <= now - scanned < self.LEDGER_TTL_S and total + self._written <= self.max_bytes:
+                self._write_ledger(total + self._written, scanned)
+                self._written = 0
+                return 0
         entries = self.entries()
         total = sum(size for _, size, _ in entries)
         removed = 0
-        for _, size, p in entries:
-            if total <= self.max_bytes:
-                break
-            try:
-                p.unlink()
-            except OSError:
-                continue
-            total -= size
-            removed += 1
+        if total > self.max_bytes:
+            target = int(self.max_bytes * self.LOW_WATER)
+            for _, size, p in entries:
+                if total <= target:
+                    break
+                try:
+                    p.unlink()
+                except OSError:
+                    continue
+                total -= size
+                removed += 1
         self._sweep_temporaries()
+        self._write_ledger(total, now)
+        self._written = 0
         return removed
+
+    def _write_ledger(self, total: int, scanned: float) -> None:
+        ledger = self.folder / ".usage"
+        try:
+            fd, tmp = tempfile.mkstemp(dir=self.folder, prefix=".usage.", suffix=".tmp")
+            with os.fdopen(fd, "w") as fh:
+                fh.write(f"{total} {scanned!r}\n")
+            os.replace(tmp, ledger)
+        except OSError:
+            pass
 
     def _sweep_temporaries(self, older_than_s: float = 3600.0) -> None:
         """Temporary files a killed writer left behind (never a live writer's: those are fresh)."""
@@ -221,7 +262,7 @@ class Store:
             subdirs = [s.path for s in os.scandir(self.folder) if s.is_dir(follow_symlinks=False)]
         except OSError:
             return
-        for sub in subdirs:
+        for sub in [str(self.folder), *subdirs]:  # the folder itself: the ledger's temporaries
             try:
                 for e in os.scandir(sub):
                     if e.name.startswith(".") and e.name.endswith(".tmp"):
