@@ -50,8 +50,10 @@ def main(examples, targets, seed_value) -> None:
             run()
         except Exception as exc:  # noqa: BLE001 - a crash is the finding: report it, go on
             failure.append(f"{type(exc).__name__}: {str(exc).splitlines()[0][:60] if str(exc) else ''}")
-        table.add_row(name, str(count[0]), str(len(failure)), failure[0] if failure else "-",
-                      f"{time.perf_counter() - start:.0f}")
+        row = (name, str(count[0]), str(len(failure)), failure[0] if failure else "-",
+               f"{time.perf_counter() - start:.0f}")
+        table.add_row(*row)
+        print(" | ".join(row), file=sys.stderr, flush=True)  # each target as it ends (a long run may be cut)
     Console(width=160).print(table)
 
 
