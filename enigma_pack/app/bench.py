@@ -56,6 +56,7 @@ from .bench_variants import (
     sweep_variants,
 )
 from .flip import flip_heat_map, flip_map, flip_mean
+from .glworker import COMPILE_STEP
 from .imagediff import PIXEL_TOL, Tolerance, compare, psnr
 from .render import DEFAULT_SIZE, NO_GL_HELP, error_diagnostics, load_scene, presented
 
@@ -291,7 +292,8 @@ def run_bench(pack: Path, profiles: list, scenes: list, size: tuple[int, int], d
               defines: dict | None = None, sub_bundle: str | None = None, fullscreen: str = "auto",
               clear: str = "auto", supersample: int = 2, accumulate: int | None = None, kind: str = "profiles",
               on_case: Callable[[str | None, str], None] | None = None,
-              on_error: Callable[[str | None, Exception], None] | None = None) -> BenchResult | None:
+              on_error: Callable[[str | None, Exception], None] | None = None,
+              watchdog=None) -> BenchResult | None:
     """Build every variant of ``pack`` and render every scene with per-pass timings.
 
     Args:
@@ -319,6 +321,8 @@ def run_bench(pack: Path, profiles: list, scenes: list, size: tuple[int, int], d
         on_error: Called with (variant, PipelineError) for a variant whose programs do not compile
             or link here; the variant is then left out (``result.failed``) and the run goes on.
             Without it the error is raised.
+        watchdog: A :class:`~enigma_pack.app.glworker.ChildWatch` armed for the compile and every
+            pass (``bench --timeout``, in a child process), disarmed between them.
 
     Returns:
         The result, or None when a variant failed to build (the errors are in ``diags``).
@@ -331,7 +335,7 @@ def run_bench(pack: Path, profiles: list, scenes: list, size: tuple[int, int], d
     gl = create_context()
     try:
         run = _Run(gl, pack, scenes, tuple(size), diags, frames, warmup, method, dict(defines or {}), sub_bundle,
-                   fullscreen, clear, on_case, on_error)
+                   fullscreen, clear, on_case, on_error, watchdog)
         return run.measure(variants, reference, supersample, accumulate, kind)
     finally:
         gl.release()
@@ -341,11 +345,12 @@ class _Run:
     """One bench run on one context: builds, pipelines, meshes and the cases measured."""
 
     def __init__(self, gl, pack, scenes, size, diags, frames, warmup, method, defines, sub_bundle, fullscreen,
-                 clear, on_case, on_error) -> None:
+                 clear, on_case, on_error, watchdog=None) -> None:
         self.gl, self.pack, self.scenes, self.size, self.diags = gl, pack, scenes, size, diags
         self.frames, self.warmup, self.method, self.defines = frames, warmup, method, defines
         self.sub_bundle, self.fullscreen, self.clear = sub_bundle, fullscreen, clear
         self.on_case, self.on_error = on_case, on_error
+        self.watchdog = watchdog
         self.meshes: dict = {}
         self.options: dict[str, dict] = {}  # variant label -> the manifest's options record
         self.builds: list[Path] = []
@@ -426,9 +431,28 @@ class _Run:
 
     def _pipeline(self, v: Variant, manifest: dict, out: Path):
         size = (self.size[0] * v.supersample, self.size[1] * v.supersample)
-        pipe = Pipeline.from_manifest(manifest, out, self.gl, size, diagnostics=self.diags,
-                                      fullscreen=self.fullscreen, clear=self.clear)
+        dog = self.watchdog
+        if dog is not None:
+            dog.root = out  # what a report names the program's line from
+            dog.arm(COMPILE_STEP)
+        try:
+            pipe = Pipeline.from_manifest(manifest, out, self.gl, size, diagnostics=self.diags,
+                                          fullscreen=self.fullscreen, clear=self.clear)
+        finally:
+            if dog is not None:
+                dog.disarm()
         pipe.timing_method = self.method
+        if dog is not None:
+            passes = pipe.passes
+
+            def hook(index: int, spec: dict) -> None:
+                # Finished before the next is named, so a report blames the pass that overran (the
+                # frame's wall time then holds the bubbles; per-pass GPU times do not).
+                self.gl.finish()
+                nxt = passes[(index + 1) % len(passes)]
+                dog.arm(str(nxt.get("id", index + 1)), nxt.get("program"))
+
+            pipe.pass_hook = hook
         return pipe
 
     def _scene_meshes(self, manifest: dict, scene):
@@ -467,7 +491,13 @@ class _Run:
                 for index, spec in enumerate(pipe.passes):
                     result.pass_kinds.setdefault(pass_key(pipe.passes, index), str(spec.get("kind", "")))
                 for scene in scenes:
-                    case = _measure(pipe, scene, self._scene_meshes(manifest, scene), v, self.frames, self.warmup)
+                    if self.watchdog is not None and pipe.passes:
+                        self.watchdog.arm(str(pipe.passes[0].get("id", 0)), pipe.passes[0].get("program"))
+                    try:
+                        case = _measure(pipe, scene, self._scene_meshes(manifest, scene), v, self.frames, self.warmup)
+                    finally:
+                        if self.watchdog is not None:
+                            self.watchdog.disarm()
                     case.bytes = pass_bytes(pipe)
                     case.counters = frame_counters(pipe, shadow_coverage=True)
                     cases[scene.name] = case
@@ -553,6 +583,7 @@ def _measure(pipe, scene, meshes, variant: Variant, frames: int, warmup: int) ->
 class BenchFailure(Enum):
     """Why a bench run measured nothing (or not every profile); the value is the reason in words."""
 
+    TIMEOUT = "a pass ran past the time limit"
     NO_SCENE = "no scene"
     AMBIGUOUS_SCENES = "ambiguous scenes"
     PACK_ERRORS = "the pack has errors"
@@ -596,7 +627,7 @@ def bench_pack(pack: Path, scene_specs: tuple[str | None, ...] = (None,), profil
                clear: str = "auto", sweep: tuple[str, list[str]] | None = None, ablate: tuple[str, ...] = (),
                supersample: int = 2, accumulate: int | None = None,
                on_case: Callable[[str | None, str], None] | None = None,
-               on_start: Callable[[int], None] | None = None) -> BenchOutcome:
+               on_start: Callable[[int], None] | None = None, watchdog=None) -> BenchOutcome:
     """Load the scenes, pick the variants and measure them (:func:`run_bench`).
 
     Args:
@@ -612,6 +643,7 @@ def bench_pack(pack: Path, scene_specs: tuple[str | None, ...] = (None,), profil
         frames, warmup, method, reference, defines, fullscreen, clear, supersample, accumulate, on_case:
             As for :func:`run_bench`.
         on_start: Called with the number of (variant, scene) cases once they are known.
+        watchdog: As for :func:`run_bench` (``bench --timeout``).
     """
     diags = Diagnostics()
     scenes = []
@@ -655,7 +687,7 @@ def bench_pack(pack: Path, scene_specs: tuple[str | None, ...] = (None,), profil
         result = run_bench(pack, chosen, scenes, size or DEFAULT_SIZE, diags, frames=frames, warmup=warmup,
                            method=method, reference=reference, defines=defines, fullscreen=fullscreen,
                            clear=clear, supersample=supersample, accumulate=accumulate, kind=kind,
-                           on_case=on_case, on_error=failed)
+                           on_case=on_case, on_error=failed, watchdog=watchdog)
     except ContextError as exc:
         diags.emit("EP430", None, str(exc), help=NO_GL_HELP)
         return BenchOutcome(None, diags, BenchFailure.NO_GL)
@@ -668,6 +700,34 @@ def bench_pack(pack: Path, scene_specs: tuple[str | None, ...] = (None,), profil
     if not result.profiles:
         return BenchOutcome(result, diags, BenchFailure.NO_PROFILE)
     return BenchOutcome(result, diags)
+
+
+def bench_limited(timeout: float, on_case=None, on_start=None, **kwargs) -> BenchOutcome:
+    """:func:`bench_pack` (``kwargs``) in a child process, each GL step (a compile, a pass) within
+    ``timeout`` seconds; past it the child is ended and the outcome is a
+    :attr:`BenchFailure.TIMEOUT` with EP448 naming the pass (:mod:`enigma_pack.app.glworker`)."""
+    from .glworker import call_limited, died_diagnostic, stopped_diagnostic
+
+    def message(kind, *args) -> None:
+        if kind == "case" and on_case is not None:
+            on_case(*args)
+        elif kind == "start" and on_start is not None:
+            on_start(*args)
+
+    outcome = call_limited(_bench_child, (kwargs,), timeout, message)
+    if outcome[0] == "result":
+        return outcome[1]
+    diags = Diagnostics()
+    if outcome[0] == "timeout":
+        stopped_diagnostic(diags, outcome[2], outcome[1], timeout, what="the bench run")
+        return BenchOutcome(None, diags, BenchFailure.TIMEOUT)
+    died_diagnostic(diags, outcome[2], outcome[1], outcome[3])
+    return BenchOutcome(None, diags, BenchFailure.PIPELINE)
+
+
+def _bench_child(kwargs: dict, watch, send) -> BenchOutcome:
+    return bench_pack(**kwargs, on_case=lambda profile, scene: send("case", profile, scene),
+                      on_start=lambda n: send("start", n), watchdog=watch)
 
 
 def write_outputs(result: BenchResult, plot: Path, images_dir: Path | None, json_out: Path | None,

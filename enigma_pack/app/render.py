@@ -69,6 +69,7 @@ class RenderFailure(Enum):
     BUILD = "the pack has errors"
     NO_GL = "no OpenGL"
     PIPELINE = "the pipeline did not run"
+    TIMEOUT = "a pass ran past the time limit"
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,6 +90,9 @@ class DebugOptions:
             :data:`WARMUP_MAX`) — auto-exposure and temporal filters start from empty history.
         progress: Called as ``progress(what, done, total)`` while the render goes (building,
             compiling, then pass by pass; ``total`` 0 while unknown): a progress bar's feed.
+        watch: Called as ``watch(pass id, program)`` before the compile (``"<compile>"``) and
+            before every pass, each pass finished on the GPU before the next is named: the time
+            limit's feed (:mod:`enigma_pack.app.glworker`).
     """
 
     frames: int = 1
@@ -100,6 +104,7 @@ class DebugOptions:
     inputs: bool = False
     warmup: int | None = None
     progress: Callable[[str, int, int], None] | None = None
+    watch: Callable[[str, str | None], None] | None = None
 
 
 @dataclass
@@ -227,21 +232,15 @@ def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int,
     dumpers = [debug.TargetDumper(options.dump_dir)] if options.dump_dir is not None else []
     pipe = None
     progress = options.progress
+    watch = options.watch
     try:
         if progress is not None:
             progress(f"compiling {len(manifest.get('programs') or {})} programs", 0, 0)
+        if watch is not None:
+            watch("<compile>", None)
         pipe = pipeline.Pipeline.from_manifest(manifest, root, ctx, tuple(size), diagnostics=diags,
                                                fullscreen=fullscreen)
-        if progress is not None:
-            passes = len(pipe.passes)
-            count = [0]
-
-            def hook(index: int, spec: dict) -> None:
-                count[0] += 1
-                progress(f"frame {count[0] // max(passes, 1) + 1} · {spec.get('id', index)}", count[0] % passes or passes,
-                         passes)
-
-            pipe.pass_hook = hook
+        pipe.pass_hook = _pass_hook(pipe, ctx, progress, watch)
         if options.cull_camera:
             pipe.cull_camera = scene.cull_camera
         result.warmup_frames = warm_up(pipe, scene, options.warmup)
@@ -272,13 +271,47 @@ def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int,
     return result
 
 
+def _pass_hook(pipe, ctx, progress, watch):
+    """The pipeline's after-pass hook for ``progress`` and ``watch`` (None when neither is set)."""
+    if progress is None and watch is None:
+        return None
+    passes = pipe.passes
+    count = [0]
+
+    def named(index: int) -> tuple[str, str | None]:
+        spec = passes[index % len(passes)]
+        return str(spec.get("id", index)), spec.get("program")
+
+    if watch is not None and passes:
+        watch(*named(0))
+
+    def hook(index: int, spec: dict) -> None:
+        count[0] += 1
+        if progress is not None:
+            n = len(passes)
+            progress(f"frame {count[0] // max(n, 1) + 1} · {spec.get('id', index)}", count[0] % n or n, n)
+        if watch is not None:
+            ctx.finish()  # the pass named next is the one the GPU is in until the next call
+            watch(*named(index + 1))
+
+    return hook
+
+
 def render_manifest(root: Path, scene: Scene, size: tuple[int, int], debug: DebugOptions = DebugOptions(),
-                    fullscreen: str = "auto") -> RenderResult:
+                    fullscreen: str = "auto", timeout: float | None = None) -> RenderResult:
     """Render the manifest built at ``root`` on a context of its own (a quick one for a small
-    preview: see :func:`enigma_runtime.context.create_context`)."""
+    preview: see :func:`enigma_runtime.context.create_context`); with ``timeout`` (seconds per
+    step: the compile, each pass) in a child process that is ended past it
+    (:mod:`enigma_pack.app.glworker`)."""
     diags = Diagnostics()
     frames = max(1, debug.frames) + (debug.warmup if isinstance(debug.warmup, int) else 0)
-    ctx = open_context(diags, quick=size[0] * size[1] * frames <= QUICK_WORK)
+    quick = size[0] * size[1] * frames <= QUICK_WORK
+    if timeout:
+        # reason: the worker module imports this one; only a render with a limit needs it.
+        from .glworker import render_limited
+
+        return render_limited(load(root), root, scene, size, timeout, debug, fullscreen, quick=quick)
+    ctx = open_context(diags, quick=quick)
     if ctx is None:
         return RenderResult(diagnostics=diags, failure=RenderFailure.NO_GL, scene=scene, size=tuple(size))
     try:
@@ -289,7 +322,8 @@ def render_manifest(root: Path, scene: Scene, size: tuple[int, int], debug: Debu
 
 def render_pack(pack: Path, scene_spec: str | None = None, *, size: tuple[int, int] | None = None,
                 selection: Selection | None = None, ticks: int | None = None,
-                debug: DebugOptions = DebugOptions(), fullscreen: str = "auto") -> RenderResult:
+                debug: DebugOptions = DebugOptions(), fullscreen: str = "auto",
+                timeout: float | None = None) -> RenderResult:
     """Build ``pack`` into a temporary folder and render one frame of a scene.
 
     Args:
@@ -300,6 +334,8 @@ def render_pack(pack: Path, scene_spec: str | None = None, *, size: tuple[int, i
         ticks: Time of day in ticks, replacing the scene's.
         debug: Frames and debugging aids.
         fullscreen: How eligible fullscreen passes run (``auto``, ``fragment``, ``compute``).
+        timeout: Seconds each step (the compile, every pass) may take; past it the render stops
+            with EP448 (None or 0: no limit, rendered in this process).
     """
     diags = Diagnostics()
     scene = load_scene(scene_spec, diags)
@@ -321,7 +357,7 @@ def render_pack(pack: Path, scene_spec: str | None = None, *, size: tuple[int, i
         if not built.ok:
             return RenderResult(failure=RenderFailure.BUILD, scene=scene, size=(width, height),
                                 build_diagnostics=built.diagnostics)
-        result = render_manifest(Path(tmp) / "build", scene, (width, height), debug, fullscreen)
+        result = render_manifest(Path(tmp) / "build", scene, (width, height), debug, fullscreen, timeout)
     result.build_diagnostics = built.diagnostics
     return result
 

@@ -64,6 +64,10 @@ class Watcher:
         cache: Flattened stages kept between builds.
         ignore: Paths that are the watch's own outputs (files or folders), never edits.
         settle: Seconds the files must stay unchanged before a change is built.
+        timeout: Seconds a step of the preview (the compile, each pass) may take; past it the
+            preview fails with EP448 and the watch goes on (0: no limit, rendered in-process).
+            The preview renders in a child process that lives across rebuilds
+            (:class:`~enigma_pack.app.glworker.GLWorker`).
         resolved: The last pack that resolved (None before the first).
     """
 
@@ -73,9 +77,11 @@ class Watcher:
     cache: BuildCache = field(default_factory=BuildCache)
     ignore: list[Path] = field(default_factory=list)
     settle: float = 0.2
+    timeout: float = 0.0
     resolved: ResolvedPack | None = field(default=None, init=False)
     _stamp: dict[str, tuple] = field(default_factory=dict, init=False, repr=False)
     _ctx: object = field(default=None, init=False, repr=False)  # GL context for compile(); False: none here
+    _worker: object = field(default=None, init=False, repr=False)  # the preview's GLWorker (with a timeout)
 
     def root(self) -> Path:
         """The folder watched (the pack folder, above its `shaders/`)."""
@@ -204,5 +210,22 @@ class Watcher:
         if scene is None:
             return RenderResult(diagnostics=diags, failure=RenderFailure.NO_SCENE)
         with tempfile.TemporaryDirectory(prefix="enigma-watch-") as tmp:
-            dump(build_manifest(self.resolved, open_pack(self.pack).read_bytes), Path(tmp) / "m")
-            return render_manifest(Path(tmp) / "m", scene, size)
+            manifest = build_manifest(self.resolved, open_pack(self.pack).read_bytes)
+            dump(manifest, Path(tmp) / "m")
+            if not self.timeout:
+                return render_manifest(Path(tmp) / "m", scene, size)
+            if self._worker is None:
+                # reason: only a preview under a limit needs the worker module.
+                from .glworker import GLWorker
+
+                self._worker = GLWorker(quick=True)
+            return self._worker.render_frame(load(Path(tmp) / "m"), Path(tmp) / "m", scene, size, self.timeout)
+
+    def close(self) -> None:
+        """End the preview's child process and release the compile context."""
+        if self._worker is not None:
+            self._worker.close()
+            self._worker = None
+        if self._ctx:
+            self._ctx.release()
+            self._ctx = None

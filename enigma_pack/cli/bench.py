@@ -11,7 +11,15 @@ import click
 from rich.table import Table
 
 from .. import console
-from ..app.bench import PIXEL_TOL, BenchFailure, BenchResult, bench_pack, profile_label, write_outputs
+from ..app.bench import (
+    PIXEL_TOL,
+    BenchFailure,
+    BenchResult,
+    bench_limited,
+    bench_pack,
+    profile_label,
+    write_outputs,
+)
 from ..app.bench_variants import parse_sweep
 from ..app.options import default_pack
 from .common import (
@@ -30,7 +38,7 @@ __all__ = ["bench"]
 
 #: Failures printed as ``render failed: …`` after the diagnostics (the render command's wording).
 _BEFORE_MEASURING = (BenchFailure.NO_SCENE, BenchFailure.AMBIGUOUS_SCENES, BenchFailure.NO_REFERENCE,
-                     BenchFailure.NO_GL, BenchFailure.PIPELINE)
+                     BenchFailure.NO_GL, BenchFailure.PIPELINE, BenchFailure.TIMEOUT)
 
 
 @command("bench")
@@ -67,6 +75,10 @@ _BEFORE_MEASURING = (BenchFailure.NO_SCENE, BenchFailure.AMBIGUOUS_SCENES, Bench
               show_default=True, help="How per-frame clears are issued: glClear on a framebuffer, glClearTexImage, "
                                       "or a compute dispatch (auto: the fastest measured on this driver).")
 @click.option("-D", "defines", multiple=True, metavar="NAME=VALUE", help="Set an option on top of every profile.")
+@click.option("--timeout", "timeout", type=click.FloatRange(min=0), default=0, show_default=True, metavar="SECONDS",
+              help="Stop the run when the compile or any one pass takes longer than this, naming it (EP448, "
+                   "exit 1); each pass is then finished before the next (frame wall times hold the gaps). "
+                   "0: no limit.")
 @click.option("--plot", "plot", type=click.Path(dir_okay=False, path_type=Path), default=Path("bench.png"),
               show_default=True, help="Trade-off plot (frame ms against error vs the reference) to write.")
 @click.option("--images", "images_dir", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
@@ -79,7 +91,7 @@ _BEFORE_MEASURING = (BenchFailure.NO_SCENE, BenchFailure.AMBIGUOUS_SCENES, Bench
 )
 @NO_CACHE_OPT
 def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, reference, supersample, accumulate, sweep,
-          ablate, method, fullscreen, clear, defines, plot, images_dir, json_out, fmt) -> None:
+          ablate, method, fullscreen, clear, defines, timeout, plot, images_dir, json_out, fmt) -> None:
     fmt = output_format(fmt)
     pack = pack or default_pack()
     parsed_defines = defines_option(defines)
@@ -103,10 +115,15 @@ def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, refere
         def total(n: int) -> None:
             progress.update(task, total=n)
 
-        outcome = bench_pack(pack, tuple(scene_specs), tuple(profiles), size, frames=frames, warmup=warmup,
-                             method=method, reference=reference, defines=parsed_defines, fullscreen=fullscreen,
-                             clear=clear, sweep=parsed_sweep, ablate=tuple(ablate), supersample=supersample,
-                             accumulate=accumulate, on_case=step, on_start=total)
+        kwargs = dict(frames=frames, warmup=warmup, method=method, reference=reference, defines=parsed_defines,
+                      fullscreen=fullscreen, clear=clear, sweep=parsed_sweep, ablate=tuple(ablate),
+                      supersample=supersample, accumulate=accumulate)
+        if timeout:
+            outcome = bench_limited(timeout, step, total, pack=pack, scene_specs=tuple(scene_specs),
+                                    profiles=tuple(profiles), size=size, **kwargs)
+        else:
+            outcome = bench_pack(pack, tuple(scene_specs), tuple(profiles), size, on_case=step, on_start=total,
+                                 **kwargs)
     diags, result = outcome.diagnostics, outcome.result
     if outcome.failure in _BEFORE_MEASURING:
         fail(diags, pack, fmt, outcome.failure.value)

@@ -19,6 +19,7 @@ from rich.text import Text
 from .. import console
 from ..app.check import FAILING, CheckOptions, CheckResult, Status, github_summary, run_check, summary_line
 from ..app.check.merge import merge_reports
+from ..app.check.config import DEFAULT_TIMEOUT_S
 from .common import NO_CACHE_OPT, command, output_format, progress_bar, report, size_option
 
 __all__ = ["check"]
@@ -47,13 +48,17 @@ __all__ = ["check"]
 @click.option("--flip", "flip", type=click.FloatRange(0.0, 1.0), metavar="MAX",
               help="Also fail a case whose mean LDR-FLIP error against its golden exceeds MAX (0..1; "
                    "overrides `tolerance.flip`). FLIP is always measured and shown.")
+@click.option("--timeout", "timeout", type=click.FloatRange(min=0), metavar="SECONDS",
+              help="Fail a case whose compile or any one pass takes longer than this (EP448) and go on with "
+                   "the next; renders then run in a child process (default: `timeout:` of enigma-check.yaml, "
+                   f"else {DEFAULT_TIMEOUT_S:g}; 0: no limit, rendered in-process).")
 @click.option("--format", "fmt", type=click.Choice(["full", "concise", "json", "github"]), default=None,
               help="Output format (default: full on a terminal, concise otherwise); json prints results.json.")
 @NO_CACHE_OPT
 def check(pack: Path, scenes, profiles, size, goldens, update_goldens, report_dir, no_lint, shard, merge, flip,
-          fmt) -> None:
-    """Settings come from PACK/enigma-check.yaml (`scenes`, `profiles`, `size`, `goldens`, `tolerance`);
-    options override them."""
+          timeout, fmt) -> None:
+    """Settings come from PACK/enigma-check.yaml (`scenes`, `profiles`, `size`, `goldens`, `tolerance`,
+    `timeout`); options override them."""
     fmt = output_format(fmt)
     if merge:
         if shard is not None:
@@ -64,7 +69,7 @@ def check(pack: Path, scenes, profiles, size, goldens, update_goldens, report_di
     shard_kn = _shard(shard) if shard is not None else None
     options = CheckOptions(scenes=tuple(scenes), profiles=tuple(profiles), size=size, goldens=goldens,
                            update_goldens=update_goldens, report=report_dir, lint=not no_lint, flip=flip,
-                           shard=shard_kn)
+                           shard=shard_kn, timeout=timeout)
     err = console.stderr()
     with progress_bar(err) as bar:
         tasks: dict[str, object] = {}

@@ -124,10 +124,13 @@ def _warmup_option(value: str) -> int | None:
               callback=lambda _c, _p, v: _warmup_option(v),
               help="Frames rendered and discarded first; auto: until the image settles, for packs that carry "
                    "state across frames (auto-exposure, temporal filters), else none.")
+@click.option("--timeout", "timeout", type=click.FloatRange(min=0), default=0, show_default=True, metavar="SECONDS",
+              help="Stop a pass (or the compile) that runs longer than this, naming it (EP448, exit 1); "
+                   "the frames are then rendered in a child process. 0: no limit.")
 @WARNINGS_OPT
 @NO_CACHE_OPT
 def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, ticks, fmt, frames, timings, dump_dir,
-           check_finite, debug_views, cull_camera, inputs, fullscreen, warmup, show_warnings, parents) -> None:
+           check_finite, debug_views, cull_camera, inputs, fullscreen, warmup, timeout, show_warnings, parents) -> None:
     fmt = output_format(fmt)
     pack = pack or default_pack()
     if not out.parent.is_dir():
@@ -146,7 +149,7 @@ def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, tic
         debug = DebugOptions(frames, timings, dump_dir, check_finite, "regions" in debug_views, cull_camera,
                              inputs, warmup, progress if err.is_terminal else None)
         result = render_pack(pack, scene_spec, size=size, selection=selection(profile, defines, None, None),
-                             ticks=ticks, debug=debug, fullscreen=fullscreen)
+                             ticks=ticks, debug=debug, fullscreen=fullscreen, timeout=timeout or None)
     if result.failure in (RenderFailure.NO_SCENE, RenderFailure.NO_CULL_CAMERA):
         fail(result.diagnostics, pack, fmt, result.failure.value)
     report(result.build_diagnostics, pack, fmt, warnings=show_warnings)

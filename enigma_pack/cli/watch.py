@@ -47,22 +47,26 @@ __all__ = ["watch"]
 @click.option("--compile/--no-compile", "compile_", default=True, show_default=True,
               help="Compile the programs a change invalidates through the GL driver, so GLSL errors show "
                    "without --render (skipped where there is no OpenGL).")
+@click.option("--timeout", "timeout", type=click.FloatRange(min=0), default=30, show_default=True, metavar="SECONDS",
+              help="Stop a preview whose compile or any one pass takes longer than this (EP448) and keep watching; "
+                   "the preview renders in a child process. 0: no limit, rendered in-process.")
 @with_selection
 @FORMAT_OPT
 @NO_CACHE_OPT
-def watch(pack: Path, out, render_to, size, interval, once, serve, port, compile_, profile, defines, sub_bundle,
-          dimension, fmt) -> None:
+def watch(pack: Path, out, render_to, size, interval, once, serve, port, compile_, timeout, profile, defines,
+          sub_bundle, dimension, fmt) -> None:
     try:
         size_wh = parse_size(size)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--size") from None
     # Its own outputs are not edits, even inside the pack (`cd MyPack && enigma-pack watch . --render p.png`).
     w = Watcher(pack, out, selection(profile, defines, sub_bundle, dimension),
-                ignore=[p for p in (render_to,) if p is not None])
+                ignore=[p for p in (render_to,) if p is not None], timeout=timeout)
     outc = console.stdout()
     fmt = output_format(fmt)
 
     live = LivePreview(str(pack)) if serve else None
+    preview_failed = [False]
 
     def show(ev: WatchEvent) -> None:
         if ev.ok and compile_ and render_to is None and live is None:
@@ -82,6 +86,7 @@ def watch(pack: Path, out, render_to, size, interval, once, serve, port, compile
         png = None
         if ev.ok and (render_to is not None or live is not None):
             png = _preview(w, render_to, size_wh, pack, fmt, ev, encode=live is not None)
+            preview_failed[0] = png is None
         if live is not None:
             plain = line.replace("[diag.error]", "").replace("[/]", "")
             if ev.ok and png is None:
@@ -99,8 +104,9 @@ def watch(pack: Path, out, render_to, size, interval, once, serve, port, compile
     first = w.start()
     show(first)
     if once:
-        # A one-shot watch is a check: a failed build or compile is exit 1.
-        if not first.ok:
+        w.close()
+        # A one-shot watch is a check: a failed build, compile or preview is exit 1.
+        if not first.ok or preview_failed[0]:
             raise SystemExit(1)
         return
     outc.print(f"watching {pack} (Ctrl-C to stop)", highlight=False)
@@ -116,6 +122,7 @@ def watch(pack: Path, out, render_to, size, interval, once, serve, port, compile
         outc.print("stopped", highlight=False)
     finally:
         events.close()
+        w.close()
         if live is not None:
             live.stop()
 

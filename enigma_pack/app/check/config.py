@@ -24,6 +24,7 @@ __all__ = [
     "CONFIG_NAME",
     "DEFAULT_PROFILE",
     "DEFAULT_SIZE",
+    "DEFAULT_TIMEOUT_S",
     "CheckConfig",
     "CheckOptions",
     "SceneRef",
@@ -42,7 +43,10 @@ DEFAULT_SIZE = (160, 90)
 #: Folder name of the default selection (no profile) under the goldens and the report.
 DEFAULT_PROFILE = "default"
 
-_TOP_KEYS = ("scenes", "profiles", "size", "goldens", "tolerance")
+_TOP_KEYS = ("scenes", "profiles", "size", "goldens", "tolerance", "timeout")
+#: Seconds a step of a render (the compile, each pass) may take in ``check`` unless told otherwise:
+#: far above any pass of a preview-sized frame on a CPU rasteriser, far below a CI job's timeout.
+DEFAULT_TIMEOUT_S = 60.0
 _TOLERANCE_KEYS = ("mean", "pixel", "share", "flip")
 
 
@@ -78,6 +82,7 @@ class CheckConfig:
         size: Render size.
         goldens: Goldens folder (resolved against the pack folder).
         tolerance: Comparison tolerance.
+        timeout: Seconds a render step may take (0: no limit).
         path: The file that was read, if any.
     """
 
@@ -86,6 +91,7 @@ class CheckConfig:
     size: tuple[int, int] | None = None
     goldens: Path | None = None
     tolerance: Tolerance = field(default_factory=Tolerance)
+    timeout: float | None = None
     path: Path | None = None
 
 
@@ -104,6 +110,8 @@ class CheckOptions:
         flip: ``--flip`` (largest mean FLIP error), overriding ``tolerance.flip``.
         shard: ``(K, N)`` from ``--shard K/N``: check only the K-th of N deterministic slices of the
             (profile, scene) cases (lint runs in shard 1 only); None: every case.
+        timeout: ``--timeout``: seconds each render step (the compile, every pass) may take before
+            the case fails with EP448 and the check goes on (0: no limit, rendered in-process).
     """
 
     scenes: tuple[str, ...] = ()
@@ -115,6 +123,7 @@ class CheckOptions:
     lint: bool = True
     flip: float | None = None
     shard: tuple[int, int] | None = None
+    timeout: float | None = None
 
 
 # -- the pack folder and the configuration -------------------------------------------------------
@@ -268,6 +277,16 @@ class _ConfigReader:
             return None
         return base / value.strip()
 
+    def timeout(self, node) -> float | None:
+        value = self.value(node)
+        if value is None:
+            return None
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and 0 <= value <= 86400:
+            return float(value)
+        self.wrong(node, "`timeout` must be seconds from 0 (no limit) to 86400",
+                   help=f"Write `timeout: {DEFAULT_TIMEOUT_S:g}`")
+        return None
+
     def tolerance(self, node) -> Tolerance:
         if isinstance(node, yaml.ScalarNode) and self.value(node) is None:
             return Tolerance()
@@ -334,6 +353,7 @@ def load_config(pack: Path, diags: Diagnostics) -> CheckConfig:
             size=reader.size(keys["size"]) if "size" in keys else None,
             goldens=reader.goldens(keys["goldens"], pack_root(pack)) if "goldens" in keys else None,
             tolerance=reader.tolerance(keys["tolerance"]) if "tolerance" in keys else Tolerance(),
+            timeout=reader.timeout(keys["timeout"]) if "timeout" in keys else None,
             path=path,
         )
     finally:

@@ -38,11 +38,13 @@ from ...pack import PackPathError, PackSource
 from ...resolve.selection import Selection
 from ..flip import flip_heat_map
 from ..imagediff import METRIC, compare, heat_map
+from ..glworker import GLWorker
 from ..render import DebugOptions, open_context, render_frame, scene_selection
 from .config import (
     CONFIG_NAME,
     DEFAULT_PROFILE,
     DEFAULT_SIZE,
+    DEFAULT_TIMEOUT_S,
     CheckOptions,
     SceneRef,
     cli_scenes,
@@ -64,8 +66,6 @@ _IMAGE_ERRORS = (OSError, ValueError, SyntaxError, Image.DecompressionBombError)
 
 
 @dataclass
-
-
 class _Run:
     """State shared by the steps of one :func:`run_check`."""
 
@@ -75,7 +75,8 @@ class _Run:
     diags: Diagnostics
     staging: Path | None
     progress: Progress | None
-    ctx: object | None = None
+    ctx: object | None = None  # a GL context, or the GLWorker that renders under the time limit
+    timeout: float = 0.0
     lint_spans: set = field(default_factory=set)
 
 
@@ -180,10 +181,17 @@ def _add_runtime_diagnostics(run: _Run, diags) -> None:
 
 
 def _open_context(run: _Run) -> None:
-    run.ctx = open_context(run.diags)
-    if run.ctx is None:
-        return
-    info = run.ctx.info
+    if run.timeout:
+        worker = GLWorker()
+        if not worker.start():
+            run.diags.extend(worker.diagnostics)
+            return
+        run.ctx, info = worker, worker.info
+    else:
+        run.ctx = open_context(run.diags)
+        if run.ctx is None:
+            return
+        info = run.ctx.info
     run.result.renderer = str(info.get("GL_RENDERER", "")) or None
     run.result.gl_version = str(info.get("GL_VERSION", "")) or None
 
@@ -192,16 +200,27 @@ def _render(run: _Run, manifest: dict, root: Path, scene, size: tuple[int, int])
     """Render one frame with a fresh pipeline (so a case never depends on the cases before it).
 
     Returns:
-        ``(rgb image or None, EP444 message or None, error message or None, compile failure?)``.
+        ``(rgb image or None, EP444 message or None, (code, error message) or None, compile failure?)``.
     """
-    frame = render_frame(manifest, root, run.ctx, scene, size, DebugOptions(check_finite=True))
+    if isinstance(run.ctx, GLWorker):
+        frame = run.ctx.render_frame(manifest, root, scene, size, run.timeout, DebugOptions(check_finite=True))
+    else:
+        frame = render_frame(manifest, root, run.ctx, scene, size, DebugOptions(check_finite=True))
     _add_runtime_diagnostics(run, frame.diagnostics)
+    if frame.image is None and frame.error is None:
+        # Stopped past the time limit (EP448) or the GL process died (EP449); the next case gets
+        # a fresh process.
+        first = next((d for d in frame.diagnostics if d.code in ("EP448", "EP449")), None)
+        if first is None:
+            return None, None, ("EP508", "The pipeline did not run"), False
+        where = f" at {first.span}" if first.span is not None else ""
+        return None, None, (first.code, f"{first.message}{where}"), False
     if frame.error is not None:
         found = frame.error_diagnostics
         first = found[0] if found else None
         where = f" at {first.span}" if first is not None and first.span is not None else ""
         what = first.message if first is not None else str(frame.error)
-        return None, None, f"The pipeline did not run{where}: {_first_line(what)}", frame.program_failed
+        return None, None, ("EP508", f"The pipeline did not run{where}: {_first_line(what)}"), frame.program_failed
     nonfinite = None
     if frame.nonfinite is not None:
         nonfinite = next((d.message for d in frame.diagnostics if d.code == "EP444"),
@@ -317,10 +336,10 @@ def _check_profile(run: _Run, profile: str | None, refs: tuple[SceneRef, ...], s
                     # The scene's own build failed to compile: the profile's other scenes may not.
                     compile_failed = False
                 if error is not None:
-                    res.cases.append(CaseResult(label, ref.key, Status.ERROR, error, "EP508"))
+                    res.cases.append(CaseResult(label, ref.key, Status.ERROR, error[1], error[0]))
                     if compile_failed:
                         # Every scene of this build compiles the same programs: fail them alike.
-                        broken = ("EP508", error)
+                        broken = error
                 else:
                     res.cases.append(_judge(run, profile, ref, image, nonfinite))
             tick(ref)
@@ -395,7 +414,9 @@ def run_check(pack: Path, options: CheckOptions | None = None, progress: Progres
     refs = unique_scenes(refs, diags)
 
     staging = staging_dir(options.report, pack, diags)
-    run = _Run(pack, options, result, diags, staging, progress)
+    timeout = options.timeout if options.timeout is not None else config.timeout
+    run = _Run(pack, options, result, diags, staging, progress,
+               timeout=DEFAULT_TIMEOUT_S if timeout is None else timeout)
     try:
         if not diags.has_errors:
             cases = shard_cases(profiles, refs, options.shard)

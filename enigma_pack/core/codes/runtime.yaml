@@ -143,3 +143,19 @@ EP447:
   why: There is no camera to cull with.
   example: enigma-pack render --scene default --cull-camera
   fix: 'Add a `cull_camera:` mapping (the fields of `camera:`) to the scene file, or leave out `--cull-camera`.'
+EP448:
+  name: pass-time-limit
+  severity: error
+  summary: A pass (or the compile) ran past the time limit and was stopped
+  what: 'With `--timeout SECONDS` (and in `check`, by default) the GL work runs in a child process that finishes each pass before the next; a pass, or the compile of the programs, that takes longer than the limit is stopped by ending that process. The diagnostic names the pass and its program, at the program''s `main`.'
+  why: A shader with an endless (or very long) loop would otherwise hang the command until a CI job's own timeout kills it with nothing reported.
+  example: 'for (int i = 0; i >= 0; i += 0) { c += 1.0; }   // in composite.fsh: never ends'
+  fix: Bound the loop (a compile-time count, or an early `break`). If the pass is only slow at this size, raise the limit with `--timeout SECONDS` (`timeout:` in enigma-check.yaml; 0 turns it off).
+EP449:
+  name: gl-process-died
+  severity: error
+  summary: The GL process died while rendering (the driver crashed)
+  what: The child process that renders under a time limit ended without an answer — a signal (a driver crash, out of memory) or an exit — while it ran the pass named.
+  why: Without a child process the crash would have ended enigma-pack itself with no diagnostic.
+  example: 'a driver bug that segfaults on a program: EP449 names the pass it was in'
+  fix: Look at the program of the pass named; try another driver (`--fullscreen fragment`, another GPU) to tell a driver bug from a pack bug.
