@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .core.diagnostics import Diagnostic, Diagnostics, Span
+from .core.limits import raise_hint
 from .manifest.build import Manifest, build_manifest, dump
 from .pack import PackPathError, PackSource, open_pack
 from .resolve.cache import BuildCache, BuildEntry, BuildStore
@@ -58,11 +59,14 @@ class BuildResult:
 def open_source(pack: str | os.PathLike, diags: Diagnostics) -> PackSource | None:
     """Open the pack folder or archive ``pack``; a pack that cannot be opened becomes EP101/EP104."""
     try:
-        return open_pack(pack)
+        source = open_pack(pack)
+        source.files()  # the listing: past the file-count ceiling, the pack does not open
+        return source
     except FileNotFoundError:
         diags.emit("EP101", Span(str(pack), 1, 1), f"Pack `{pack}` is not a folder or a .zip archive")
     except PackPathError as exc:
-        diags.emit("EP104" if exc.reason == "too-large" else "EP101", Span(str(pack), 1, 1), f"Pack `{pack}` cannot be opened: {exc}")
+        diags.emit("EP104" if exc.reason == "too-large" else "EP101", Span(str(pack), 1, 1), f"Pack `{pack}` cannot be opened: {exc}",
+                   help=raise_hint(exc.limit) if exc.limit else None)
     except PACK_OPEN_ERRORS as exc:
         diags.emit("EP101", Span(str(pack), 1, 1), f"Pack `{pack}` cannot be opened: {exc}")
     return None

@@ -7,6 +7,7 @@ is refused. Sizes are bounded so a hostile pack cannot exhaust memory.
 
 from __future__ import annotations
 
+import errno
 import os
 import posixpath
 import stat
@@ -14,23 +15,68 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-#: Largest single file the compiler reads (a texture or source bigger than this is refused).
-MAX_FILE_BYTES = 64 * 1024 * 1024
-#: Largest total of uncompressed bytes a zip may declare.
-MAX_ZIP_BYTES = 1024 * 1024 * 1024
-#: Most entries a pack may hold.
-MAX_ENTRIES = 50_000
+from .core.limits import limit
+
+# Sizes are bounded (enigma_pack.core.limits, each raisable through the environment): one file's
+# bytes (`file_bytes`), the bytes read from one pack and a zip's declared total (`pack_bytes`), the
+# files in one pack (`files`).
+#: Name endings of pack files: a folder named so is reported (a program or properties file that is a
+#: folder), not taken for a program.
+PACK_FILE_SUFFIXES = (".fsh", ".vsh", ".gsh", ".csh", ".tcs", ".tes", ".glsl", ".properties", ".json", ".yaml")
+
+
+def file_kind(full: str | os.PathLike) -> str | None:
+    """What is at ``full`` when it is not a regular file ("a folder", "a FIFO", "a device", "a socket",
+    "a symlink loop", "a broken symlink"); None for a regular file or nothing at all. Never opens it.
+
+    Examples:
+        >>> file_kind("/dev/null"), file_kind("/"), file_kind("/nonexistent/x")
+        ('a device', 'a folder', None)
+    """
+    try:
+        mode = os.stat(full).st_mode
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            return "a symlink loop"
+        if os.path.islink(full):
+            return "a broken symlink"
+        return None
+    if stat.S_ISREG(mode):
+        return None
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"
 
 
 class PackPathError(Exception):
     """A path that is malformed or leaves the pack root. ``reason`` is one of
-    ``parent``, ``absolute``, ``symlink``, ``missing``, ``too-large``, ``not-a-file``."""
+    ``parent``, ``absolute``, ``symlink``, ``missing``, ``too-large``, ``not-a-file``; a
+    ``too-large`` one names the ceiling (``limit``, a key of :data:`enigma_pack.core.limits.LIMITS`)."""
 
-    def __init__(self, path: str, reason: str, detail: str = "") -> None:
+    def __init__(self, path: str, reason: str, detail: str = "", limit: str | None = None) -> None:
         super().__init__(f"{path}: {reason} {detail}".strip())
         self.path = path
         self.reason = reason
         self.detail = detail
+        self.limit = limit
+
+
+def _count_read(source, path: str, data: bytes) -> bytes:
+    """Add ``data`` to the bytes read from ``source``; past the pack ceiling, refuse it."""
+    if not getattr(source, "limited", True):
+        return data
+    total = getattr(source, "bytes_read", 0) + len(data)
+    object.__setattr__(source, "bytes_read", total)
+    if total > limit("pack_bytes"):
+        raise PackPathError(path, "too-large", f"(the pack: more than {limit('pack_bytes')} bytes read)",
+                            limit="pack_bytes")
+    return data
 
 
 def normalize(path: str, base: str = "") -> str:
@@ -99,6 +145,10 @@ class PackSource:
         """True when ``path`` names an entry (a symlink, an archive entry) that points outside the root."""
         return any(v == path for v, _ in getattr(self, "escapes", []))
 
+    def kind(self, path: str) -> str | None:
+        """What ``path`` is when it exists but is not a regular file (:func:`file_kind`), else None."""
+        return None
+
     def read_text(self, path: str, encoding: str = "utf-8") -> str:
         data = self.read_bytes(path)
         if encoding == "utf-8":
@@ -138,13 +188,21 @@ def _escaped(name: str) -> str:
 
 
 class DirSource(PackSource):
-    def __init__(self, root: Path) -> None:
+    """A pack folder. ``limited=False`` (the engine pack shipped with enigma-pack, trusted) reads
+    without the ceilings of :mod:`enigma_pack.core.limits`."""
+
+    def __init__(self, root: Path, limited: bool = True) -> None:
         self.root = Path(root)
+        self.limited = limited
+        self._listing_error: PackPathError | None = None
         self.real_root = Path(os.path.realpath(self.root))
         self.name = self.root.name
         self._files: list[str] | None = None
         self.escapes: list[tuple[str, str]] = []  # (virtual path, target) of symlinks pointing out
         self.undecodable: list[str] = []  # names that are not valid UTF-8, escaped (left out)
+        # (virtual path, what it is) of entries that are no regular files (a FIFO, a device, a link
+        # loop, a folder named like a pack file): left out, each said once.
+        self.special: list[tuple[str, str]] = []
         self._real_dirs: dict[str, str] = {}  # pack folder -> its real path (resolved once)
 
     def _inside(self, real: str) -> bool:
@@ -152,6 +210,10 @@ class DirSource(PackSource):
         return real == root or real.startswith(root + os.sep)
 
     def files(self) -> list[str]:
+        """Every regular file of the pack (pack-relative, sorted). Raises :class:`PackPathError`
+        (``too-large``) past the file-count ceiling, and again on every later call."""
+        if self._listing_error is not None:
+            raise self._listing_error
         if self._files is None:
             out: list[str] = []
             for dirpath, dirnames, filenames in os.walk(self.root, followlinks=False):
@@ -174,6 +236,8 @@ class DirSource(PackSource):
                     if _undecodable(d):
                         self.undecodable.append(_escaped(f"{rel_dir}/{d}/" if rel_dir else f"{d}/"))
                     else:
+                        if d.lower().endswith(PACK_FILE_SUFFIXES):
+                            self.special.append((f"{rel_dir}/{d}" if rel_dir else d, "a folder"))
                         dirnames.append(d)
                 for f in sorted(filenames):
                     full = os.path.join(dirpath, f)
@@ -187,11 +251,17 @@ class DirSource(PackSource):
                         if not self._inside(real):
                             self.escapes.append((vpath, real))
                             continue
-                    if not os.path.isfile(full):
+                    kind = file_kind(full)
+                    if kind is not None:
+                        self.special.append((vpath, kind))
                         continue
+                    if not os.path.exists(full):
+                        continue  # gone since the folder was listed
                     out.append(vpath)
-                    if len(out) > MAX_ENTRIES:
-                        raise PackPathError(self.name, "too-large", f"(more than {MAX_ENTRIES} files)")
+                    if self.limited and len(out) > limit("files"):
+                        self._listing_error = PackPathError(self.name, "too-large",
+                                                            f"(more than {limit('files')} files)", limit="files")
+                        raise self._listing_error
             self._files = sorted(out)
         return self._files
 
@@ -208,6 +278,13 @@ class DirSource(PackSource):
         except PackPathError as exc:
             return exc.reason == "symlink"
         return False
+
+    def kind(self, path: str) -> str | None:
+        try:
+            full = self._checked(path)
+        except PackPathError:
+            return None
+        return file_kind(full)
 
     def _checked(self, path: str) -> Path:
         vpath = normalize(path)
@@ -227,16 +304,31 @@ class DirSource(PackSource):
         return full
 
     def read_bytes(self, path: str) -> bytes:
+        """The bytes of a regular file of the pack. Opened without blocking (a FIFO swapped in after
+        the listing cannot hang the read) and checked on the open file (no gap between the check
+        and the read), then read no further than the size limit (a file that grows is cut off)."""
         full = self._checked(path)
         try:
-            st = full.stat()
+            fd = os.open(full, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
         except FileNotFoundError:
-            raise PackPathError(path, "missing") from None
+            raise PackPathError(path, "missing", f"({file_kind(full)})" if os.path.islink(full) else "") from None
+        except OSError as exc:
+            what = "a symlink loop" if exc.errno == errno.ELOOP else file_kind(full)
+            if what is not None:  # a socket (ENXIO), a loop: something that is no file
+                raise PackPathError(path, "not-a-file", f"({what})") from None
+            raise
+        st = os.fstat(fd)
         if not stat.S_ISREG(st.st_mode):
-            raise PackPathError(path, "not-a-file")
-        if st.st_size > MAX_FILE_BYTES:
-            raise PackPathError(path, "too-large", f"({st.st_size} bytes)")
-        return full.read_bytes()
+            os.close(fd)
+            raise PackPathError(path, "not-a-file", f"({file_kind(full) or 'not a regular file'})")
+        with os.fdopen(fd, "rb") as fh:
+            most = limit("file_bytes") if self.limited else st.st_size
+            if st.st_size > most:
+                raise PackPathError(path, "too-large", f"({st.st_size} bytes)", limit="file_bytes")
+            data = fh.read(most + 1)
+        if len(data) > most:
+            raise PackPathError(path, "too-large", f"(more than {most} bytes)", limit="file_bytes")
+        return _count_read(self, path, data)
 
 
 class ZipSource(PackSource):
@@ -261,8 +353,11 @@ class ZipSource(PackSource):
                 self.escapes.append((vpath, "symlink entry in archive"))
                 continue
             total += info.file_size
-            if total > MAX_ZIP_BYTES or len(entries) > MAX_ENTRIES:
-                raise PackPathError(self.name, "too-large", "(archive declares too much data)")
+            if total > limit("pack_bytes"):
+                raise PackPathError(self.name, "too-large", f"(the archive declares more than {limit('pack_bytes')} "
+                                                            "bytes)", limit="pack_bytes")
+            if len(entries) > limit("files"):
+                raise PackPathError(self.name, "too-large", f"(more than {limit('files')} files)", limit="files")
             entries[vpath] = info
         self._prefix = prefix
         self._entries = {k[len(prefix):]: v for k, v in entries.items() if k.startswith(prefix)}
@@ -275,13 +370,14 @@ class ZipSource(PackSource):
         info = self._entries.get(vpath)
         if info is None:
             raise PackPathError(path, "missing")
-        if info.file_size > MAX_FILE_BYTES:
-            raise PackPathError(path, "too-large", f"({info.file_size} bytes)")
+        most = limit("file_bytes")
+        if info.file_size > most:
+            raise PackPathError(path, "too-large", f"({info.file_size} bytes)", limit="file_bytes")
         with self._zip.open(info) as fh:
-            data = fh.read(MAX_FILE_BYTES + 1)
-        if len(data) > MAX_FILE_BYTES:
-            raise PackPathError(path, "too-large")
-        return data
+            data = fh.read(most + 1)
+        if len(data) > most:
+            raise PackPathError(path, "too-large", f"(more than {most} bytes)", limit="file_bytes")
+        return _count_read(self, path, data)
 
 
 def open_pack(path: str | os.PathLike) -> PackSource:

@@ -34,6 +34,7 @@ from PIL import Image, UnidentifiedImageError
 from enigma_pack.core.diagnostics import Span
 from enigma_pack.core.formats import FORMATS, canonical_format
 from enigma_pack.core.glsl.shared import SharedSpill
+from enigma_pack.core.limits import limit, raise_hint
 from enigma_pack.core.vocabulary import BUFFER_ALIASES
 
 from .atlas import block_atlas
@@ -239,6 +240,9 @@ class Resources:
     def _png_texture(self, data: bytes):
         try:
             with Image.open(io.BytesIO(data)) as img:
+                w, h = img.size
+                if w * h > limit("texture_pixels"):  # read from the header: nothing decoded yet
+                    raise ValueError(f"{w}x{h} pixels, more than a texture may hold. {raise_hint('texture_pixels')}")
                 img = img.convert("RGBA")
                 w, h = img.size
                 pixels = img.tobytes()

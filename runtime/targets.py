@@ -13,10 +13,13 @@ from dataclasses import dataclass
 
 import moderngl
 import numpy as np
+from enigma_pack.core.diagnostics import Diagnostic, Diagnostics
+from enigma_pack.core.limits import limit, raise_hint
 
 from .context import ImageCopy, TexClear
 from .formats import TextureLayout, renderable_layout
 from .mipmaps import image_format
+from .programs import PipelineError
 
 __all__ = [
     "CLEAR_METHODS",
@@ -182,6 +185,18 @@ void main() {
 """
 
 
+class TargetMemoryError(PipelineError):
+    """Creating a target would take the render targets past their GPU memory ceiling
+    (``ENIGMA_PACK_MAX_TARGETS_MB``, :mod:`enigma_pack.core.limits`)."""
+
+    code = "EP450"
+
+    def diagnostics(self) -> list[Diagnostic]:
+        diags = Diagnostics()
+        diags.emit(self.code, None, str(self), help=raise_hint("target_bytes"))
+        return diags.sorted()
+
+
 class RenderTargets:
     """The render-target pool of one pipeline: textures, framebuffers, clears and copies.
 
@@ -205,6 +220,7 @@ class RenderTargets:
         self._tex_clear: TexClear | None = None
         self._clear_programs: dict[str, object] = {}  # image format qualifier -> compute clear
         self.noise_data = None  # set by the pipeline to override the generated noise
+        self.bytes_allocated = 0  # GPU bytes of the target textures created (the targets' ceiling)
 
     # -- allocation ---------------------------------------------------------------------------
 
@@ -235,6 +251,14 @@ class RenderTargets:
     def _create(self, spec: TargetSpec, side: str):
         ctx = self.ctx
         lay = spec.layout
+        need = spec.size[0] * spec.size[1] * (4 if lay.depth else lay.texel_bytes)
+        ceiling = limit("target_bytes")
+        if self.bytes_allocated + need > ceiling:
+            raise TargetMemoryError(
+                f"Target `{spec.name}` ({spec.size[0]}x{spec.size[1]}, {need / 2**20:.0f} MiB) would take the "
+                f"render targets to {(self.bytes_allocated + need) / 2**20:.0f} MiB, over the ceiling of "
+                f"{ceiling / 2**20:.0f} MiB")
+        self.bytes_allocated += need
         if lay.depth:
             tex = ctx.depth_texture(spec.size)
             tex.filter = (moderngl.LINEAR, moderngl.LINEAR) if spec.compare else (moderngl.NEAREST, moderngl.NEAREST)

@@ -203,6 +203,13 @@ def discover_layout(source: PackSource, known_programs: set[str], diags: Diagnos
             f"`{name}` has a name that is not valid UTF-8 and is left out of the pack",
             help="Rename it with plain UTF-8 characters (a program or include can only be named in UTF-8)",
         )
+    for vpath, what in getattr(source, "special", []):
+        diags.emit(
+            "EP110",
+            Span(vpath, 1, 1),
+            f"`{vpath}` is {what}, not a regular file, and is left out of the pack",
+            help="Replace it with the file it is named for, or remove it (enigma-pack reads only regular files)",
+        )
     for vpath, target in getattr(source, "escapes", []):
         diags.emit(
             "EP103",

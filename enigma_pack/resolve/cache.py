@@ -7,7 +7,9 @@ stages whose closure contains it. Diagnostics produced while computing a cached 
 with it and replayed on a hit, so a warm build reports exactly what a cold one does; the facts the
 plan reads from a stage (``FlatSource.facts``) travel with it. With a :class:`~..core.store.Store`
 the entries also persist: :meth:`BuildCache.flush` writes the new ones at the end of a build, and
-the next process finds them by the digest of their key and the tool's fingerprint.
+the next process finds them by the digest of their key, the tool's fingerprint and the resource
+ceilings in effect (:func:`enigma_pack.core.limits.fingerprint`: a build that failed under a lowered
+ceiling is never served under another).
 
 **Whole builds** (:class:`BuildStore`, used by :func:`enigma_pack.build.build_pack`). The key is
 the digest of every file of the pack (path, bytes; links that leave the root by their target), the
@@ -31,6 +33,7 @@ from typing import Any, Callable
 
 from .._paths import tool_fingerprint
 from ..core.diagnostics import Diagnostic, Diagnostics
+from ..core.limits import fingerprint as limits_fingerprint
 from ..core.store import Store, cache_disabled, digest
 from ..pack import PackPathError
 
@@ -133,7 +136,7 @@ class BuildCache:
 
     @staticmethod
     def _disk_key(key: tuple) -> str:
-        return digest("stage", CACHE_VERSION, tool_fingerprint(), repr(key))
+        return digest("stage", CACHE_VERSION, tool_fingerprint(), limits_fingerprint(), repr(key))
 
     def _load(self, key: tuple) -> tuple | None:
         disk = self._disk_key(key)
@@ -214,7 +217,7 @@ class BuildStore:
             pack = self._pack_digest(source)
         except (OSError, ValueError, PackPathError, zipfile.BadZipFile):
             return None
-        return digest("build", CACHE_VERSION, tool_fingerprint(), pack, selection.cache_key())
+        return digest("build", CACHE_VERSION, tool_fingerprint(), limits_fingerprint(), pack, selection.cache_key())
 
     def load(self, key: str) -> BuildEntry | None:
         return self.builds.get_object(key, BuildEntry)

@@ -28,10 +28,11 @@ from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
 from ..core.diagnostics import Diagnostics
+from ..core.limits import limit, raise_hint
 from ..parse.ast import SourceLine
 from .cpp import Preprocessor
 from .cpp.scan import SourceLines
-from .includes import MAX_FLAT_LINES, IncludeGraph, IncludeSite
+from .includes import IncludeGraph, IncludeSite
 
 GENERATED = "<generated>"
 _VERSION_RE = re.compile(r"^\s*#\s*version\s+(\d+)(?:\s+(\w+))?")
@@ -127,7 +128,8 @@ def flatten_stage(
     if graph.in_cycle(entry):
         return None
     seen: set[str] = {entry}
-    budget = [MAX_FLAT_LINES]
+    ceiling = limit("stage_lines")
+    budget = [ceiling]
     included: list[str] = [entry]
 
     loaded = sources if sources is not None else {}
@@ -156,8 +158,9 @@ def flatten_stage(
             diags.emit(
                 "EP205",
                 site.span,
-                f"Program `{entry}` grows beyond {MAX_FLAT_LINES} lines while splicing includes",
-                help="Add include guards or set `\"include_mode\": \"once\"` in `bundle.json`",
+                f"Program `{entry}` grows beyond {ceiling} lines while splicing includes",
+                help="Add include guards or set `\"include_mode\": \"once\"` in `bundle.json`. "
+                     + raise_hint("stage_lines"),
             )
             return None
         return out

@@ -27,9 +27,8 @@ ENGINE_PREFIX = "engine:"
 
 _INCLUDE_RE = re.compile(r"^\s*#\s*include\b(?P<rest>.*)$")
 _HOST_ABS_RE = re.compile(r"^(?:[A-Za-z]:[\\/]|\\\\|~[\\/]|file:)")
-#: Bound on the flattened size of one program, so a header included everywhere without a guard in
-#: every-occurrence mode cannot grow exponentially.
-MAX_FLAT_LINES = 400_000
+# The flattened size of one program is bounded (`stage_lines` of enigma_pack.core.limits), so a header
+# included everywhere without a guard in every-occurrence mode cannot grow exponentially.
 
 
 @dataclass(frozen=True, slots=True)
@@ -188,6 +187,7 @@ class IncludeGraph:
         *,
         case_match: Callable[[str], str | None] | None = None,
         escaped: Callable[[str], bool] | None = None,
+        kind: Callable[[str], str | None] | None = None,
     ) -> "IncludeGraph":
         """Breadth-first from the start files. ``read(path)`` returns text or None (already reported).
 
@@ -258,6 +258,15 @@ class IncludeGraph:
                             resolved = candidate
                         elif not candidate.startswith(ENGINE_PREFIX) and exists(ENGINE_PREFIX + candidate):
                             resolved = ENGINE_PREFIX + candidate
+                        elif kind is not None and (what := kind(candidate)) is not None:
+                            # There is something at the path, but nothing a file can be read from.
+                            diags.emit(
+                                "EP201",
+                                site_span,
+                                f"Included file `{target}` is {what}, not a file (`{candidate}`)",
+                                help="Include a regular file; replace the entry with the file it should be",
+                                notes=chain(path),
+                            )
                         else:
                             help_text = None
                             alt = case_match(candidate) if case_match else None

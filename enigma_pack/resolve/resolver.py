@@ -26,6 +26,7 @@ import yaml
 
 from .._paths import pack_path
 from ..core.diagnostics import Diagnostics, Span
+from ..core.limits import raise_hint
 from ..core.lines import split_lines
 from ..pack import DirSource, PackPathError, PackSource
 from ..parse.ast import PropEntry
@@ -138,7 +139,10 @@ class _Reader:
                     self._text[key] = src.read_text(p, encoding)
             except PackPathError as exc:
                 code = {"symlink": "EP103", "parent": "EP103", "absolute": "EP103", "too-large": "EP104"}.get(exc.reason, "EP105")
-                self.diags.emit(code, Span(path, 1, 1), f"`{path}` cannot be read ({exc.reason})")
+                detail = f" {exc.detail}" if exc.detail else ""
+                words = {"too-large": "too large", "not-a-file": "not a regular file"}.get(exc.reason, exc.reason)
+                self.diags.emit(code, Span(path, 1, 1), f"`{path}` cannot be read: {words}{detail}",
+                                help=raise_hint(exc.limit) if exc.limit else None)
                 self._text[key] = None
             except OSError as exc:
                 self.diags.emit("EP105", Span(path, 1, 1), f"`{path}` cannot be read: {exc.strerror or exc}")
@@ -153,9 +157,13 @@ class _Reader:
         src, p = self._src(path)
         return src.case_insensitive_match(p)
 
+    def kind(self, path: str) -> str | None:
+        src, p = self._src(path)
+        return src.kind(p)
+
 
 def _engine_source() -> DirSource:
-    return DirSource(pack_path("engine"))
+    return DirSource(pack_path("engine"), limited=False)  # shipped with the tool: no pack ceilings
 
 
 def _read_selection_file(pack: PackSource, diags: Diagnostics) -> dict:
@@ -291,7 +299,8 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     engine_starts = [ENGINE_PREFIX + p for st in engine_set.programs.values() for p in st.values()]
     engine_starts.append(ENGINE_PREFIX + FULLSCREEN_VSH)
     graph = IncludeGraph.build(
-        sorted(starts) + sorted(engine_starts), reader.text, reader.exists, diags, case_match=reader.case_match, escaped=reader.escaped
+        sorted(starts) + sorted(engine_starts), reader.text, reader.exists, diags, case_match=reader.case_match, escaped=reader.escaped,
+        kind=reader.kind
     )
 
     # 3. Options: discovered on the raw pack files (not the engine library).

@@ -34,7 +34,7 @@ EP105:
   name: unreadable-file
   severity: error
   summary: A file of the pack cannot be read
-  what: A file exists in the listing but reading it failed.
+  what: A file exists in the listing but reading it failed (a permission, or an entry that turned into something other than a regular file since the listing).
   why: The build needs every file it references.
   example: a file without read permission
   fix: Check the file's permissions and that it is a regular file.
@@ -72,3 +72,13 @@ EP109:
   example: |
     MyPack/shaders/caf\xe9.fsh   (Latin-1 bytes, not UTF-8)
   fix: Rename it with UTF-8 characters.
+EP110:
+  name: not-a-regular-file
+  severity: warning
+  summary: An entry of the pack is not a regular file (a FIFO, a device, a socket, a symlink loop, a folder named like a pack file)
+  what: 'The pack holds something that is not a regular file where a file could be: a FIFO, a device node, a socket, a symlink that loops or points nowhere, or a folder whose name ends like a pack file (`composite.fsh/`, `shaders.properties/`). It is left out; an `#include` of it is EP201.'
+  why: Reading a FIFO or a device never ends (or never stops returning data), and a folder named like a program is more often a mistake than a choice; enigma-pack never opens one and says which it found.
+  example: |
+    MyPack/shaders/lib/common.glsl   (a FIFO: mkfifo)
+    MyPack/shaders/gbuffers_terrain.fsh/   (a folder)
+  fix: Replace the entry with the regular file it is named for, or remove it.

@@ -159,3 +159,11 @@ EP449:
   why: Without a child process the crash would have ended enigma-pack itself with no diagnostic.
   example: 'a driver bug that segfaults on a program: EP449 names the pass it was in'
   fix: Look at the program of the pass named; try another driver (`--fullscreen fragment`, another GPU) to tell a driver bug from a pack bug.
+EP450:
+  name: target-memory-ceiling
+  severity: error
+  summary: The render targets would need more GPU memory than the ceiling allows
+  what: Creating a render target (a `colortex`, a shadow map, a depth buffer) would take the GPU memory of all targets past `ENIGMA_PACK_MAX_TARGETS_MB` (8192 MiB by default); the render stops before allocating it.
+  why: A pack (or a `--size`) that asks for enormous targets would otherwise exhaust the GPU's memory, or the host's on a CPU rasteriser, and end in a driver error or the out-of-memory killer.
+  example: 'const int shadowMapResolution = 65536;   // 16 GiB of shadow depth'
+  fix: Lower the target's size (`size.buffer.*`, `shadowMapResolution`, the render `--size`), or raise the ceiling with `ENIGMA_PACK_MAX_TARGETS_MB=N`.

@@ -11,6 +11,7 @@ import yaml
 
 from ...core.diagnostics import Diagnostics, Span
 from ...core.formats import canonical_format
+from ...core.limits import limit, raise_hint
 from ...core.lines import split_lines
 from ...pack import PackPathError, normalize
 from ...parse.layout import PackLayout
@@ -74,14 +75,24 @@ def plan_textures(props: ShaderProperties, plan: Plan, reader, layout: PackLayou
                 help=f"Did you mean `{alt}`?" if alt else "Paths are relative to the pack's `shaders/` folder",
             )
             continue
-        data = reader.pack.read_bytes(rel)
+        try:
+            data = reader.pack.read_bytes(rel)
+        except PackPathError as exc:
+            diags.emit("EP104" if exc.reason == "too-large" else "EP105", b.span,
+                       f"Texture `{value}` cannot be read: {exc.reason.replace('-', ' ')} {exc.detail}".rstrip(),
+                       help=raise_hint(exc.limit) if exc.limit else None)
+            continue
+        size = _png_size(data)
+        if size and size[0] * size[1] > limit("texture_pixels"):
+            diags.emit("EP104", b.span, f"Texture `{value}` is {size[0]}x{size[1]} pixels, more than a texture may hold",
+                       help=raise_hint("texture_pixels"))
+            continue
         # Copied under `assets/`, mirroring the pack's `shaders/` tree, so names never collide with
         # `programs/` or `manifest.json`.
         dest = "assets/" + rel[len(ROOT) + 1:]
         files[dest] = rel
         entry["path"] = dest
         entry["source"] = rel
-        size = _png_size(data)
         if size:
             entry["width"], entry["height"] = size
         entry.update(_sidecar(rel, reader, layout, diags))
