@@ -56,7 +56,7 @@ from .bench_variants import (
     sweep_variants,
 )
 from .flip import flip_heat_map, flip_map, flip_mean
-from .glworker import COMPILE_STEP
+from .glworker import COMPILE_STEP, call_limited, died_diagnostic, stopped_diagnostic
 from .imagediff import PIXEL_TOL, Tolerance, compare, psnr
 from .render import DEFAULT_SIZE, NO_GL_HELP, error_diagnostics, load_scene, presented
 
@@ -706,8 +706,6 @@ def bench_limited(timeout: float, on_case=None, on_start=None, **kwargs) -> Benc
     """:func:`bench_pack` (``kwargs``) in a child process, each GL step (a compile, a pass) within
     ``timeout`` seconds; past it the child is ended and the outcome is a
     :attr:`BenchFailure.TIMEOUT` with EP448 naming the pass (:mod:`enigma_pack.app.glworker`)."""
-    from .glworker import call_limited, died_diagnostic, stopped_diagnostic
-
     def message(kind, *args) -> None:
         if kind == "case" and on_case is not None:
             on_case(*args)

@@ -41,10 +41,11 @@ from pathlib import Path
 
 from ..core.diagnostics import Diagnostics, Span
 from ..core.sourcemap import map_line
-from .render import DebugOptions, RenderFailure, RenderResult, open_context, render_frame
+from ..core.manifest import load
+from .render import DebugOptions, RenderFailure, RenderResult, open_context, quick_work, render_frame
 
 __all__ = ["COMPILE_STEP", "ChildWatch", "GLWorker", "call_limited", "died_diagnostic", "render_limited",
-           "stopped_diagnostic"]
+           "render_manifest_limited", "stopped_diagnostic"]
 
 #: The step before the first pass: compiling and linking every program (``at`` message pass id).
 COMPILE_STEP = "<compile>"
@@ -273,9 +274,16 @@ def _call_main(conn, tmp: str, target, args: tuple) -> None:
 def render_limited(manifest: dict, root: Path, scene, size: tuple[int, int], timeout: float,
                    options: DebugOptions = DebugOptions(), fullscreen: str = "auto",
                    quick: bool = False) -> RenderResult:
-    """One render in a child of its own (``render --timeout``)."""
+    """One render in a child of its own."""
     with GLWorker(quick=quick) as worker:
         return worker.render_frame(manifest, root, scene, size, timeout, options, fullscreen)
+
+
+def render_manifest_limited(root: Path, scene, size: tuple[int, int], debug: DebugOptions = DebugOptions(),
+                            fullscreen: str = "auto", *, timeout: float) -> RenderResult:
+    """:func:`enigma_pack.app.render.render_manifest` with each step within ``timeout`` seconds
+    (``render --timeout``: ``render_pack(..., render=functools.partial(this, timeout=T))``)."""
+    return render_limited(load(root), root, scene, size, timeout, debug, fullscreen, quick=quick_work(size, debug))
 
 
 # -- the child -------------------------------------------------------------------------------

@@ -44,6 +44,7 @@ __all__ = [
     "load_scene",
     "open_context",
     "presented",
+    "quick_work",
     "render_frame",
     "render_manifest",
     "render_pack",
@@ -297,21 +298,19 @@ def _pass_hook(pipe, ctx, progress, watch):
     return hook
 
 
-def render_manifest(root: Path, scene: Scene, size: tuple[int, int], debug: DebugOptions = DebugOptions(),
-                    fullscreen: str = "auto", timeout: float | None = None) -> RenderResult:
-    """Render the manifest built at ``root`` on a context of its own (a quick one for a small
-    preview: see :func:`enigma_runtime.context.create_context`); with ``timeout`` (seconds per
-    step: the compile, each pass) in a child process that is ended past it
-    (:mod:`enigma_pack.app.glworker`)."""
-    diags = Diagnostics()
+def quick_work(size: tuple[int, int], debug: DebugOptions) -> bool:
+    """Whether a render is small enough for a quick context (:data:`QUICK_WORK`)."""
     frames = max(1, debug.frames) + (debug.warmup if isinstance(debug.warmup, int) else 0)
-    quick = size[0] * size[1] * frames <= QUICK_WORK
-    if timeout:
-        # reason: the worker module imports this one; only a render with a limit needs it.
-        from .glworker import render_limited
+    return size[0] * size[1] * frames <= QUICK_WORK
 
-        return render_limited(load(root), root, scene, size, timeout, debug, fullscreen, quick=quick)
-    ctx = open_context(diags, quick=quick)
+
+def render_manifest(root: Path, scene: Scene, size: tuple[int, int], debug: DebugOptions = DebugOptions(),
+                    fullscreen: str = "auto") -> RenderResult:
+    """Render the manifest built at ``root`` on a context of its own (a quick one for a small
+    preview: see :func:`enigma_runtime.context.create_context`). Under a time limit:
+    :func:`enigma_pack.app.glworker.render_manifest_limited`."""
+    diags = Diagnostics()
+    ctx = open_context(diags, quick=quick_work(size, debug))
     if ctx is None:
         return RenderResult(diagnostics=diags, failure=RenderFailure.NO_GL, scene=scene, size=tuple(size))
     try:
@@ -323,7 +322,7 @@ def render_manifest(root: Path, scene: Scene, size: tuple[int, int], debug: Debu
 def render_pack(pack: Path, scene_spec: str | None = None, *, size: tuple[int, int] | None = None,
                 selection: Selection | None = None, ticks: int | None = None,
                 debug: DebugOptions = DebugOptions(), fullscreen: str = "auto",
-                timeout: float | None = None) -> RenderResult:
+                render: Callable[..., RenderResult] | None = None) -> RenderResult:
     """Build ``pack`` into a temporary folder and render one frame of a scene.
 
     Args:
@@ -334,8 +333,8 @@ def render_pack(pack: Path, scene_spec: str | None = None, *, size: tuple[int, i
         ticks: Time of day in ticks, replacing the scene's.
         debug: Frames and debugging aids.
         fullscreen: How eligible fullscreen passes run (``auto``, ``fragment``, ``compute``).
-        timeout: Seconds each step (the compile, every pass) may take; past it the render stops
-            with EP448 (None or 0: no limit, rendered in this process).
+        render: Renders the built manifest, called as :func:`render_manifest` is (the default);
+            ``render --timeout`` passes :func:`enigma_pack.app.glworker.render_manifest_limited`.
     """
     diags = Diagnostics()
     scene = load_scene(scene_spec, diags)
@@ -357,7 +356,7 @@ def render_pack(pack: Path, scene_spec: str | None = None, *, size: tuple[int, i
         if not built.ok:
             return RenderResult(failure=RenderFailure.BUILD, scene=scene, size=(width, height),
                                 build_diagnostics=built.diagnostics)
-        result = render_manifest(Path(tmp) / "build", scene, (width, height), debug, fullscreen, timeout)
+        result = (render or render_manifest)(Path(tmp) / "build", scene, (width, height), debug, fullscreen)
     result.build_diagnostics = built.diagnostics
     return result
 

@@ -8,6 +8,7 @@ click's (exit 2). moderngl loads only when the frame is rendered.
 
 from __future__ import annotations
 
+import functools
 import sys
 from pathlib import Path
 
@@ -146,10 +147,16 @@ def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, tic
         def progress(what: str, done: int, total: int) -> None:
             bar.update(task, description=what[:60], completed=done, total=total or None)
 
+        limited = None
+        if timeout:
+            # reason: only a render under a limit needs the worker (it runs the frames in a child).
+            from ..app.glworker import render_manifest_limited
+
+            limited = functools.partial(render_manifest_limited, timeout=timeout)
         debug = DebugOptions(frames, timings, dump_dir, check_finite, "regions" in debug_views, cull_camera,
                              inputs, warmup, progress if err.is_terminal else None)
         result = render_pack(pack, scene_spec, size=size, selection=selection(profile, defines, None, None),
-                             ticks=ticks, debug=debug, fullscreen=fullscreen, timeout=timeout or None)
+                             ticks=ticks, debug=debug, fullscreen=fullscreen, render=limited)
     if result.failure in (RenderFailure.NO_SCENE, RenderFailure.NO_CULL_CAMERA):
         fail(result.diagnostics, pack, fmt, result.failure.value)
     report(result.build_diagnostics, pack, fmt, warnings=show_warnings)

@@ -10,11 +10,10 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import tempfile
 from pathlib import Path
 
 from .. import __version__
-from ..core.atomic import replace_dir
+from ..core.atomic import recover_dir, replace_dir, staging_dir
 from ..core.manifest import SCHEMA_VERSION, dumps, normalise
 
 STAGE_EXT = {"vertex": "vsh", "geometry": "gsh", "fragment": "fsh", "compute": "csh", "tess_control": "tcs", "tess_eval": "tes"}
@@ -130,7 +129,8 @@ def dump(manifest: Manifest, out_dir: str | os.PathLike) -> Path:
     out = Path(out_dir)
     parent = out.resolve().parent
     parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=parent))
+    recover_dir(out)  # what a build killed mid-swap (or mid-write, long ago) left beside it
+    tmp = staging_dir(out)
     try:
         (tmp / "manifest.json").write_text(manifest.to_json_text(), encoding="utf-8")
         for rel, text in manifest.programs.items():

@@ -11,10 +11,11 @@ from __future__ import annotations
 import html
 import json
 import os
-import tempfile
 from pathlib import Path
 
 from ... import __version__
+from ...core.atomic import recover_dir
+from ...core.atomic import staging_dir as atomic_staging_dir
 from ...core.diagnostics import Diagnostics
 from ..imagediff import METRIC
 from .verdict import CheckResult, Status, summary_line
@@ -52,12 +53,8 @@ def staging_dir(report: Path, pack: Path, diags: Diagnostics) -> Path | None:
     try:
         parent = report.absolute().parent
         parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=f".{report.name}.new-", dir=parent))
-        # mkdtemp makes the folder 0700; the report is an ordinary folder (0777 & ~umask).
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(staging, 0o777 & ~umask)
-        return staging
+        recover_dir(report)  # what a check killed mid-write or mid-swap left beside it
+        return atomic_staging_dir(report)
     except OSError as exc:
         diags.emit("EP515", None, f"Cannot write the report `{report}`: {getattr(exc, 'strerror', None) or exc}",
                    help="Pass a writable folder to `--report`")
