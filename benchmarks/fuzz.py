@@ -29,12 +29,13 @@ def main(examples, targets, seed_value) -> None:
     from fuzz_targets import TARGETS
 
     table = Table(title=f"Fuzzing: {examples} examples per target (seed {seed_value})")
-    for col in ("target", "examples", "failures", "first failing input", "s"):
-        table.add_column(col, justify="right" if col in ("examples", "failures", "s") else "left")
+    for col in ("target", "examples", "failures", "first failing input", "s", "slowest example s"):
+        table.add_column(col, justify="left" if col in ("target", "first failing input") else "right")
     for name, (strategy, check) in TARGETS.items():
         if targets and name not in targets:
             continue
         count = [0]
+        slowest = [0.0]  # "never a hang": the longest one example took
         failure: list[str] = []
 
         @seed(seed_value)
@@ -43,7 +44,11 @@ def main(examples, targets, seed_value) -> None:
         @given(strategy)
         def run(value):
             count[0] += 1
-            check(value)
+            t0 = time.perf_counter()
+            try:
+                check(value)
+            finally:
+                slowest[0] = max(slowest[0], time.perf_counter() - t0)
 
         start = time.perf_counter()
         try:
@@ -51,7 +56,7 @@ def main(examples, targets, seed_value) -> None:
         except Exception as exc:  # noqa: BLE001 - a crash is the finding: report it, go on
             failure.append(f"{type(exc).__name__}: {str(exc).splitlines()[0][:60] if str(exc) else ''}")
         row = (name, str(count[0]), str(len(failure)), failure[0] if failure else "-",
-               f"{time.perf_counter() - start:.0f}")
+               f"{time.perf_counter() - start:.0f}", f"{slowest[0]:.2f}")
         table.add_row(*row)
         print(" | ".join(row), file=sys.stderr, flush=True)  # each target as it ends (a long run may be cut)
     Console(width=160).print(table)

@@ -30,6 +30,14 @@ def test_fuzz(name):
 FOUND: list[tuple[str, object]] = [
     ("scene", "unknown: 1"),  # an unknown top-level key with no near miss: IndexError in the scene reader
     ("config", "\x00enes: [default, sunset]"),  # a NUL: yaml's reader raised before the loader's try
+    # Lone CRs: Java's Properties (and the reader) break lines there, the span check counted LFs only;
+    # the check now counts as every span does (enigma_pack.core.lines). Found by CI's hypothesis.
+    ("build", {"shaders/block.properties": "\rlock.10 = minecraft:stone minecraft:dirt\n\rlock.10 = minecraft:stone "
+                                           "minecraft:dirt",
+               "shaders/gbuffers_terrain.fsh": "#version 330 core\nvoid main() {}\n"}),
+    # A form feed and a U+2028 in comments: str.splitlines broke lines there, editors and drivers do not.
+    ("build", {"shaders/composite.fsh": "#version 330 core\n// \x0c\n// \u2028\n#include \"/none.glsl\"\n"
+                                        "void main() {}\n"}),
 ]
 
 
