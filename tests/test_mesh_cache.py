@@ -77,7 +77,8 @@ def test_a_damaged_entry_is_rebuilt(cache):
         return build_scene_meshes(SMALL, _block_id)
 
     meshcache.scene_meshes(SMALL, MATERIALS, 0.0, build)
-    entries = [p for p in (cache / f"meshes-{meshcache.MESH_CACHE_VERSION}").rglob("*") if p.is_file()]
+    # The entries (the store's ledger, `.usage`, is no entry).
+    entries = [p for p in (cache / f"meshes-{meshcache.MESH_CACHE_VERSION}").rglob("*") if p.is_file() and not p.name.startswith(".")]
     assert len(entries) == 1
     entries[0].write_bytes(entries[0].read_bytes()[:-10])
     again = meshcache.scene_meshes(SMALL, MATERIALS, 0.0, build)
