@@ -97,6 +97,15 @@ def _key(k) -> str:
     return text if text.startswith('"') else _string(text)
 
 
+def _int_rows(rows) -> bool:
+    """Whether every row is a list or tuple of plain ints (not bools)."""
+    for row in rows:
+        for v in row:
+            if type(v) is not int:
+                return False
+    return True
+
+
 def _encode(o, newline: str, parts: list[str]) -> None:
     """Append the indented JSON text of ``o``; ``newline`` is the newline plus the current indent."""
     text = _scalar(o)
@@ -113,6 +122,12 @@ def _encode(o, newline: str, parts: list[str]) -> None:
             # The common leaves (source-map segments, file lists) in one join.
             items = map(int.__repr__ if int in kinds else _string, o)
             parts.append("[" + inner + ("," + inner).join(items) + newline + "]")
+            return
+        if kinds <= {tuple, list} and _int_rows(o):
+            # A source map's segments: many short rows of ints, in one join (not a call per row).
+            cell = inner + "  "
+            rows = ("[" + cell + ("," + cell).join(map(int.__repr__, row)) + inner + "]" if row else "[]" for row in o)
+            parts.append("[" + inner + ("," + inner).join(rows) + newline + "]")
             return
         sep = "[" + inner
         for v in o:
