@@ -46,7 +46,7 @@ class FlatSource:
     version: int
     profile: str | None
     files: list[str]
-    segments: list[tuple[int, int, int]]
+    segments: list[list[int]]  # [generated line, file id, source line]: lists, as the manifest holds them
     lines: list[SourceLine]
     expanded: list[str]
     included: list[str]
@@ -60,8 +60,8 @@ class FlatSource:
         return hashlib.sha256(self.text.encode("utf-8")).hexdigest()
 
     def source_map(self) -> dict:
-        # The segment tuples as they are: the manifest encoder writes tuples as JSON arrays, and
-        # turning ~1,000 rows a stage into lists cost a large build ~0.9 s (the list itself is copied).
+        # The rows as they are (made as lists: turning ~1,000 tuples a stage into lists cost a large
+        # build ~0.9 s); the outer list is copied.
         return {"files": list(self.files), "segments": list(self.segments)}
 
 
@@ -208,7 +208,7 @@ def flatten_stage(
     files: list[str] = [GENERATED]
     fid: dict[str, int] = {GENERATED: 0}
     out: list[str] = []
-    segments: list[tuple[int, int, int]] = []
+    segments: list[list[int]] = []
     state = {"file": None, "line": None}
 
     def emit(text: str, path: str, line: int, directive_ok: bool = True) -> None:
@@ -219,7 +219,7 @@ def flatten_stage(
         if state["file"] != f or state["line"] != line - 1:
             if directive_ok:
                 out.append(line_directive(version, es, line, f))
-            segments.append((len(out) + 1, f, line))
+            segments.append([len(out) + 1, f, line])
         out.append(text)
         state["file"], state["line"] = f, line
 
