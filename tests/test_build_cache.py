@@ -302,3 +302,21 @@ def test_a_pack_with_a_link_out_of_its_root_is_cached_and_the_link_is_part_of_th
     (pack / "shaders" / "leak.glsl").unlink()
     (pack / "shaders" / "leak.glsl").symlink_to(other)
     assert not build_pack(pack, tmp_path / "o3").cached
+
+
+def test_the_stat_index_is_bounded_too(tmp_path, monkeypatch):
+    """Every pack folder built gets a stat-index entry; a CI building in a new temporary folder each
+    run must not grow the index without end (it had no eviction: 112 MB after 20,000 fuzzed builds)."""
+    import enigma_pack.resolve.cache as cache_mod
+
+    monkeypatch.setattr(cache_mod, "INDEX_MAX_BYTES", 1_500)
+    monkeypatch.setenv("ENIGMA_PACK_CACHE", str(tmp_path / "cache"))
+    for i in range(12):
+        pack = tmp_path / f"p{i}"
+        (pack / "shaders").mkdir(parents=True)
+        (pack / "shaders" / "composite.fsh").write_text(f"#version 330 core\n// {i}\n" + "// pad\n" * 40 + "void main() {}\n")
+        assert build_pack(pack, tmp_path / f"o{i}").ok
+    store = BuildStore.default().index
+    sizes = [size for _, size, _ in store.entries()]
+    assert 0 < sum(sizes) <= 1_500, sizes
+    assert len(sizes) < 12, "every entry kept: nothing was evicted"

@@ -192,6 +192,10 @@ class BuildEntry:
     counts: dict[str, int] | None = None
 
 
+#: The stat index's own bound (its entries are stat signatures and hashes: ~1 KiB per 10 files).
+INDEX_MAX_BYTES = 64 * 1024 * 1024
+
+
 class BuildStore:
     """The on-disk tiers of the build cache: whole builds, flattened stages, and the stat index."""
 
@@ -200,7 +204,9 @@ class BuildStore:
         # pack's manifest costs more than reading it.
         self.builds = Store("build", CACHE_VERSION, root, enabled=enabled, compress=False)
         self.stages = Store("stage", CACHE_VERSION, root, enabled=enabled)
-        self.index = Store("statindex", CACHE_VERSION, root, enabled=enabled)
+        # One small entry per pack folder ever built: bounded on its own (a CI building in a new
+        # temporary folder each time would otherwise grow it without end).
+        self.index = Store("statindex", CACHE_VERSION, root, enabled=enabled, max_bytes=INDEX_MAX_BYTES)
         self.enabled = enabled
 
     @classmethod
@@ -299,4 +305,5 @@ class BuildStore:
             parts.append(f"{path}\0{sha}")
         if index_key is not None and fresh != index:
             self.index.put_object(index_key, fresh)
+            self.index.evict()
         return digest(*parts)
