@@ -35,6 +35,10 @@ FOUND: list[tuple[str, object]] = [
     ("build", {"shaders/block.properties": "\rlock.10 = minecraft:stone minecraft:dirt\n\rlock.10 = minecraft:stone "
                                            "minecraft:dirt",
                "shaders/gbuffers_terrain.fsh": "#version 330 core\nvoid main() {}\n"}),
+    # `=` is YAML 1.1's `!!value`, which the safe loader cannot construct: a ConstructorError escaped
+    # the configuration reader (found by the long run).
+    ("config", "unknown: 1\nprofiles: [LOW, HIGH]\nsize: [=, 1]"),
+    ("config", "goldens: !foo x\ntolerance: {mean: =}"),
     # A form feed and a U+2028 in comments: str.splitlines broke lines there, editors and drivers do not.
     ("build", {"shaders/composite.fsh": "#version 330 core\n// \x0c\n// \u2028\n#include \"/none.glsl\"\n"
                                         "void main() {}\n"}),

@@ -165,6 +165,15 @@ def _near(word: str, options) -> str:
     return f"; did you mean `{close[0]}`?" if close else ""
 
 
+def _plain(node):
+    """``node`` as plain text, lists and mappings (no tag resolution)."""
+    if isinstance(node, yaml.SequenceNode):
+        return [_plain(n) for n in node.value]
+    if isinstance(node, yaml.MappingNode):
+        return {str(_plain(k)): _plain(v) for k, v in node.value}
+    return node.value
+
+
 class _ConfigReader:
     """Walks the YAML node tree so every problem has the file and line it is on."""
 
@@ -175,7 +184,13 @@ class _ConfigReader:
         self.diags = diags
 
     def value(self, node):
-        return self.loader.construct_object(node, deep=True)
+        """The Python value of ``node``; where the safe loader has no constructor for a node's
+        tag (`=` resolves to YAML 1.1's `!!value`, `!foo` is unknown) its text, so the setting's
+        own check reports it at its line (found by fuzzing: a ConstructorError escaped)."""
+        try:
+            return self.loader.construct_object(node, deep=True)
+        except yaml.YAMLError:
+            return _plain(node)
 
     def wrong(self, node, message: str, help: str | None = None) -> None:
         self.diags.emit("EP502", _span(self.label, node), message, help=help)
