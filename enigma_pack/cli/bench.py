@@ -36,7 +36,7 @@ from .common import (
 
 __all__ = ["bench"]
 
-#: Failures printed as ``render failed: …`` after the diagnostics (the render command's wording).
+#: Failures printed as ``bench failed: …`` after the diagnostics, before any table.
 _BEFORE_MEASURING = (BenchFailure.NO_SCENE, BenchFailure.AMBIGUOUS_SCENES, BenchFailure.NO_REFERENCE,
                      BenchFailure.NO_GL, BenchFailure.PIPELINE, BenchFailure.TIMEOUT)
 
@@ -126,7 +126,7 @@ def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, refere
                                  **kwargs)
     diags, result = outcome.diagnostics, outcome.result
     if outcome.failure in _BEFORE_MEASURING:
-        fail(diags, pack, fmt, outcome.failure.value)
+        fail(diags, pack, fmt, outcome.failure.value, "bench")
     report(diags.sorted(), pack, fmt)
     if outcome.failure is not None:
         console.stderr().print(f"[diag.error]bench failed[/]: {outcome.failure.value}")
@@ -143,7 +143,7 @@ def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, refere
     out.print(f"reference: {result.reference_made}", markup=False, highlight=False)
     written = write_outputs(result, plot, images_dir, json_out, diags)
     if written is None:
-        fail(diags, pack, fmt, "no output written")
+        fail(diags, pack, fmt, "no output written", "bench")
     for path in written:
         out.print(f"[result.ok]wrote[/] [result.path]{path}[/]", highlight=False)
     if result.failed:
