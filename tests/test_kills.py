@@ -177,3 +177,36 @@ def test_with_the_atomic_exchange_the_folder_is_never_missing(tmp_path):
         reader.join()
     assert missing == []
     assert (target / "manifest.json").read_text() == "299"
+
+
+def test_the_two_step_fallback_survives_another_writer_landing_in_between(tmp_path, monkeypatch):
+    """Without the exchange: another writer's folder lands between this writer's two renames; it is
+    moved aside in turn and this one lands, whole (before, the rename failed and the build with it)."""
+    import enigma_pack.core.atomic as atomic
+
+    target = tmp_path / "out"
+    target.mkdir()
+    (target / "manifest.json").write_text("old")
+    monkeypatch.setattr(atomic, "_exchange", lambda a, b: False)
+    mine = staging_dir(target)
+    (mine / "manifest.json").write_text("mine")
+    real = {"rename": os.rename, "replace": os.replace}
+    landed = []
+
+    def hooked(name):
+        def call(a, b):
+            if Path(a) == mine and Path(b) == target and not landed:
+                # The other writer's folder lands just before this one moves in.
+                landed.append(1)
+                theirs = staging_dir(target)
+                (theirs / "manifest.json").write_text("theirs")
+                real["rename"](theirs, target)
+            return real[name](a, b)
+        return call
+
+    monkeypatch.setattr(atomic.os, "rename", hooked("rename"))
+    monkeypatch.setattr(atomic.os, "replace", hooked("replace"))
+    replace_dir(mine, target)
+    assert landed
+    assert (target / "manifest.json").read_text() == "mine"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]

@@ -158,16 +158,32 @@ def replace_dir(staging: str | os.PathLike, target: str | os.PathLike) -> None:
         except OSError as exc:
             if exc.errno not in (errno.EEXIST, errno.ENOTEMPTY):
                 raise
-    old = None
-    if target.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))
-        os.rmdir(old)
-        os.replace(target, old)
+    # The two-step fallback: the old folder aside, the new one in. Another writer may land its own
+    # folder in between: then that one goes aside too and this one is tried again.
+    olds: list[Path] = []
     try:
-        os.replace(staging, target)
-    except OSError:
-        if old is not None:
-            os.replace(old, target)
+        for _attempt in range(8):
+            if target.exists():
+                old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))
+                os.rmdir(old)
+                try:
+                    os.replace(target, old)
+                    olds.append(old)
+                except FileNotFoundError:
+                    pass  # another writer moved it first
+            try:
+                os.rename(staging, target)
+                break
+            except OSError as exc:
+                if exc.errno not in (errno.EEXIST, errno.ENOTEMPTY):
+                    raise
+        else:
+            raise OSError(errno.EBUSY, "other writers kept replacing the folder", str(target))
+    except BaseException:
+        if olds and not target.exists():
+            os.replace(olds.pop(), target)  # the newest old folder back where it was
         raise
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
+    finally:
+        for old in olds:
+            if old.exists():
+                shutil.rmtree(old, ignore_errors=True)
