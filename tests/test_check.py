@@ -322,6 +322,32 @@ def test_nan_in_a_float_target_is_nonfinite_naming_pass_and_target(check, make_p
 
 
 @pytest.mark.gl
+def test_nonfinite_warn_judges_the_case_by_its_image_and_keeps_ep444_as_a_warning(check, make_pack, tmp_path, gl):
+    """A pack that writes NaN on purpose (Photon stores a 1e6 sentinel in an RGB16F target and tests
+    `isnan` on its reads; its image is fine) can say so: `nonfinite: warn` records and passes the
+    case, EP444 still reported, as a warning; `--nonfinite fail` overrides the file."""
+    config = _CONFIG + "nonfinite: warn\n"
+    files = {"shaders/composite.vsh": _VSH, "shaders/composite1.vsh": _VSH,
+             "shaders/composite.fsh": _NAN_COMPOSITE, "shaders/composite1.fsh": _NAN_COMPOSITE1,
+             "scenes/tiny.yaml": _SCENE, "enigma-check.yaml": config}
+    pack = make_pack(files)
+    r = check(pack, "--no-lint", "--update-goldens")
+    assert r.exit_code == 0, r.output
+    assert (pack / "goldens" / "default" / "tiny.png").is_file()
+    data = results(tmp_path / "report")
+    assert [c["status"] for c in data["cases"]] == ["WRITTEN"]
+    warned = [d for d in data["diagnostics"] if d["code"] == "EP444"]
+    assert warned and warned[0]["severity"] == "warning", data["diagnostics"]
+    assert check(pack, "--no-lint").exit_code == 0  # against the golden just written: PASS
+    r = check(pack, "--no-lint", "--nonfinite", "fail")
+    assert r.exit_code == 1
+    assert results(tmp_path / "report")["cases"][0]["status"] == "NONFINITE"
+    (pack / "enigma-check.yaml").write_text(_CONFIG + "nonfinite: sometimes\n")
+    r = check(pack, "--no-lint")
+    assert r.exit_code == 1 and "`nonfinite` must be `fail`" in r.stderr, r.stderr
+
+
+@pytest.mark.gl
 def test_golden_from_another_renderer_only_warns(check, make_pack, tmp_path, gl):
     pack = make_pack(tiny_files())
     assert check(pack, "--update-goldens", "--no-lint").exit_code == 0

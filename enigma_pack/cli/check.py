@@ -52,13 +52,16 @@ __all__ = ["check"]
               help="Fail a case whose compile or any one pass takes longer than this (EP448) and go on with "
                    "the next; renders then run in a child process (default: `timeout:` of enigma-check.yaml, "
                    f"else {DEFAULT_TIMEOUT_S:g}; 0: no limit, rendered in-process).")
+@click.option("--nonfinite", "nonfinite", type=click.Choice(["fail", "warn"]), default=None,
+              help="What a NaN or Inf in a float target does: fail the case (the default: `nonfinite:` of "
+                   "enigma-check.yaml, else fail) or warn (EP444 as a warning; the case is judged by its image).")
 @click.option("--format", "fmt", type=click.Choice(["full", "concise", "json", "github"]), default=None,
               help="Output format (default: full on a terminal, concise otherwise); json prints results.json.")
 @NO_CACHE_OPT
 def check(pack: Path, scenes, profiles, size, goldens, update_goldens, report_dir, no_lint, shard, merge, flip,
-          timeout, fmt) -> None:
+          timeout, nonfinite, fmt) -> None:
     """Settings come from PACK/enigma-check.yaml (`scenes`, `profiles`, `size`, `goldens`, `tolerance`,
-    `timeout`); options override them."""
+    `timeout`, `nonfinite`); options override them."""
     fmt = output_format(fmt)
     if merge:
         if shard is not None:
@@ -69,7 +72,7 @@ def check(pack: Path, scenes, profiles, size, goldens, update_goldens, report_di
     shard_kn = _shard(shard) if shard is not None else None
     options = CheckOptions(scenes=tuple(scenes), profiles=tuple(profiles), size=size, goldens=goldens,
                            update_goldens=update_goldens, report=report_dir, lint=not no_lint, flip=flip,
-                           shard=shard_kn, timeout=timeout)
+                           shard=shard_kn, timeout=timeout, nonfinite=nonfinite)
     err = console.stderr()
     with progress_bar(err) as bar:
         tasks: dict[str, object] = {}

@@ -25,6 +25,7 @@ __all__ = [
     "DEFAULT_PROFILE",
     "DEFAULT_SIZE",
     "DEFAULT_TIMEOUT_S",
+    "NONFINITE_MODES",
     "CheckConfig",
     "CheckOptions",
     "SceneRef",
@@ -43,7 +44,11 @@ DEFAULT_SIZE = (160, 90)
 #: Folder name of the default selection (no profile) under the goldens and the report.
 DEFAULT_PROFILE = "default"
 
-_TOP_KEYS = ("scenes", "profiles", "size", "goldens", "tolerance", "timeout")
+_TOP_KEYS = ("scenes", "profiles", "size", "goldens", "tolerance", "timeout", "nonfinite")
+#: What a NaN or Inf in a float target does to a case: ``fail`` it (NONFINITE, the default) or
+#: ``warn`` (EP444 as a warning; the case is judged by its image) — for packs that write non-finite
+#: values on purpose and guard their reads (sentinels past half-float range, `isnan` tests).
+NONFINITE_MODES = ("fail", "warn")
 #: Seconds a step of a render (the compile, each pass) may take in ``check`` unless told otherwise:
 #: far above any pass of a preview-sized frame on a CPU rasteriser, far below a CI job's timeout.
 DEFAULT_TIMEOUT_S = 60.0
@@ -83,6 +88,7 @@ class CheckConfig:
         goldens: Goldens folder (resolved against the pack folder).
         tolerance: Comparison tolerance.
         timeout: Seconds a render step may take (0: no limit).
+        nonfinite: ``fail`` or ``warn`` (:data:`NONFINITE_MODES`).
         path: The file that was read, if any.
     """
 
@@ -92,6 +98,7 @@ class CheckConfig:
     goldens: Path | None = None
     tolerance: Tolerance = field(default_factory=Tolerance)
     timeout: float | None = None
+    nonfinite: str | None = None
     path: Path | None = None
 
 
@@ -112,6 +119,7 @@ class CheckOptions:
             (profile, scene) cases (lint runs in shard 1 only); None: every case.
         timeout: ``--timeout``: seconds each render step (the compile, every pass) may take before
             the case fails with EP448 and the check goes on (0: no limit, rendered in-process).
+        nonfinite: ``--nonfinite``: ``fail`` or ``warn`` (:data:`NONFINITE_MODES`).
     """
 
     scenes: tuple[str, ...] = ()
@@ -124,6 +132,7 @@ class CheckOptions:
     flip: float | None = None
     shard: tuple[int, int] | None = None
     timeout: float | None = None
+    nonfinite: str | None = None
 
 
 # -- the pack folder and the configuration -------------------------------------------------------
@@ -302,6 +311,16 @@ class _ConfigReader:
                    help=f"Write `timeout: {DEFAULT_TIMEOUT_S:g}`")
         return None
 
+    def nonfinite(self, node) -> str | None:
+        value = self.value(node)
+        if value is None:
+            return None
+        if isinstance(value, str) and value.strip() in NONFINITE_MODES:
+            return value.strip()
+        self.wrong(node, "`nonfinite` must be `fail` (a NaN or Inf fails the case) or `warn`",
+                   help="Write `nonfinite: warn` for a pack that writes non-finite values on purpose")
+        return None
+
     def tolerance(self, node) -> Tolerance:
         if isinstance(node, yaml.ScalarNode) and self.value(node) is None:
             return Tolerance()
@@ -369,6 +388,7 @@ def load_config(pack: Path, diags: Diagnostics) -> CheckConfig:
             goldens=reader.goldens(keys["goldens"], pack_root(pack)) if "goldens" in keys else None,
             tolerance=reader.tolerance(keys["tolerance"]) if "tolerance" in keys else Tolerance(),
             timeout=reader.timeout(keys["timeout"]) if "timeout" in keys else None,
+            nonfinite=reader.nonfinite(keys["nonfinite"]) if "nonfinite" in keys else None,
             path=path,
         )
     finally:

@@ -77,6 +77,7 @@ class _Run:
     progress: Progress | None
     ctx: object | None = None  # a GL context, or the GLWorker that renders under the time limit
     timeout: float = 0.0
+    nonfinite: str = "fail"
     lint_spans: set = field(default_factory=set)
 
 
@@ -171,6 +172,17 @@ def _lint(run: _Run, profiles: tuple[str | None, ...]) -> None:
     run.result.lint = counts
 
 
+def _as_warnings(diags: Diagnostics, code: str) -> Diagnostics:
+    """``diags`` with every ``code`` diagnostic turned into a warning (with a note saying why)."""
+    out = Diagnostics()
+    for d in diags:
+        if d.code == code:
+            d = dataclasses.replace(d, severity=Severity.WARNING,
+                                    notes=d.notes + ("a warning: `nonfinite: warn` in enigma-check.yaml (or `--nonfinite warn`)",))
+        out.add(d)
+    return out
+
+
 def _add_runtime_diagnostics(run: _Run, diags) -> None:
     """Runtime diagnostics, minus compile errors lint already reported at the same line."""
     for d in diags:
@@ -206,6 +218,10 @@ def _render(run: _Run, manifest: dict, root: Path, scene, size: tuple[int, int])
         frame = run.ctx.render_frame(manifest, root, scene, size, run.timeout, DebugOptions(check_finite=True))
     else:
         frame = render_frame(manifest, root, run.ctx, scene, size, DebugOptions(check_finite=True))
+    if run.nonfinite == "warn" and frame.nonfinite is not None:
+        # The pack writes non-finite values on purpose: said as a warning, the case judged by its image.
+        frame.diagnostics = _as_warnings(frame.diagnostics, "EP444")
+        frame.nonfinite = None
     _add_runtime_diagnostics(run, frame.diagnostics)
     if frame.image is None and frame.error is None:
         # Stopped past the time limit (EP448) or the GL process died (EP449); the next case gets
@@ -416,7 +432,8 @@ def run_check(pack: Path, options: CheckOptions | None = None, progress: Progres
     staging = staging_dir(options.report, pack, diags)
     timeout = options.timeout if options.timeout is not None else config.timeout
     run = _Run(pack, options, result, diags, staging, progress,
-               timeout=DEFAULT_TIMEOUT_S if timeout is None else timeout)
+               timeout=DEFAULT_TIMEOUT_S if timeout is None else timeout,
+               nonfinite=options.nonfinite or config.nonfinite or "fail")
     try:
         if not diags.has_errors:
             cases = shard_cases(profiles, refs, options.shard)
