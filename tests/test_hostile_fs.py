@@ -49,11 +49,14 @@ def hostile(tmp_path) -> Path:
     os.symlink("loop.glsl", lib / "loop.glsl")
     os.symlink("nowhere.glsl", lib / "broken.glsl")
     sock = socket.socket(socket.AF_UNIX)
+    here = os.getcwd()
+    os.chdir(lib)  # bound by a relative name: a unix socket address holds ~100 bytes
     try:
-        sock.bind(str(lib / "socket.glsl"))
-    except OSError:  # a path too long for a socket address: make it elsewhere and move it in
+        sock.bind("socket.glsl")
+    except OSError:
         pytest.skip("cannot bind a unix socket here")
     finally:
+        os.chdir(here)
         sock.close()
     (root / "shaders" / "gbuffers_terrain.fsh").mkdir()  # a folder named like a program
     os.mkfifo(root / "shaders" / "shaders.properties")  # a FIFO where the properties file goes
