@@ -58,7 +58,7 @@ from .bench_variants import (
 from .flip import flip_heat_map, flip_map, flip_mean
 from .glworker import COMPILE_STEP, call_limited, died_diagnostic, stopped_diagnostic
 from .imagediff import PIXEL_TOL, Tolerance, compare, psnr
-from .render import DEFAULT_SIZE, NO_GL_HELP, error_diagnostics, load_scene, presented
+from .render import DEFAULT_SIZE, NO_GL_HELP, error_diagnostics, load_scene, pass_hook, pass_named, presented
 
 __all__ = ["PIXEL_TOL", "BenchCase", "BenchFailure", "BenchOutcome", "BenchResult", "ImageError", "bench_pack",
            "contact_sheet", "image_error", "pack_profiles", "profile_label", "run_bench", "tradeoff_plot",
@@ -443,16 +443,9 @@ class _Run:
                 dog.disarm()
         pipe.timing_method = self.method
         if dog is not None:
-            passes = pipe.passes
-
-            def hook(index: int, spec: dict) -> None:
-                # Finished before the next is named, so a report blames the pass that overran (the
-                # frame's wall time then holds the bubbles; per-pass GPU times do not).
-                self.gl.finish()
-                nxt = passes[(index + 1) % len(passes)]
-                dog.arm(str(nxt.get("id", index + 1)), nxt.get("program"))
-
-            pipe.pass_hook = hook
+            # Each pass finished before the next is named, so a report blames the pass that
+            # overran (the frame's wall time then holds the gaps; per-pass GPU times do not).
+            pipe.pass_hook = pass_hook(pipe, self.gl, watch=dog.arm)
         return pipe
 
     def _scene_meshes(self, manifest: dict, scene):
@@ -491,10 +484,11 @@ class _Run:
                 for index, spec in enumerate(pipe.passes):
                     result.pass_kinds.setdefault(pass_key(pipe.passes, index), str(spec.get("kind", "")))
                 for scene in scenes:
+                    meshes = self._scene_meshes(manifest, scene)
                     if self.watchdog is not None and pipe.passes:
-                        self.watchdog.arm(str(pipe.passes[0].get("id", 0)), pipe.passes[0].get("program"))
+                        self.watchdog.arm(*pass_named(pipe.passes, 0))
                     try:
-                        case = _measure(pipe, scene, self._scene_meshes(manifest, scene), v, self.frames, self.warmup)
+                        case = _measure(pipe, scene, meshes, v, self.frames, self.warmup)
                     finally:
                         if self.watchdog is not None:
                             self.watchdog.disarm()

@@ -30,7 +30,6 @@ the request (manifest, scene, options without their callables), then ``("at", pa
 from __future__ import annotations
 
 import dataclasses
-import json
 import multiprocessing
 import re
 import shutil
@@ -41,7 +40,7 @@ from pathlib import Path
 
 from ..core.diagnostics import Diagnostics, Span
 from ..core.sourcemap import map_line
-from ..core.manifest import load
+from ..core.manifest import ManifestError, load
 from .render import DebugOptions, RenderFailure, RenderResult, open_context, quick_work, render_frame
 
 __all__ = ["COMPILE_STEP", "ChildWatch", "GLWorker", "call_limited", "died_diagnostic", "render_limited",
@@ -196,12 +195,12 @@ def _await(proc, conn, timeout: float, on_progress=None):
 
 
 class ChildWatch:
-    """The child's side of a limit for work that is not one render (``bench --timeout``): what
-    :class:`Watchdog`'s interface asks, sent to the parent as ``at``/``off`` messages."""
+    """The child's side of a limit for work that is not one render (``bench --timeout``): the
+    worker arms it for each GL step and disarms it between them; ``root`` is the build being run
+    (the parent reads the program's ``main`` line from it). Sent as ``at``/``off`` messages."""
 
     def __init__(self, conn) -> None:
         self._conn = conn
-        self.manifest: dict = {}
         self.root: Path | None = None
 
     def arm(self, pass_id: str, program: str | None = None) -> None:
@@ -240,8 +239,8 @@ def call_limited(target, args: tuple, timeout: float, on_progress=None):
         span = None
         if len(at) > 2 and at[2]:  # the child's build, still here until the folder goes below
             try:
-                manifest = json.loads((Path(at[2]) / "manifest.json").read_text(encoding="utf-8"))
-            except (OSError, ValueError):
+                manifest = load(at[2])
+            except (OSError, ManifestError):
                 manifest = {}
             span = _where(manifest, Path(at[2]), at[1])
         if outcome[0] == "timeout":

@@ -43,6 +43,8 @@ __all__ = [
     "error_diagnostics",
     "load_scene",
     "open_context",
+    "pass_hook",
+    "pass_named",
     "presented",
     "quick_work",
     "render_frame",
@@ -241,7 +243,9 @@ def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int,
             watch("<compile>", None)
         pipe = pipeline.Pipeline.from_manifest(manifest, root, ctx, tuple(size), diagnostics=diags,
                                                fullscreen=fullscreen)
-        pipe.pass_hook = _pass_hook(pipe, ctx, progress, watch)
+        pipe.pass_hook = pass_hook(pipe, ctx, progress, watch)
+        if watch is not None and pipe.passes:
+            watch(*pass_named(pipe.passes, 0))
         if options.cull_camera:
             pipe.cull_camera = scene.cull_camera
         result.warmup_frames = warm_up(pipe, scene, options.warmup)
@@ -272,19 +276,22 @@ def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int,
     return result
 
 
-def _pass_hook(pipe, ctx, progress, watch):
-    """The pipeline's after-pass hook for ``progress`` and ``watch`` (None when neither is set)."""
+def pass_named(passes: list, index: int) -> tuple[str, str | None]:
+    """(pass id, program) of pass ``index`` of a frame (wrapping: after the last, the first)."""
+    spec = passes[index % len(passes)]
+    return str(spec.get("id", index)), spec.get("program")
+
+
+def pass_hook(pipe, ctx, progress=None, watch=None):
+    """The pipeline's after-pass hook for ``progress`` and ``watch`` (None when neither is set).
+
+    With ``watch``, each pass is finished on the GPU before the next is named to it, so the pass
+    a time limit names is the one the GPU is in (the caller names the first one when it starts).
+    """
     if progress is None and watch is None:
         return None
     passes = pipe.passes
     count = [0]
-
-    def named(index: int) -> tuple[str, str | None]:
-        spec = passes[index % len(passes)]
-        return str(spec.get("id", index)), spec.get("program")
-
-    if watch is not None and passes:
-        watch(*named(0))
 
     def hook(index: int, spec: dict) -> None:
         count[0] += 1
@@ -293,7 +300,7 @@ def _pass_hook(pipe, ctx, progress, watch):
             progress(f"frame {count[0] // max(n, 1) + 1} · {spec.get('id', index)}", count[0] % n or n, n)
         if watch is not None:
             ctx.finish()  # the pass named next is the one the GPU is in until the next call
-            watch(*named(index + 1))
+            watch(*pass_named(passes, index + 1))
 
     return hook
 

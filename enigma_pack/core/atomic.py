@@ -39,7 +39,7 @@ def write_atomic(path: str | os.PathLike, write: Callable[[str], object]) -> Pat
 
 _AT_FDCWD = -100
 _RENAME_EXCHANGE = 2
-_renameat2 = None  # libc's renameat2, looked up on first use (False: there is none)
+_renameat2 = None  # (libc's renameat2, get_errno), looked up on first use (False: there is none)
 
 
 def _exchange(a: Path, b: Path) -> bool:
@@ -49,23 +49,22 @@ def _exchange(a: Path, b: Path) -> bool:
     if _renameat2 is None:
         _renameat2 = False
         if sys.platform.startswith("linux"):
-            try:
-                import ctypes
+            # reason: ctypes only where the exchange is tried (Linux), once per process.
+            import ctypes
 
-                libc = ctypes.CDLL(None, use_errno=True)
-                fn = libc.renameat2
+            try:
+                fn = ctypes.CDLL(None, use_errno=True).renameat2
                 fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
                 fn.restype = ctypes.c_int
-                _renameat2 = fn
+                _renameat2 = (fn, ctypes.get_errno)
             except (OSError, AttributeError):
-                _renameat2 = False
+                pass
     if not _renameat2:
         return False
-    import ctypes
-
-    if _renameat2(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE) == 0:
+    fn, get_errno = _renameat2
+    if fn(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE) == 0:
         return True
-    err = ctypes.get_errno()
+    err = get_errno()
     if err in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP, errno.EOPNOTSUPP, errno.EXDEV):
         return False
     raise OSError(err, os.strerror(err), str(b))
