@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 from enigma_pack.core.lines import split_lines
 
-__all__ = ["TARGETS", "check_build", "check_scene", "check_config"]
+__all__ = ["TARGETS", "check_build", "check_scene", "check_config", "check_subtrees"]
 
 _IDENT = st.sampled_from(["SHADOWS", "BLOOM", "QUALITY", "FOG", "X", "Y_2", "MC_VERSION", "ENIGMA", "a", "_"])
 _NUMBER = st.sampled_from(["0", "1", "2", "-1", "11300", "0x10", "1.5", "2e3", "010", "99999999999999999999", "1."])
@@ -193,6 +193,44 @@ _CONFIG_LINE = st.one_of(
 )
 
 
+_HEADERS = ["/lib/a.glsl", "/lib/b.glsl", "/lib/c.glsl"]
+_MEMO_LINE = st.one_of(
+    st.builds(lambda e: f"#if {e}", _expression()), st.just("#else"), st.just("#endif"),
+    st.builds(lambda n: f"#ifdef {n}", _IDENT), st.builds(lambda n: f"#ifndef {n}", _IDENT),
+    st.builds(lambda n, v: f"#define {n} {v}", _IDENT, st.one_of(_NUMBER, _IDENT)),
+    st.builds(lambda n, a: f"#define {n}(x) (x * {a})", _IDENT, _IDENT), st.builds(lambda n: f"#undef {n}", _IDENT),
+    st.builds(lambda h: f'#include "{h}"', st.sampled_from(_HEADERS)),
+    st.builds(lambda a, b: f"float v = {a}({b});", _IDENT, _IDENT), st.just("#define CAT(a, b) a##b"),
+    st.just("#version 120"), st.just("#warning w"), st.just("/* open"), st.just("close */"), st.just("float __LINE__;"),
+)
+
+
+def check_subtrees(files: dict[str, str]) -> None:
+    """Every program flattened with the include-subtree memo equals it flattened without."""
+    from enigma_pack.core.diagnostics import Diagnostics
+    from enigma_pack.resolve.flatten import flatten_stage, subtree_store
+    from enigma_pack.resolve.includes import IncludeGraph
+    from enigma_pack.resolve.macros import STAGE_MACROS, standard_macros
+
+    programs = sorted(p for p in files if p.endswith(".fsh"))
+    graph = IncludeGraph.build(programs, files.get, lambda p: p in files, Diagnostics())
+
+    def lines(path: str) -> list[str]:
+        return split_lines(files[path])
+
+    env = standard_macros()
+    store = subtree_store(graph, lines, [*env, *STAGE_MACROS.values()])
+    for prog in programs:
+        runs = []
+        for memo in (None, store):
+            d = Diagnostics()
+            fs = flatten_stage(prog, graph, lines, env, False, d, {}, memo)
+            runs.append((None if fs is None else (fs.text, fs.segments, fs.files, fs.expanded, list(fs.macros.items()),
+                                                   [(sl.text, sl.path, sl.line) for sl in fs.lines], fs.included),
+                         [repr(x) for x in d]))
+        assert runs[0] == runs[1], prog
+
+
 def _text(lines) -> st.SearchStrategy[str]:
     return st.lists(lines, max_size=12).map("\n".join).flatmap(_mutated)
 
@@ -210,6 +248,10 @@ TARGETS = {
         lambda es: _mutated("\n".join(f"uniform.float.u{i} = {e}" for i, e in enumerate(es)))).map(lambda t: {
             "shaders/shaders.properties": t,
             "shaders/composite.fsh": "#version 330 core\nuniform float u0;\nvoid main() {}\n"}), check_build),
+    "include subtrees (memo = no memo)": (st.lists(_text(_MEMO_LINE), min_size=6, max_size=6).map(lambda t: {
+        "shaders/a.fsh": "#version 330\n" + t[0], "shaders/b.fsh": "#version 330\n" + t[1],
+        "shaders/c.fsh": t[2], "shaders/lib/a.glsl": t[3], "shaders/lib/b.glsl": t[4], "shaders/lib/c.glsl": t[5]}),
+        check_subtrees),
     "scene YAML": (_text(_SCENE_LINE), check_scene),
     "enigma-check.yaml": (_text(_CONFIG_LINE), check_config),
 }

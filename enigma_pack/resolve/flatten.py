@@ -25,16 +25,20 @@ import functools
 import hashlib
 import re
 from dataclasses import dataclass, field
-from typing import Callable, Mapping
+from typing import Callable, Iterable, Mapping
 
 from ..core.diagnostics import Diagnostics
 from ..core.limits import limit, raise_hint
 from ..parse.ast import SourceLine
 from .cpp import Preprocessor
+from .cpp.engine import _MAX_INCLUDE_DEPTH
 from .cpp.scan import SourceLines
+from .cpp.subtrees import RecordingDiagnostics, StageMemo, SubtreeStore, defined_names
 from .includes import IncludeGraph, IncludeSite
 
 GENERATED = "<generated>"
+#: Whether builds use the include-subtree memo (off only to compare against it: tests, benchmarks).
+SUBTREE_MEMO = True
 _VERSION_RE = re.compile(r"^\s*#\s*version\s+(\d+)(?:\s+(\w+))?")
 _IDENT_RE = re.compile(r"[A-Za-z_]\w*")
 _DEFINE_RE = re.compile(r"^\s*#\s*(?:define|undef)\s+([A-Za-z_]\w*)")
@@ -121,18 +125,28 @@ def flatten_stage(
     include_once: bool,
     diags: Diagnostics,
     sources: dict[str, SourceLines] | None = None,
+    subtrees: SubtreeStore | None = None,
 ) -> FlatSource | None:
     """Flatten ``entry``; returns None when its include closure has a cycle (already reported).
 
     ``sources`` (path → loaded lines) may be shared by the stages of one build, so each file is
     loaded and scanned once (``file_lines`` must then give the same lines for a path every time).
+    ``subtrees`` (the build's include-subtree memo, :mod:`.cpp.subtrees`, made by
+    :func:`subtree_store` with the same ``file_lines``) replays shared headers instead of
+    preprocessing them again; Iris layout (not include-once) only. The result is the same.
     """
     if graph.in_cycle(entry):
         return None
+    outer = diags
+    memo: StageMemo | None = None
+    if subtrees is not None and not include_once:
+        memo = StageMemo(subtrees, lambda path, n: replay_splice(path, n), lambda: budget[0], _MAX_INCLUDE_DEPTH)
+        diags = RecordingDiagnostics(memo)
     seen: set[str] = {entry}
     ceiling = limit("stage_lines")
     budget = [ceiling]
     included: list[str] = [entry]
+    in_included = {entry}
 
     loaded = sources if sources is not None else {}
 
@@ -149,14 +163,27 @@ def flatten_stage(
         site = node.site_at(at.line) if node is not None else None
         return site if site is not None and site.resolved is not None else None
 
+    def replay_splice(path: str, n: int) -> None:
+        if path not in in_included:
+            in_included.add(path)
+            included.append(path)
+        budget[0] -= n
+
     def splice(site: IncludeSite) -> list[SourceLine] | None:
         resolved = site.resolved
-        if resolved not in included:
+        if resolved not in in_included:
+            in_included.add(resolved)
             included.append(resolved)
         if budget[0] <= 0:
+            if memo is not None:
+                memo.taint()
             return None
         out = load(resolved)
+        if memo is not None:
+            memo.spliced(resolved, len(out))
         if budget[0] <= 0:
+            if memo is not None:
+                memo.taint()
             diags.emit(
                 "EP205",
                 site.span,
@@ -193,8 +220,11 @@ def flatten_stage(
             return None
         return splice(site)
 
-    pp = Preprocessor(defines, diags, mode="glsl", include=on_include, skipped_include=on_skipped_include)
+    pp = Preprocessor(defines, diags, mode="glsl", include=on_include, skipped_include=on_skipped_include, memo=memo)
     result = pp.process(load(entry))
+    if memo is not None:
+        outer.extend(diags)
+        diags = outer
 
     version, profile = 110, None
     version_line: SourceLine | None = None
@@ -249,19 +279,35 @@ def flatten_stage(
     # rejects that, so a redefinition gets a generated `#undef` right before it.
     # An identical redefinition is legal GLSL and left alone.
     defined: dict[str, str] = {n: " ".join(str(defines[n]).split()) for n in defines if n in used and n not in in_source}
+    # The loop of `emit`, inlined (it runs once per output line: ~400k lines on a large pack).
+    cur_f = -1 if state["file"] is None else state["file"]
+    cur_line = -2 if state["line"] is None else state["line"]
     for sl in result.lines:
-        m = _DEFINE_RE.match(sl.text)
-        if m:
-            name = m.group(1)
-            if sl.text.lstrip()[1:].lstrip().startswith("undef"):
-                defined.pop(name, None)
-            else:
-                body = " ".join(_strip_line_comment(sl.text[m.end():]).split())
-                if name in defined and defined[name] != body:
-                    emit(f"#undef {name}", GENERATED, gen)
-                    gen += 1
-                defined[name] = body
-        emit(sl.text, sl.path, sl.line)
+        text = sl.text
+        if "def" in text:  # `#define` and `#undef` (a fast filter before the regex)
+            m = _DEFINE_RE.match(text)
+            if m:
+                name = m.group(1)
+                if text.lstrip()[1:].lstrip().startswith("undef"):
+                    defined.pop(name, None)
+                else:
+                    body = " ".join(_strip_line_comment(text[m.end():]).split())
+                    if name in defined and defined[name] != body:
+                        state["file"], state["line"] = cur_f, cur_line
+                        emit(f"#undef {name}", GENERATED, gen)
+                        cur_f, cur_line = state["file"], state["line"]
+                        gen += 1
+                    defined[name] = body
+        f = fid.get(sl.path)
+        if f is None:
+            f = fid[sl.path] = len(files)
+            files.append(sl.path)
+        line = sl.line
+        if f != cur_f or line != cur_line + 1:
+            out.append(line_directive(version, es, line, f))
+            segments.append([len(out) + 1, f, line])
+        out.append(text)
+        cur_f, cur_line = f, line
     text = "\n".join(out) + "\n"
     return FlatSource(
         text=text,
@@ -273,6 +319,42 @@ def flatten_stage(
         expanded=list(result.expanded),
         included=included,
     )
+
+
+def subtree_store(graph: IncludeGraph, file_lines: Callable[[str], list[str]],
+                  macro_names: Iterable[str]) -> SubtreeStore:
+    """The include-subtree memo of one build over ``graph`` (see :mod:`.cpp.subtrees`).
+
+    ``macro_names`` are the names the stages' defines can hold (environment, options, stage macros);
+    with every name a ``#define`` in a graph file can define they are the names whose state an entry
+    depends on.
+    """
+    texts: dict[str, str] = {}
+
+    def file_text(path: str) -> str | None:
+        if path not in graph.nodes:
+            return ""  # never spliced (reported with the graph)
+        if path not in texts:
+            texts[path] = "\n".join(file_lines(path))
+        return texts[path]
+
+    def eligible(path: str) -> bool:
+        node = graph.nodes.get(path)
+        return node is None or node.balanced()
+
+    heights: dict[str, int] = {}
+
+    def height(path: str) -> int:
+        if path not in heights:
+            heights[path] = _MAX_INCLUDE_DEPTH  # while computing: a cycle reads as too deep
+            succ = graph.graph.successors(path) if path in graph.graph else ()
+            heights[path] = 1 + max((height(p) for p in succ), default=0)
+        return heights[path]
+
+    names = set(macro_names)
+    for node in graph.nodes.values():
+        names.update(defined_names(node.lines))
+    return SubtreeStore(graph.closure, file_text, eligible, height, names)
 
 
 @functools.lru_cache(maxsize=65536)

@@ -36,9 +36,10 @@ from . import parallel
 from . import plan as planner
 from .custom_uniforms import resolve_custom_uniforms
 from .enabled import evaluate_enabled
-from .flatten import FlatSource, flatten_stage
+from . import flatten as flatten_mod
+from .flatten import FlatSource, flatten_stage, subtree_store
 from .includes import ENGINE_PREFIX, IncludeGraph
-from .macros import stage_macros, standard_macros
+from .macros import STAGE_MACROS, stage_macros, standard_macros
 from .materials import build_material_table, fixup_block_text
 from .options import apply_options, discover_options, macro_defines, parse_profiles, resolve_selection
 from .programs import FULLSCREEN_VSH, FallbackRules, Resolution, load_rules, resolve_program
@@ -330,6 +331,8 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
         return edited[path]
 
     sources: dict = {}  # path -> the file's lines, loaded and scanned once for every stage
+    # Shared headers preprocessed once per macro state, replayed in every stage after (Iris layout).
+    subtrees = subtree_store(graph, file_lines, [*env, *STAGE_MACROS.values()]) if flatten_mod.SUBTREE_MEMO else None
     options_shape = (
         tuple(sorted(options.booleans)),
         tuple(sorted((name, str(opt.default)) for name, opt in options.strings.items())),
@@ -356,7 +359,7 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
 
     def run_job(job: tuple, d: Diagnostics) -> FlatSource | None:
         _, full, defines, once, _ = job
-        return flatten_stage(full, graph, file_lines, defines, once, d, sources)
+        return flatten_stage(full, graph, file_lines, defines, once, d, sources, subtrees)
 
     def run_job_ahead(job: tuple, d: Diagnostics) -> FlatSource | None:
         fs = run_job(job, d)

@@ -79,6 +79,8 @@ class Preprocessor:
             inactive but their conditional directives count (None or ``[]``: nothing to splice).
             Without it, an inactive ``#include`` is dropped.
         max_expansion_depth: Deepest macro nesting allowed before EP133.
+        memo: A :class:`~.subtrees.StageMemo` (glsl mode): included subtrees are replayed from it
+            where their starting state allows, with the same result.
 
     The macro table survives :meth:`process`, so a header can be processed before a program.
     """
@@ -92,6 +94,7 @@ class Preprocessor:
         include: IncludeFn | None = None,
         skipped_include: IncludeFn | None = None,
         max_expansion_depth: int = 64,
+        memo=None,
     ) -> None:
         if mode not in MODES:
             raise ValueError(f"mode must be one of {MODES}, not {mode!r}")
@@ -99,6 +102,8 @@ class Preprocessor:
         self.mode = mode
         self.include = include
         self.skipped_include = skipped_include
+        #: A :class:`~.subtrees.StageMemo` that processes included files (replaying what it can).
+        self.memo = memo
         self._glsl = mode == "glsl"
         self._table = MacroTable(diags, glsl=self._glsl, max_expansion_depth=max_expansion_depth)
         self._reset_run()
@@ -349,6 +354,8 @@ class Preprocessor:
                 notes=[f"The previous definition is {where}"],
             )
         self._table.macros[parsed.name] = macro
+        if self.memo is not None:
+            self.memo.defined(parsed.name, macro)
 
     def _do_undef(self, group, clean, rest, span, depth) -> None:
         parsed = parse_directive(clean)
@@ -366,6 +373,8 @@ class Preprocessor:
             self._extra_tokens("undef", parsed.body, span)
         self._table.check_reserved(parsed.name, span, "undef")
         self._table.undefine(parsed.name)
+        if self.memo is not None:
+            self.memo.defined(parsed.name, None)
 
     def _skipped_include(self, group: list[SourceLine], rest: str, depth: int) -> None:
         """Splice an inactive ``#include`` (silently: its line is not compiled, only its conditionals count)."""
@@ -397,9 +406,14 @@ class Preprocessor:
             return
         included = self.include(target, group[0])
         if included is not None:
-            self._process(included, depth + 1)
+            if self.memo is not None:
+                self.memo.run(self, included, depth + 1)
+            else:
+                self._process(included, depth + 1)
 
     def _do_version(self, group, clean, rest, span, depth) -> None:
+        if self.memo is not None:
+            self.memo.taint()  # `__VERSION__` and the first-`#version` rule read what this sets
         if self._out_version:
             self.diags.emit(
                 "EP136", span, "More than one active `#version` line",

@@ -9,6 +9,7 @@ expansion reports EP133 and the text stays unexpanded.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 from ...core.diagnostics import Diagnostics, Span
@@ -52,6 +53,13 @@ class Macro:
         return self.params is not None
 
 
+@functools.lru_cache(maxsize=4096)
+def _env_macro(name: str, value: str) -> Macro:
+    """An environment define's macro: the same object for every preprocessor that gets it (every
+    stage of a build), so comparing macro states (``subtrees.py``) is mostly an identity check."""
+    return Macro(name, None, value, None, _body_tokens(value, None))
+
+
 class _Limit(Exception):
     """Macro expansion went past a bound; unwinds to the top-level expansion."""
 
@@ -74,6 +82,7 @@ class MacroTable:
     __slots__ = (
         "diags", "glsl", "max_expansion_depth", "macros", "version", "line",
         "_poisoned", "_in_if", "_budget", "_limit", "_run_budget", "_run_exhausted", "_root", "_at_span",
+        "demand",
     )
 
     def __init__(self, diags: Diagnostics, *, glsl: bool, max_expansion_depth: int) -> None:
@@ -90,6 +99,9 @@ class MacroTable:
         self._run_exhausted = False
         self._root: str | None = None
         self._at_span: Span | None = None
+        #: The most any expansion so far wanted beyond the run budget left (a line's budget is
+        #: clipped when this is > 0): the subtree memo (``subtrees.py``) reads it.
+        self.demand = -(1 << 62)
 
     def new_run(self) -> None:
         """Start a fresh per-run token budget."""
@@ -104,9 +116,7 @@ class MacroTable:
                 "EP125", None, f"Invalid macro name `{name}` in the defines", help="Use a C identifier"
             )
             return
-        value = str(value)
-        tokens = _body_tokens(value, None)
-        self.macros[name] = Macro(name, None, value, None, tokens)
+        self.macros[name] = _env_macro(name, str(value))
 
     def undefine(self, name: str) -> None:
         self.macros.pop(name, None)
@@ -178,7 +188,10 @@ class MacroTable:
                 )
             return None
         # Long lines get proportionally more room; exponential growth still hits the bound.
-        start = self._budget = min(max(_LINE_BUDGET, 8 * len(toks)), self._run_budget)
+        want = max(_LINE_BUDGET, 8 * len(toks))
+        if want - self._run_budget > self.demand:
+            self.demand = want - self._run_budget
+        start = self._budget = min(want, self._run_budget)
         self._limit = start
         self._root = None
         self._at_span = span
