@@ -193,16 +193,42 @@ _CONFIG_LINE = st.one_of(
 )
 
 
-_HEADERS = ["/lib/a.glsl", "/lib/b.glsl", "/lib/c.glsl"]
 _MEMO_LINE = st.one_of(
-    st.builds(lambda e: f"#if {e}", _expression()), st.just("#else"), st.just("#endif"),
-    st.builds(lambda n: f"#ifdef {n}", _IDENT), st.builds(lambda n: f"#ifndef {n}", _IDENT),
     st.builds(lambda n, v: f"#define {n} {v}", _IDENT, st.one_of(_NUMBER, _IDENT)),
     st.builds(lambda n, a: f"#define {n}(x) (x * {a})", _IDENT, _IDENT), st.builds(lambda n: f"#undef {n}", _IDENT),
-    st.builds(lambda h: f'#include "{h}"', st.sampled_from(_HEADERS)),
-    st.builds(lambda a, b: f"float v = {a}({b});", _IDENT, _IDENT), st.just("#define CAT(a, b) a##b"),
-    st.just("#version 120"), st.just("#warning w"), st.just("/* open"), st.just("close */"), st.just("float __LINE__;"),
+    st.builds(lambda a, b: f"float v = {a}({b}) + {b};", _IDENT, _IDENT), st.just("float __LINE__;"),
 )
+_MEMO_COND = st.one_of(st.builds(lambda e: f"#if {e}", _expression()), st.builds(lambda n: f"#ifdef {n}", _IDENT),
+                       st.builds(lambda n: f"#ifndef {n}", _IDENT))
+# What the memo must refuse or budget for (stray conditionals, pasting, `#version`, comments left
+# open, bad directives): rare, so most examples have memoisable headers.
+_MEMO_RARE = st.sampled_from(["#define CAT(a, b) a##b", "#version 120", "#warning w", "/* open", "close */", "#frob",
+                              "#endif", "#else", "#if 1"])
+
+
+def _memo_file(includes: list[str]) -> st.SearchStrategy[str]:
+    leaf = st.one_of(_MEMO_LINE, _MEMO_LINE, *([st.sampled_from([f'#include "{h}"' for h in includes])] * 2 if includes else []))
+    block = st.recursive(
+        st.lists(leaf, min_size=1, max_size=3).map("\n".join),
+        lambda inner: st.one_of(
+            st.tuples(_MEMO_COND, inner, st.one_of(st.none(), inner)).map(
+                lambda t: "\n".join([t[0], t[1], *([] if t[2] is None else ["#else", t[2]]), "#endif"])),
+            st.lists(inner, min_size=1, max_size=3).map("\n".join)),
+        max_leaves=8)
+    return st.lists(st.one_of(block, block, block, _MEMO_RARE), max_size=4).map("\n".join)
+
+
+# Headers include only those after them (c none, b c, a b and c): no cycles, so subtrees are shared.
+# Programs c and d include the same headers in the same order with nothing of their own: where the
+# headers are memoisable, d replays what c recorded.
+_MEMO_PACK = st.tuples(
+    _memo_file(["/lib/a.glsl", "/lib/b.glsl", "/lib/c.glsl"]), _memo_file(["/lib/a.glsl", "/lib/b.glsl", "/lib/c.glsl"]),
+    _memo_file(["/lib/b.glsl", "/lib/c.glsl"]), _memo_file(["/lib/c.glsl"]), _memo_file([]),
+    st.lists(st.sampled_from(["a", "b", "c"]), min_size=1, max_size=4),
+).map(lambda t: {"shaders/a.fsh": "#version 330\n" + t[0], "shaders/b.fsh": "#version 330\n" + t[1],
+                 "shaders/c.fsh": "#version 330\n" + "".join(f'#include "/lib/{h}.glsl"\n' for h in t[5]),
+                 "shaders/d.fsh": "#version 330\n" + "".join(f'#include "/lib/{h}.glsl"\n' for h in t[5]),
+                 "shaders/lib/a.glsl": t[2], "shaders/lib/b.glsl": t[3], "shaders/lib/c.glsl": t[4]})
 
 
 def check_subtrees(files: dict[str, str]) -> None:
@@ -248,10 +274,7 @@ TARGETS = {
         lambda es: _mutated("\n".join(f"uniform.float.u{i} = {e}" for i, e in enumerate(es)))).map(lambda t: {
             "shaders/shaders.properties": t,
             "shaders/composite.fsh": "#version 330 core\nuniform float u0;\nvoid main() {}\n"}), check_build),
-    "include subtrees (memo = no memo)": (st.lists(_text(_MEMO_LINE), min_size=6, max_size=6).map(lambda t: {
-        "shaders/a.fsh": "#version 330\n" + t[0], "shaders/b.fsh": "#version 330\n" + t[1],
-        "shaders/c.fsh": t[2], "shaders/lib/a.glsl": t[3], "shaders/lib/b.glsl": t[4], "shaders/lib/c.glsl": t[5]}),
-        check_subtrees),
+    "include subtrees (memo = no memo)": (_MEMO_PACK, check_subtrees),
     "scene YAML": (_text(_SCENE_LINE), check_scene),
     "enigma-check.yaml": (_text(_CONFIG_LINE), check_config),
 }

@@ -24,6 +24,7 @@ from ..core.diagnostics import Diagnostics, Severity, Span
 from ..core.glsl.compat import LEGACY_FUNCTIONS, LEGACY_SHADOW_FUNCTIONS
 from ..core.glsl.unused import mask_source
 from ..parse.ast import SourceLine
+from ..resolve.plan.facts import fs_memo
 
 __all__ = ["PORTABILITY_CODES", "PORTABILITY_MODES", "check_portability", "rule_portability"]
 
@@ -142,5 +143,7 @@ def rule_portability(resolved, diags: Diagnostics, mode: str = "warn") -> None:
     severity = Severity.ERROR if mode == "error" else None
     for _key, pb in sorted(resolved.programs.items()):
         for stage, fs in sorted(pb.stages.items()):
-            check_portability(fs.lines, fs.expanded, stage, diags, version=fs.version, profile=fs.profile,
-                              text=fs.text, severity=severity)
+            fs_memo(fs, f"lint.portability.{mode}.{stage}", diags,
+                    lambda d, fs=fs, stage=stage: check_portability(
+                        fs.lines, fs.expanded, stage, d, version=fs.version, profile=fs.profile, text=fs.text,
+                        severity=severity))

@@ -14,6 +14,7 @@ from typing import Callable
 
 from ..core.diagnostics import Diagnostics, Span
 from ..parse.layout import ARRAY_GROUPS, array_slot
+from ..resolve.plan.facts import fs_memo
 from .glsl_rules import check_file_layout, check_glsl
 
 _IDENT_RE = re.compile(r"[A-Za-z_]\w*")
@@ -185,7 +186,9 @@ def rule_glsl(resolved, diags: Diagnostics) -> None:
     entries = set()
     for key, pb in sorted(resolved.programs.items()):
         for stage, fs in sorted(pb.stages.items()):
-            check_glsl(fs.lines, fs.expanded, stage, diags, version=fs.version)
+            # A pure function of the stage: kept with it in the build cache (a warm lint skips it).
+            fs_memo(fs, f"lint.glsl.{stage}", diags,
+                    lambda d, fs=fs, stage=stage: check_glsl(fs.lines, fs.expanded, stage, d, version=fs.version))
         entries.update(f for f in pb.entry_files.values() if f and not f.startswith("engine:"))
     for path in sorted(entries):
         node = resolved.graph.nodes.get(path)

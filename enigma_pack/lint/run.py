@@ -318,6 +318,8 @@ def lint_pack(pack, opts: LintOptions | None = None, progress: Callable[[str, in
     timings["front_end"] += t1 - t0
     run_rules(base, diags)
     rule_portability(base, diags, opts.portability)
+    if lint_cache is not None:
+        lint_cache.flush()  # the stages' rule verdicts (facts) go with them into the cache
     timings["rules"] += time.perf_counter() - t1
     variants = _variants(base, opts)
     base_keys = set()

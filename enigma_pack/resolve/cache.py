@@ -38,7 +38,7 @@ from ..core.store import Store, cache_disabled, digest
 from ..pack import PackPathError
 
 #: Bumped when what an entry holds changes shape (the tool fingerprint covers code changes).
-CACHE_VERSION = "1"
+CACHE_VERSION = "2"
 
 
 @dataclass

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import pickle
 import re
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Mapping
@@ -69,26 +70,50 @@ class FlatSource:
         return {"files": list(self.files), "segments": list(self.segments)}
 
 
+def _unpack(self) -> None:
+    """Open the stored body (active lines and expanded text) of a source read from the cache."""
+    body = self.__dict__.pop("_body", None)
+    if body is not None:
+        self.__dict__["_packed"], self.__dict__["_expanded"] = pickle.loads(body)
+
+
 def _get_lines(self) -> list[SourceLine]:
     lines = self.__dict__.get("_lines")
     if lines is None:
+        _unpack(self)
         paths, index, numbers, texts = self.__dict__.pop("_packed")
         lines = self.__dict__["_lines"] = [SourceLine(t, paths[i], n) for t, i, n in zip(texts, index, numbers)]
     return lines
 
 
 def _set_lines(self, lines: list[SourceLine]) -> None:
+    _unpack(self)
     self.__dict__["_lines"] = lines
     self.__dict__.pop("_packed", None)
 
 
+def _get_expanded(self) -> list[str]:
+    if "_expanded" not in self.__dict__:
+        _unpack(self)
+    return self.__dict__["_expanded"]
+
+
+def _set_expanded(self, expanded: list[str]) -> None:
+    _unpack(self)
+    self.__dict__["_expanded"] = expanded
+
+
 def _getstate(self) -> dict:
     state = dict(self.__dict__)
+    if "_body" in state:
+        return state  # never opened: stored as it was read
     lines = state.pop("_lines", None)
+    packed = state.pop("_packed", None)
     if lines is not None:
         ids: dict[str, int] = {}
         index = [ids.setdefault(sl.path, len(ids)) for sl in lines]
-        state["_packed"] = (list(ids), index, [sl.line for sl in lines], [sl.text for sl in lines])
+        packed = (list(ids), index, [sl.line for sl in lines], [sl.text for sl in lines])
+    state["_body"] = pickle.dumps((packed, state.pop("_expanded", None)), protocol=pickle.HIGHEST_PROTOCOL)
     return state
 
 
@@ -96,11 +121,12 @@ def _setstate(self, state: dict) -> None:
     self.__dict__.update(state)
 
 
-# `lines` is stored packed (four flat lists) when a FlatSource is pickled into the build cache, and
-# only turned back into SourceLine records when read: a build served from the cache reads the facts
-# stored with a stage, not its lines, and unpickling ~100k small records would cost more than the
-# preprocessing it saves.
+# `lines` and `expanded` are stored as one nested pickle (the lines as four flat lists) when a
+# FlatSource is pickled into the build cache or sent back by a worker, and opened only when read: a
+# build served from the cache reads the facts stored with a stage, not its lines, and unpickling
+# ~100k small records (or even the strings) would cost more than the preprocessing it saves.
 FlatSource.lines = property(_get_lines, _set_lines, doc="The active lines, with their origins.")
+FlatSource.expanded = property(_get_expanded, _set_expanded, doc="``lines[i].text`` with every macro expanded.")
 FlatSource.__getstate__ = _getstate
 FlatSource.__setstate__ = _setstate
 

@@ -341,9 +341,34 @@ class IncludeGraph:
         """Every file reachable from ``path`` (including itself)."""
         closure = self._closures.get(path)
         if closure is None:
-            found = {path} | nx.descendants(self.graph, path) if path in self.graph else {path}
-            closure = self._closures[path] = frozenset(found)
+            closure = self._closure(path)
         return set(closure)
+
+    def _closure(self, path: str) -> frozenset[str]:
+        """Made bottom-up from the closures of the files ``path`` includes (each once per graph: a
+        breadth-first walk per file cost a deep pack ~0.3 s); where the graph has a cycle, by a walk."""
+        closures = self._closures
+        graph = self.graph
+        if path not in graph:
+            closures[path] = frozenset((path,))
+            return closures[path]
+        if self.cycles:
+            closures[path] = frozenset({path} | nx.descendants(graph, path))
+            return closures[path]
+        stack = [path]
+        while stack:  # post-order without recursion (include chains may be long)
+            p = stack[-1]
+            if p in closures:
+                stack.pop()
+                continue
+            succ = list(graph.successors(p))
+            pending = [s for s in succ if s not in closures]
+            if pending:
+                stack.extend(pending)
+                continue
+            closures[p] = frozenset((p,)).union(*(closures[s] for s in succ))
+            stack.pop()
+        return closures[path]
 
     def in_cycle(self, path: str) -> bool:
         closure = self.closure(path)

@@ -486,7 +486,18 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
     block, has_block = _props_entries(reader, f"{ROOT}/block.properties", pdefines, diags, cache)
     item, _ = _props_entries(reader, f"{ROOT}/item.properties", pdefines, diags, cache)
     entity, _ = _props_entries(reader, f"{ROOT}/entity.properties", pdefines, diags, cache)
-    materials = build_material_table(block, item, entity, diags, path_present=has_block)
+    if cache is None:
+        materials = build_material_table(block, item, entity, diags, path_present=has_block)
+    else:
+        # A pure function of the three files' text and the macros (Photon: ~1,700 lark parses).
+        def text_key(name: str) -> str | None:
+            path = f"{ROOT}/{name}.properties"
+            text = reader.text(path, "latin-1") if reader.exists(path) else None
+            return None if text is None else hashlib.sha256(text.encode("utf-8", "surrogateescape")).hexdigest()
+
+        mkey = ("materials", tuple(text_key(n) for n in ("block", "item", "entity")),
+                tuple(sorted(pdefines.items())), has_block)
+        materials = cache.memo(mkey, diags, lambda d: build_material_table(block, item, entity, d, path_present=has_block))
     custom = resolve_custom_uniforms(props.custom_uniform_entries, diags)
     textures, texture_files = planner.plan_textures(props, plan, reader, layout, diags)
     images = planner.plan_images(props, diags)

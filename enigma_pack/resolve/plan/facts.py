@@ -17,8 +17,9 @@ from ..flatten import FlatSource
 from ..glsl_scan import scan
 
 
-def _fs_memo(fs: FlatSource, name: str, diags: Diagnostics, compute: Callable[[Diagnostics], object]):
-    """Memoise a per-source computation on the flattened source, replaying its diagnostics."""
+def fs_memo(fs: FlatSource, name: str, diags: Diagnostics, compute: Callable[[Diagnostics], object]):
+    """Memoise a per-source computation on the flattened source, replaying its diagnostics (lint's
+    GLSL rules use it too: a stage from the build cache brings their verdict along)."""
     store = fs.facts
     if name in store:
         value, items = store[name]
@@ -36,13 +37,13 @@ def precompute(fs: FlatSource, stage: str) -> None:
     """Read ahead the facts :class:`ProgramFacts` will read from ``fs`` as stage ``stage`` (done in
     the worker processes of ``parallel.prefetch``; the diagnostics wait in ``fs.facts``)."""
     sink = Diagnostics()
-    _fs_memo(fs, "scan", sink, lambda d: scan("\n".join(fs.expanded)))
+    fs_memo(fs, "scan", sink, lambda d: scan("\n".join(fs.expanded)))
     if stage not in ("fragment", "compute"):
         return
     if stage == "fragment":
-        _fs_memo(fs, "comment", sink, lambda d: read_comment_directives(fs.lines, d))
-    consts = _fs_memo(fs, "consts", sink, lambda d: scan_const_directives(fs.lines, fs.expanded))
-    _fs_memo(fs, "program", sink, lambda d: program_directives(consts, d))
+        fs_memo(fs, "comment", sink, lambda d: read_comment_directives(fs.lines, d))
+    consts = fs_memo(fs, "consts", sink, lambda d: scan_const_directives(fs.lines, fs.expanded))
+    fs_memo(fs, "program", sink, lambda d: program_directives(consts, d))
 
 
 class ProgramFacts:
@@ -66,7 +67,7 @@ class ProgramFacts:
         diags = self.diags
         facts: dict = {"samples": set(), "derivatives": False, "discard": False}
         for stage, fs in pb.stages.items():
-            g = _fs_memo(fs, "scan", diags, lambda d, fs=fs: scan("\n".join(fs.expanded)))
+            g = fs_memo(fs, "scan", diags, lambda d, fs=fs: scan("\n".join(fs.expanded)))
             facts["samples"] |= g.sampled_targets()
             if stage == "fragment":
                 facts["derivatives"] = g.uses_derivatives
@@ -74,16 +75,16 @@ class ProgramFacts:
         frag = pb.stages.get("fragment") or pb.stages.get("compute")
         if frag is not None:
             if "fragment" in pb.stages:
-                facts["comment"] = _fs_memo(
+                facts["comment"] = fs_memo(
                     frag, "comment", diags, lambda d: read_comment_directives(frag.lines, d)
                 )
             else:
                 facts["comment"] = None
-            consts = _fs_memo(
+            consts = fs_memo(
                 frag, "consts", diags, lambda d: scan_const_directives(frag.lines, frag.expanded)
             )
             facts["consts"] = consts
-            facts["program"] = _fs_memo(frag, "program", diags, lambda d: program_directives(consts, d))
+            facts["program"] = fs_memo(frag, "program", diags, lambda d: program_directives(consts, d))
         else:
             facts["comment"] = None
             facts["consts"] = []
