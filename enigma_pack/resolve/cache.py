@@ -74,6 +74,8 @@ class BuildCache:
     _dirty: dict[str, tuple] = field(default_factory=dict, repr=False)
     #: Disk key -> (memory key, how many facts the stored entry holds).
     _facts_seen: dict[str, tuple[tuple, int]] = field(default_factory=dict, repr=False)
+    #: Memory key -> disk key.
+    _disk_keys: dict[tuple, str] = field(default_factory=dict, repr=False)  # (limits, memory key) -> disk key
 
     def engine(self, open_engine: Callable[[], Any]) -> Any:
         """The engine pack's source: ``open_engine()`` on the first call, the same object afterwards."""
@@ -134,9 +136,13 @@ class BuildCache:
             return True
         return self.store is not None and self._load(key) is not None
 
-    @staticmethod
-    def _disk_key(key: tuple) -> str:
-        return digest("stage", CACHE_VERSION, tool_fingerprint(), limits_fingerprint(), repr(key))
+    def _disk_key(self, key: tuple) -> str:
+        # Asked ~3 times per stage (answers, memo, flush); a key's repr holds its whole closure.
+        limits = limits_fingerprint()
+        disk = self._disk_keys.get((limits, key))
+        if disk is None:
+            disk = self._disk_keys[(limits, key)] = digest("stage", CACHE_VERSION, tool_fingerprint(), limits, repr(key))
+        return disk
 
     def _load(self, key: tuple) -> tuple | None:
         disk = self._disk_key(key)
