@@ -24,6 +24,7 @@ from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
 from synthetic_pack import generate  # noqa: E402
+from units import measure_u  # noqa: E402
 
 BARE = r"""
 import json, os, sys, time
@@ -79,6 +80,7 @@ def main() -> None:
     a = ap.parse_args()
     from enigma_pack.build import build_pack
 
+    u0 = measure_u()
     tmp = Path(tempfile.mkdtemp(prefix="enigma-bench-lint-"))
     packs = [("synthetic", generate(tmp / "synthetic", programs=a.programs))]
     packs += [(Path(p).name, Path(p)) for p in a.pack]
@@ -86,6 +88,7 @@ def main() -> None:
     for col in ("pack", "programs", "bare compile loop (s)", "lint cold (s)", "of which front end / rules / driver (s)",
                 "lint warm (s)", "compiled warm", "whole lint / bare", "driver stage / bare", "goal ≤ 1.5×"):
         t.add_column(col, justify="right")
+    rows_u: list[tuple[str, float, float]] = []
     for name, pack in packs:
         out = tmp / f"out-{name}"
         res = build_pack(pack, out, persist=False)
@@ -98,12 +101,16 @@ def main() -> None:
         cold = run(LINT, str(pack), str(cache / "driver-results"), cache=cache)
         warm = run(LINT, str(pack), str(cache / "driver-results"), cache=cache)
         ratio = cold["seconds"] / bare["seconds"]
+        rows_u.append((name, cold["seconds"], warm["seconds"]))
         tm = cold["timings"]
         dratio = tm["driver"] / bare["seconds"]
         t.add_row(name, str(bare["programs"]), f"{bare['seconds']:.2f}", f"{cold['seconds']:.2f}",
                   f"{tm['front_end']:.2f} / {tm['rules']:.2f} / {tm['driver']:.2f}", f"{warm['seconds']:.2f}",
                   str(warm["compiled"]), f"{ratio:.2f}×", f"{dratio:.2f}×",
                   f"whole: {'yes' if ratio <= 1.5 else 'no'}, driver: {'yes' if dratio <= 1.5 else 'no'}")
+    u = min(u0, measure_u())
+    t.title += f" (U = {u:.2f} s, min of 3 before and after)"
+    t.caption = "; ".join(f"{name}: cold {c / u:.1f} U, warm {w / u:.1f} U" for name, c, w in rows_u)
     Console(width=200).print(t)
     print("cold = empty driver and build caches (front end + rules + every compile); "
           "warm = unchanged pack: nothing compiled, no stage preprocessed")

@@ -7,7 +7,6 @@ import sys
 from pathlib import Path
 
 import click
-from rich.tree import Tree
 
 from .. import console
 from ..build import build_pack, resolve
@@ -63,6 +62,8 @@ def graph(pack: Path, dot: bool, profile, defines, sub_bundle, dimension, fmt) -
     if dot:
         out.print(g.to_dot(), end="", markup=False, highlight=False)
     else:
+        from rich.tree import Tree  # only `graph` draws a tree (~25 ms of every build's start)
+
         roots = sorted(n for n in g.graph.nodes if g.graph.in_degree(n) == 0)
         tree = Tree(f"{pack.name} — {len(g.graph.nodes)} files, {g.graph.number_of_edges()} includes")
 
