@@ -223,3 +223,49 @@ def test_builds_with_and_without_the_memo_write_the_same_files(tmp_path, monkeyp
         assert build_pack(ROOT / "packs" / "EnigmaDefault", out).ok
         outs.append({p.relative_to(out): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()})
     assert outs[0] == outs[1]
+
+
+def test_watch_keeps_entries_across_builds_and_an_edit_invalidates_its_includers(tmp_path, monkeypatch):
+    """watch's cache keeps the memo's entries: after a header edit the next build replays the
+    headers that did not change and re-records the edited one's includers, and equals a fresh build."""
+    import shutil
+    import sys
+
+    from enigma_pack.build import resolve
+    from enigma_pack.resolve.cache import BuildCache
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        from synthetic_pack import generate
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    pack = generate(tmp_path / "syn", programs=16, depth=5, width=3)
+    monkeypatch.setenv("ENIGMA_PACK_JOBS", "1")
+    stores = []
+    real = flatten_mod.subtree_store
+
+    def counting(*a, **k):
+        stores.append(real(*a, **k))
+        return stores[-1]
+
+    import enigma_pack.resolve.resolver as resolver
+
+    monkeypatch.setattr(resolver, "subtree_store", counting)
+    cache = BuildCache()
+    resolve(pack, cache=cache)
+    first_recorded = stores[-1].misses
+    header = pack / "shaders" / "lib" / "l1_0.glsl"
+    header.write_text(header.read_text().replace("* 1.0", "* 1.5") + "\nfloat edited_ = 1.0;\n")
+    cache.values.clear()  # every stage flattened again: only the memo's entries remain
+    watched, _ = resolve(pack, cache=cache)
+    second = stores[-1]
+    assert second.hits > 0 and 0 < second.misses < first_recorded
+
+    fresh_dir = tmp_path / "fresh"
+    shutil.copytree(pack, fresh_dir)
+    monkeypatch.setattr(flatten_mod, "SUBTREE_MEMO", False)
+    fresh, _ = resolve(fresh_dir)
+    rows = lambda r: {(k, st): (fs.text.replace(str(fresh_dir), str(pack)), fs.segments, fs.expanded)  # noqa: E731
+                      for k, pb in r.programs.items() for st, fs in pb.stages.items()}
+    assert rows(watched) == rows(fresh)
+    assert any("edited_" in fs.text for pb in watched.programs.values() for fs in pb.stages.values())

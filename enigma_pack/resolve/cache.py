@@ -74,6 +74,8 @@ class BuildCache:
     _dirty: dict[str, tuple] = field(default_factory=dict, repr=False)
     #: Disk key -> (memory key, how many facts the stored entry holds).
     _facts_seen: dict[str, tuple[tuple, int]] = field(default_factory=dict, repr=False)
+    #: The include-subtree memo's entries, kept across the builds of this cache (``watch``).
+    subtrees: dict = field(default_factory=dict, repr=False)
     #: Memory key -> disk key.
     _disk_keys: dict[tuple, str] = field(default_factory=dict, repr=False)  # (limits, memory key) -> disk key
 

@@ -348,12 +348,14 @@ def flatten_stage(
 
 
 def subtree_store(graph: IncludeGraph, file_lines: Callable[[str], list[str]],
-                  macro_names: Iterable[str]) -> SubtreeStore:
+                  macro_names: Iterable[str], kept: dict | None = None, edits: object = None) -> SubtreeStore:
     """The include-subtree memo of one build over ``graph`` (see :mod:`.cpp.subtrees`).
 
     ``macro_names`` are the names the stages' defines can hold (environment, options, stage macros);
     with every name a ``#define`` in a graph file can define they are the names whose state an entry
-    depends on.
+    depends on. ``kept`` (a dict that outlives builds: ``watch``'s cache) keeps the entries across
+    builds; they are filed under their closure's content, and ``kept`` holds those of one set of
+    names and option ``edits`` (what ``file_lines`` applies) at a time.
     """
     texts: dict[str, str] = {}
 
@@ -380,7 +382,27 @@ def subtree_store(graph: IncludeGraph, file_lines: Callable[[str], list[str]],
     names = set(macro_names)
     for node in graph.nodes.values():
         names.update(defined_names(node.lines))
-    return SubtreeStore(graph.closure, file_text, eligible, height, names)
+
+    def version(path: str) -> str:
+        h = hashlib.sha1()
+        for p in sorted(graph.closure(path)):
+            node = graph.nodes.get(p)
+            h.update(f"{p}\0{node.sha256 if node is not None else '-'}\0".encode("utf-8", "surrogateescape"))
+        return h.hexdigest()
+
+    entries = None
+    if kept is not None:
+        signature = (frozenset(names), edits)
+        if kept.get("signature") != signature or sum(map(len, kept.get("entries", {}).values())) > _KEPT_ENTRIES:
+            kept.clear()
+            kept.update(signature=signature, entries={})
+        entries = kept["entries"]
+    children = None if graph.cycles else (lambda p: graph.graph.successors(p) if p in graph.graph else ())
+    return SubtreeStore(graph.closure, file_text, eligible, height, names, version, entries, children)
+
+
+#: Entries ``watch`` keeps across builds before it starts again (~1 KiB to ~1 MiB each).
+_KEPT_ENTRIES = 20_000
 
 
 @functools.lru_cache(maxsize=65536)

@@ -331,12 +331,18 @@ def resolve_pack(source: PackSource, selection: Selection, diags: Diagnostics, c
         return edited[path]
 
     sources: dict = {}  # path -> the file's lines, loaded and scanned once for every stage
-    # Shared headers preprocessed once per macro state, replayed in every stage after (Iris layout).
-    subtrees = subtree_store(graph, file_lines, [*env, *STAGE_MACROS.values()]) if flatten_mod.SUBTREE_MEMO else None
     options_shape = (
         tuple(sorted(options.booleans)),
         tuple(sorted((name, str(opt.default)) for name, opt in options.strings.items())),
     )
+    # Shared headers preprocessed once per macro state, replayed in every stage after (Iris layout).
+    subtrees = None
+    if flatten_mod.SUBTREE_MEMO:
+        # The build cache keeps the entries across builds (watch's lives as long as it watches),
+        # filed under their closure's content.
+        kept = cache.subtrees if cache is not None else None
+        subtrees = subtree_store(graph, file_lines, [*env, *STAGE_MACROS.values()], kept,
+                                 (tuple(sorted(sel.values.items())), options_shape))
 
     def stage_job(stage: str, path: str) -> tuple:
         """(cache key, entry, defines, include-once, stage) of one stage to flatten; engine files

@@ -105,24 +105,42 @@ class SubtreeStore:
 
     Args:
         closure: ``path`` → every file it reaches (itself included).
+        children: ``path`` → the files it includes directly (None: the graph has a cycle somewhere,
+            use ``closure``).
         file_text: ``path`` → the text the preprocessor will read (options applied), or None.
         eligible_file: ``path`` → whether its own conditionals balance and it takes part (no cycle).
         height: ``path`` → the longest include chain below it.
         names: ``M``, every macro name that can be defined in this build.
+        version: ``path`` → a digest of the content of its closure: entries are filed under it, so
+            ``entries`` may outlive the build (``watch`` keeps them) and an edited file's includers
+            never find the entries made before the edit.
+        entries: Where entries are kept (a dict that outlives the build, or a new one).
     """
 
     def __init__(self, closure: Callable[[str], Iterable[str]], file_text: Callable[[str], str | None],
-                 eligible_file: Callable[[str], bool], height: Callable[[str], int], names: Iterable[str]) -> None:
+                 eligible_file: Callable[[str], bool], height: Callable[[str], int], names: Iterable[str],
+                 version: Callable[[str], str] | None = None, entries: dict | None = None,
+                 children: Callable[[str], Iterable[str]] | None = None) -> None:
         self._closure = closure
+        self._children = children
         self._file_text = file_text
         self._eligible_file = eligible_file
         self.height = height
         self.names = frozenset(names)
-        self.entries: dict[str, list[Entry]] = {}
+        self._version = version
+        self.entries: dict[tuple, list[Entry]] = {} if entries is None else entries
+        self._keys: dict[str, tuple] = {}
         self._own: dict[str, frozenset[str] | None] = {}
         self._reach: dict[str, frozenset[str] | None] = {}
         self.hits = 0
         self.misses = 0
+
+    def key(self, path: str) -> tuple:
+        """What ``path``'s entries are filed under: the path and its closure's content."""
+        key = self._keys.get(path)
+        if key is None:
+            key = self._keys[path] = (path, self._version(path) if self._version is not None else "")
+        return key
 
     def _own_names(self, path: str) -> frozenset[str] | None:
         if path not in self._own:
@@ -136,7 +154,10 @@ class SubtreeStore:
 
     def reach(self, path: str) -> frozenset[str] | None:
         """The names of ``M`` in ``path``'s include closure; None when it is not memoised."""
-        if path not in self._reach:
+        reached = self._reach
+        if path in reached:
+            return reached[path]
+        if self._children is None:
             out: set[str] = set()
             result: frozenset[str] | None = None
             for p in self._closure(path):
@@ -146,11 +167,27 @@ class SubtreeStore:
                 out.update(own)
             else:
                 result = frozenset(out)
-            self._reach[path] = result
-        return self._reach[path]
+            reached[path] = result
+            return result
+        stack = [path]  # bottom-up from the children's, without recursion
+        while stack:
+            p = stack[-1]
+            if p in reached:
+                stack.pop()
+                continue
+            kids = list(self._children(p))
+            pending = [k for k in kids if k not in reached]
+            if pending:
+                stack.extend(pending)
+                continue
+            own = self._own_names(p)
+            parts = [reached[k] for k in kids]
+            reached[p] = None if own is None or None in parts else own.union(*parts)
+            stack.pop()
+        return reached[path]
 
     def add(self, path: str, entry: Entry) -> None:
-        found = self.entries.setdefault(path, [])
+        found = self.entries.setdefault(self.key(path), [])
         found.insert(0, entry)
         del found[MAX_CANDIDATES:]
 
@@ -221,7 +258,7 @@ class StageMemo:
             return
         macros = table.macros
         budget = table._run_budget
-        found = store.entries.get(path)
+        found = store.entries.get(store.key(path))
         if found:
             for i, entry in enumerate(found):
                 if (entry.version == table.version and budget >= entry.need
