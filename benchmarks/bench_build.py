@@ -13,6 +13,8 @@ clock with its peak RSS (``/usr/bin/time``-style, from ``wait4``):
 - **one header edited**: a line appended to one shared header, then a build (the stage tier reuses
   every stage whose include closure does not contain it); "re-flattened" is how many stages that is
   (counted from the include graph, the number ``tests/test_build_cache.py`` asserts);
+- **watch: one header edited**: the same edit rebuilt as ``watch`` rebuilds it, in one process with
+  the build cache of the build before (in memory: stages, and the include-subtree memo's entries);
 - **N → 2N**: the synthetic pack with twice the program files, cold.
 
 U is one run of ``python3 -c 'sum(i*i for i in range(10**7))'`` (min of 3, before and after), so
@@ -76,6 +78,28 @@ def pick_header(pack: Path) -> tuple[str, int, int]:
     return header, n, len(stages)
 
 
+WATCH = r"""
+import json, sys, time
+from pathlib import Path
+from enigma_pack.build import build_pack
+from enigma_pack.resolve.cache import BuildCache
+pack, out, header = Path(sys.argv[1]), Path(sys.argv[2]), Path(sys.argv[1]) / sys.argv[3]
+cache = BuildCache()
+assert build_pack(pack, out, cache=cache).ok
+original = header.read_bytes()
+times = []
+try:
+    for i in range(int(sys.argv[4])):
+        header.write_bytes(original + f"\n// watched edit {i} {time.time()}\n".encode())
+        t0 = time.perf_counter()
+        assert build_pack(pack, out, cache=cache).ok
+        times.append(time.perf_counter() - t0)
+finally:
+    header.write_bytes(original)
+print(json.dumps({"seconds": min(times)}))
+"""
+
+
 def bench_pack(label: str, pack: Path, repeat: int, tmp: Path, edit: bool = True) -> dict:
     env = dict(os.environ)
     env.pop("ENIGMA_PACK_NO_CACHE", None)
@@ -115,6 +139,10 @@ def bench_pack(label: str, pack: Path, repeat: int, tmp: Path, edit: bool = True
         finally:
             path.write_bytes(original)
         rows["edited"] = min(edits)
+        # As `watch` rebuilds: one process, one build cache kept from the build before.
+        _, _, r = run([sys.executable, "-c", WATCH, str(pack), str(tmp / f"watch-{label}"), header, str(repeat)], env)
+        assert r.returncode == 0, r.stderr[-2000:]
+        rows["watch_edited"] = json.loads(r.stdout.strip().splitlines()[-1])["seconds"]
     return rows
 
 
@@ -152,7 +180,8 @@ def main() -> None:
 
     t = Table(title=f"enigma-pack build, fresh interpreter per build, min of {a.repeat} (U = {u:.2f} s)")
     for col in ("pack", "cold s (U)", "cold --no-cache s (U)", "unchanged s (U, % cold)",
-                "header edited s (U, % cold)", "re-flattened / stages", "peak RSS MiB"):
+                "header edited s (U, % cold)", "watch: header edited s (% cold)", "re-flattened / stages",
+                "peak RSS MiB"):
         t.add_column(col, justify="right")
     for r in results:
         cold = r["cold"]
@@ -160,6 +189,7 @@ def main() -> None:
                   if "edited" in r else "—")
         t.add_row(r["pack"], f"{cold:.2f} ({cold / u:.1f} U)", f"{r['cold_no_cache']:.2f} ({r['cold_no_cache'] / u:.1f} U)",
                   f"{r['unchanged']:.2f} ({r['unchanged'] / u:.2f} U, {100 * r['unchanged'] / cold:.1f} %)", edited,
+                  f"{r['watch_edited']:.2f} ({100 * r['watch_edited'] / cold:.0f} %)" if "watch_edited" in r else "—",
                   f"{r.get('reflattened', '—')} / {r.get('stages', '—')}", f"{r['cold_rss_mib']:.0f}")
     console.print(t)
     syn = [r for r in results if r["pack"].startswith("synthetic")]
