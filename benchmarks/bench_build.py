@@ -84,7 +84,7 @@ from pathlib import Path
 from enigma_pack.build import build_pack
 from enigma_pack.resolve.cache import BuildCache
 pack, out, header = Path(sys.argv[1]), Path(sys.argv[2]), Path(sys.argv[1]) / sys.argv[3]
-cache = BuildCache()
+cache = BuildCache(incremental=True)
 assert build_pack(pack, out, cache=cache).ok
 original = header.read_bytes()
 times = []

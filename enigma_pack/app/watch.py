@@ -74,7 +74,7 @@ class Watcher:
     pack: Path
     out: Path | None = None
     selection: Selection | None = None
-    cache: BuildCache = field(default_factory=BuildCache)
+    cache: BuildCache = field(default_factory=lambda: BuildCache(incremental=True))
     ignore: list[Path] = field(default_factory=list)
     settle: float = 0.2
     timeout: float = 0.0

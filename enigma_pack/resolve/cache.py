@@ -76,6 +76,9 @@ class BuildCache:
     _facts_seen: dict[str, tuple[tuple, int]] = field(default_factory=dict, repr=False)
     #: The include-subtree memo's entries, kept across the builds of this cache (``watch``).
     subtrees: dict = field(default_factory=dict, repr=False)
+    #: A cache that serves rebuilds (``watch``): a rebuild that flattens few of the stages does it
+    #: in this process, where the subtree memo's entries stay for the next one (``parallel.py``).
+    incremental: bool = False
     #: Memory key -> disk key.
     _disk_keys: dict[tuple, str] = field(default_factory=dict, repr=False)  # (limits, memory key) -> disk key
 

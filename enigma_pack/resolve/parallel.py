@@ -11,7 +11,9 @@ nothing). The output is byte-for-byte the same.
 Whether it pays is decided from measurement (``benchmarks/bench_build.py``): a worker costs a fork
 and sending its results back, so the pool is used only for at least :data:`MIN_STAGES` stages to
 flatten and on a machine with more than one core; ``$ENIGMA_PACK_JOBS`` sets the number of workers
-(``1``: always in-process). Fork is required (the workers inherit the include graph and the option
+(``1``: always in-process). A ``watch`` rebuild of fewer than half the stages stays in-process:
+the include-subtree memo it keeps between rebuilds makes that faster than two fresh workers. Fork
+is required (the workers inherit the include graph and the option
 edits instead of receiving them); where the platform has none, nothing changes.
 """
 
@@ -98,6 +100,10 @@ def prefetch(cache, jobs: Sequence[tuple], flatten: Callable) -> Prefetch | None
     """
     global _JOBS, _FLATTEN
     todo = [job for job in jobs if not cache.answers(job[0])]
+    if getattr(cache, "incremental", False) and 2 * len(todo) < len(jobs):
+        # A rebuild of a few stages (a header edited under `watch`): here, the subtree memo kept
+        # from the builds before replays most of them, and keeps what it records for the next.
+        return None
     n = workers(len(todo))
     if n <= 1:
         return None
