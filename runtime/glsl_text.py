@@ -21,39 +21,59 @@ __all__ = ["IMPLICIT_LOD", "closing_paren", "code_view", "declared_sampler", "im
 IMPLICIT_LOD = ("texture", "textureOffset", "textureProj", "textureProjOffset", "texture1D", "texture2D",
                  "texture3D", "textureCube", "texture2DProj", "shadow2D", "shadow2DProj")
 
+_NOT_NEWLINE = re.compile(r"[^\n]")
+# Where `str.splitlines` breaks besides LF; a text without them takes the regular-expression path.
+_OTHER_BREAKS = re.compile("[\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029]")
+_DIRECTIVE_LINE = re.compile(r"^[^\S\n]*#[^\n]*", re.M)
+
+
+def _spaces(segment: str) -> str:
+    return _NOT_NEWLINE.sub(" ", segment) if "\n" in segment else " " * len(segment)
+
+
 def code_view(text: str) -> str:
-    """``text`` with comments blanked to spaces (newlines kept), so offsets match the original."""
-    out = list(text)
-    i, n = 0, len(text)
-    while i < n:
-        if text.startswith("//", i):
-            j = text.find("\n", i)
+    """``text`` with comments blanked to spaces (newlines kept), so offsets match the original.
+
+    (Found with ``str.find``, not a loop over characters: a large pack's programs are ~14 MB of
+    text, scanned at every render.)
+    """
+    out: list[str] = []
+    n = len(text)
+    i = 0
+    line, block = text.find("//"), text.find("/*")
+    while line >= 0 or block >= 0:
+        if block < 0 or 0 <= line < block:
+            j = text.find("\n", line)
             j = n if j < 0 else j
-        elif text.startswith("/*", i):
-            j = text.find("*/", i + 2)
-            j = n if j < 0 else j + 2
+            out.append(text[i:line])
+            out.append(" " * (j - line))
         else:
-            i += 1
-            continue
-        for k in range(i, j):
-            if out[k] != "\n":
-                out[k] = " "
+            j = text.find("*/", block + 2)
+            j = n if j < 0 else j + 2
+            out.append(text[i:block])
+            out.append(_spaces(text[block:j]))
         i = j
+        if 0 <= line < i:
+            line = text.find("//", i)
+        if 0 <= block < i:
+            block = text.find("/*", i)
+    out.append(text[i:])
     return "".join(out)
 
 
 def split_directives(code: str) -> tuple[str, str]:
     """(code with preprocessor lines blanked, the preprocessor lines joined), offsets kept in the first."""
-    body = list(code)
+    if _OTHER_BREAKS.search(code) is None:
+        directives = [m.group() + "\n" if m.end() < len(code) else m.group() for m in _DIRECTIVE_LINE.finditer(code)]
+        return _DIRECTIVE_LINE.sub(lambda m: " " * len(m.group()), code), "".join(directives)
+    body: list[str] = []
     directives = []
-    pos = 0
     for line in code.splitlines(keepends=True):
         if line.lstrip().startswith("#"):
             directives.append(line)
-            for k in range(pos, pos + len(line)):
-                if body[k] != "\n":
-                    body[k] = " "
-        pos += len(line)
+            body.append(_NOT_NEWLINE.sub(" ", line))
+        else:
+            body.append(line)
     return "".join(body), "".join(directives)
 
 

@@ -140,39 +140,52 @@ class _Head:
     words: set[str] = field(default_factory=set)  # identifiers outside parentheses
 
 
+_STRUCTURE = re.compile(r"[(){};]|[A-Za-z_]\w*")
+_BRACES = re.compile(r"[{}]")
+
+
 def _top_level(body: str) -> list[_Head] | None:
-    """Top-level heads of comment- and directive-free code; None when braces do not balance."""
+    """Top-level heads of comment- and directive-free code; None when braces do not balance.
+
+    Jumps from token to token (parentheses, braces, ``;``, identifiers at the top level) and from
+    brace to brace inside bodies: a loop over characters cost ~0.1 s a program on a large pack.
+    """
     heads: list[_Head] = []
     depth = paren = 0
     start = 0
     words: set[str] = set()
-    i, n = 0, len(body)
-    while i < n:
-        c = body[i]
+    i = 0
+    structure, braces = _STRUCTURE.search, _BRACES.search
+    while True:
         if depth == 0:
-            if c == "(":
+            m = structure(body, i)
+            if m is None:
+                break
+            tok = m.group()
+            i = m.end()
+            if tok == "(":
                 paren += 1
-            elif c == ")":
+            elif tok == ")":
                 paren -= 1
-            elif paren == 0 and (c == ";" or c == "{"):
-                heads.append(_Head(start, i, body[start:i], c, words))
+            elif paren == 0 and (tok == ";" or tok == "{"):
+                heads.append(_Head(start, m.start(), body[start:m.start()], tok, words))
                 words = set()
-                if c == "{":
+                if tok == "{":
                     depth = 1
-                start = i + 1
-            elif paren == 0 and (c.isalpha() or c == "_"):
-                m = _IDENT.match(body, i)
-                words.add(m.group(0))
-                i = m.end()
-                continue
+                start = i
+            elif paren == 0 and tok != "}":
+                words.add(tok)
         else:
-            if c == "{":
+            m = braces(body, i)
+            if m is None:
+                break
+            i = m.end()
+            if m.group() == "{":
                 depth += 1
-            elif c == "}":
+            else:
                 depth -= 1
                 if depth == 0:
-                    start = i + 1
-        i += 1
+                    start = i
     if depth != 0 or paren != 0:
         return None
     return heads

@@ -22,14 +22,18 @@ manifest's source map (:mod:`enigma_pack.core.sourcemap`) turns into pack lines:
 
 from __future__ import annotations
 
+import hashlib
 import re
+from collections import OrderedDict
 from dataclasses import dataclass
+from pathlib import Path
 
+from ..store import Store, cache_disabled, files_fingerprint
 from .compat import to_core
 from .shared import SharedSpill, spill_shared
 from .unused import remove_unused_functions
 
-__all__ = ["PreparedStage", "prepare_stage", "prepare_text"]
+__all__ = ["PreparedStage", "prepare_stage", "prepare_stages", "prepare_text"]
 
 _LINE_DIRECTIVE = re.compile(r"^[ \t]*#[ \t]*line\b")
 _INCLUDE_WORD = re.compile(r"#([ \t]*)include\b")
@@ -116,8 +120,48 @@ def prepare_text(text: str) -> str:
     return _INCLUDE_WORD.sub(lambda m: f"#{m.group(1)}_nclude", "\n".join(lines))
 
 
+#: Prepared stages kept in this process (a render prepares every program once; lint twice).
+_MEMORY: OrderedDict[str, PreparedStage] = OrderedDict()
+_MEMORY_ENTRIES = 512
+_FINGERPRINT: list[str] = []
+
+
+def _code_fingerprint() -> str:
+    """Stands for this preparation's code (the files of ``core/glsl``): an edit is a new key."""
+    if not _FINGERPRINT:
+        _FINGERPRINT.append(files_fingerprint(Path(__file__).resolve().parent, suffixes=(".py",)))
+    return _FINGERPRINT[0]
+
+
 def prepare_stage(text: str, stage: str, *, remove_unused: bool = True, core: bool = True,
                   shared_limit: int | None = None) -> PreparedStage:
+    """:func:`prepare_stages`'s work for one stage, remembered: in this process and in the user's
+    cache folder (``core.store``; off with ``$ENIGMA_PACK_NO_CACHE``), keyed by the text, the
+    arguments and this code. A large pack's preparation is seconds of pure Python (Photon: ~4 s of a
+    6 s preview render) and the same at every render and lint of an unchanged program.
+    """
+    key = hashlib.sha256("\0".join((
+        _code_fingerprint(), stage, str(remove_unused), str(core), str(shared_limit), text,
+    )).encode("utf-8", "surrogatepass")).hexdigest()
+    hit = _MEMORY.get(key)
+    if hit is not None:
+        _MEMORY.move_to_end(key)
+        return hit
+    store = None if cache_disabled() else Store("prepared", "1")
+    if store is not None:
+        hit = store.get_object(key, PreparedStage)
+    if hit is None:
+        hit = prepare_stages(text, stage, remove_unused=remove_unused, core=core, shared_limit=shared_limit)
+        if store is not None and store.put_object(key, hit):
+            store.evict()
+    _MEMORY[key] = hit
+    if len(_MEMORY) > _MEMORY_ENTRIES:
+        _MEMORY.popitem(last=False)
+    return hit
+
+
+def prepare_stages(text: str, stage: str, *, remove_unused: bool = True, core: bool = True,
+                   shared_limit: int | None = None) -> PreparedStage:
     """Prepare one flattened ``stage`` (``vertex``, ``fragment``, ``compute``, …) for compiling.
 
     Args:
@@ -129,8 +173,8 @@ def prepare_stage(text: str, stage: str, *, remove_unused: bool = True, core: bo
             gets its largest ``shared`` arrays moved to storage buffers (None: never).
 
     Examples:
-        >>> p = prepare_stage("#version 330 core\\n#line 2 1\\nfloat f() { return 1.0; }\\nvoid main() {}\\n",
-        ...                   "fragment")
+        >>> p = prepare_stages("#version 330 core\\n#line 2 1\\nfloat f() { return 1.0; }\\nvoid main() {}\\n",
+        ...                    "fragment")
         >>> p.text, p.removed, p.rewritten
         ('#version 330 core\\n\\n\\nvoid main() {}\\n', ('f',), False)
     """
