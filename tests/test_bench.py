@@ -174,6 +174,20 @@ def test_bench_rejects_two_scenes_of_one_name(two_profiles, runner, tmp_path):
     assert "EP520" in r.output and "Traceback" not in r.output
 
 
+def test_bench_failure_is_not_buried_under_warnings(make_pack, runner, tmp_path):
+    """As `build` and `render`: errors, then a count of the warnings (`--warnings` prints them)."""
+    pack = make_pack({"shaders/composite.vsh": VSH, "shaders/composite.fsh": FSH,
+                      "shaders/shaders.properties": PROPS + "\nnot.a.key = 1\nnor.this = 2\n"})
+    args = ["bench", str(pack), "--profile", "NOPE", "--plot", str(tmp_path / "p.png"), "--format", "concise"]
+    r = runner.invoke(main, args)
+    assert r.exit_code == 2, r.output
+    assert "EP231" in r.output and "EP240" not in r.output
+    assert "warnings not shown" in r.output and "bench failed" in r.output
+    assert r.output.index("EP231") < r.output.index("warnings not shown") < r.output.index("bench failed")
+    shown = runner.invoke(main, [*args, "--warnings"])
+    assert shown.exit_code == 2 and "EP240" in shown.output and "EP231" in shown.output
+
+
 @pytest.mark.gl
 def test_bench_reports_pack_errors_with_their_code(make_pack, runner, tmp_path):
     pack = make_pack({"shaders/composite.vsh": VSH, "shaders/composite.fsh": FSH.replace("out0 = ", "out0 = undefinedThing + "),

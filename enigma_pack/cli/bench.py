@@ -24,6 +24,7 @@ from ..app.bench_variants import parse_sweep
 from ..app.options import default_pack
 from .common import (
     NO_CACHE_OPT,
+    WARNINGS_OPT,
     command,
     defines_option,
     exit_status,
@@ -90,8 +91,9 @@ _BEFORE_MEASURING = (BenchFailure.NO_SCENE, BenchFailure.AMBIGUOUS_SCENES, Bench
     help="Diagnostic format (default: full on a terminal, concise otherwise).",
 )
 @NO_CACHE_OPT
+@WARNINGS_OPT
 def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, reference, supersample, accumulate, sweep,
-          ablate, method, fullscreen, clear, defines, timeout, plot, images_dir, json_out, fmt) -> None:
+          ablate, method, fullscreen, clear, defines, timeout, plot, images_dir, json_out, fmt, show_warnings) -> None:
     fmt = output_format(fmt)
     pack = pack or default_pack()
     parsed_defines = defines_option(defines)
@@ -126,8 +128,10 @@ def bench(pack: Path | None, scene_specs, profiles, size, frames, warmup, refere
                                  **kwargs)
     diags, result = outcome.diagnostics, outcome.result
     if outcome.failure in _BEFORE_MEASURING:
-        fail(diags, pack, fmt, outcome.failure.value, "bench")
-    report(diags.sorted(), pack, fmt)
+        fail(diags, pack, fmt, outcome.failure.value, "bench", warnings=show_warnings)
+    # Errors and a count of warnings, as `build` and `render` print them: a reason for failing
+    # must not scroll away behind a public pack's dozens of warnings.
+    report(diags.sorted(), pack, fmt, warnings=show_warnings)
     if outcome.failure is not None:
         console.stderr().print(f"[diag.error]bench failed[/]: {outcome.failure.value}")
         sys.exit(exit_status(diags))

@@ -147,9 +147,11 @@ WARNINGS_OPT = click.option("--warnings", "show_warnings", is_flag=True,
                             help="Print warnings too (by default only errors and a count of warnings).")
 
 
-def report_failure(diags: Diagnostics, pack: Path, fmt: str, what: str, verb: str = "render") -> None:
-    """Print ``diags`` (sorted) and ``VERB failed: WHAT (N errors)``."""
-    report(diags.sorted(), pack, fmt)
+def report_failure(diags: Diagnostics, pack: Path, fmt: str, what: str, verb: str = "render",
+                   warnings: bool = True) -> None:
+    """Print ``diags`` (sorted; ``warnings=False``: errors and a count of warnings) and
+    ``VERB failed: WHAT (N errors)``."""
+    report(diags.sorted(), pack, fmt, warnings=warnings)
     n = len(diags.errors)
     console.stderr().print(f"[diag.error]{verb} failed[/]: {what}" + (f" ({n} error{'s' if n != 1 else ''})" if n else ""))
 
@@ -165,9 +167,9 @@ def exit_status(diags) -> int:
     return 2 if errors and all(d.code in USAGE_CODES for d in errors) else 1
 
 
-def fail(diags: Diagnostics, pack: Path, fmt: str, what: str, verb: str = "render") -> NoReturn:
+def fail(diags: Diagnostics, pack: Path, fmt: str, what: str, verb: str = "render", warnings: bool = True) -> NoReturn:
     """:func:`report_failure`, then exit 1 (2 for a usage error: :func:`exit_status`)."""
-    report_failure(diags, pack, fmt, what, verb)
+    report_failure(diags, pack, fmt, what, verb, warnings)
     sys.exit(exit_status(diags))
 
 
