@@ -346,8 +346,10 @@ def to_core(text: str, stage: str) -> CoreText:
     return CoreText(head + new_version + prelude + body, True, rewrites)
 
 
+# A fragment output's type and name. (No `layout(...)` prefix in the pattern: it never changes
+# the groups, and an optional prefix tried at every position cost 3× the search.)
 _OUT_DECL = re.compile(
-    r"(?:\blayout\s*\([^)]*\)\s*)?\bout\s+(?:(?:highp|mediump|lowp|flat|smooth|noperspective|centroid)\s+)*"
+    r"\bout\s+(?:(?:highp|mediump|lowp|flat|smooth|noperspective|centroid)\s+)*"
     r"((?:[iu]?vec[234])|float|int|uint)\s+([A-Za-z_]\w*)\s*;"
 )
 _MAIN = re.compile(r"\bvoid\s+main\s*\(\s*(?:void)?\s*\)\s*\{")
