@@ -201,6 +201,15 @@ def test_the_include_depth_limit_holds_across_replays():
     assert "EP132" in store.codes and store.hits >= 1
 
 
+def test_a_chain_of_thousands_of_includes_is_reported_not_a_recursion_error():
+    files = {f"shaders/lib/d{i}.glsl": f'#include "/lib/d{i + 1}.glsl"\nfloat d{i};\n' for i in range(3000)}
+    files["shaders/lib/d3000.glsl"] = "float bottom;\n"
+    files["shaders/a.fsh"] = _prog('#include "/lib/d0.glsl"')
+    files["shaders/b.fsh"] = _prog('#include "/lib/d2950.glsl"')
+    store = _both(files, ["shaders/a.fsh", "shaders/b.fsh"])
+    assert "EP132" in store.codes and store.height("shaders/lib/d0.glsl") == 3001
+
+
 def test_expansion_bounds_are_not_replayed_into_another_budget():
     bomb = "#define A0 x\n" + "".join(f"#define A{i} A{i - 1} A{i - 1}\n" for i in range(1, 19))
     store = _both({

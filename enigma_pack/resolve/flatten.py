@@ -373,10 +373,23 @@ def subtree_store(graph: IncludeGraph, file_lines: Callable[[str], list[str]],
     heights: dict[str, int] = {}
 
     def height(path: str) -> int:
-        if path not in heights:
-            heights[path] = _MAX_INCLUDE_DEPTH  # while computing: a cycle reads as too deep
-            succ = graph.graph.successors(path) if path in graph.graph else ()
-            heights[path] = 1 + max((height(p) for p in succ), default=0)
+        """The longest include chain below ``path`` (post-order without recursion: a chain may be
+        thousands of files long; a cycle reads as too deep)."""
+        stack = [path]
+        visiting: set[str] = set()
+        while stack:
+            p = stack[-1]
+            if p in heights:
+                stack.pop()
+                continue
+            succ = list(graph.graph.successors(p)) if p in graph.graph else []
+            pending = [s for s in succ if s not in heights]
+            if pending and p not in visiting:
+                visiting.add(p)
+                stack.extend(pending)
+                continue
+            heights[p] = 1 + max((heights.get(s, _MAX_INCLUDE_DEPTH) for s in succ), default=0)
+            stack.pop()
         return heights[path]
 
     names = set(macro_names)
