@@ -103,9 +103,9 @@ def test_two_builds_into_one_folder_end_with_one_whole_build(two_builds, tmp_pat
         assert [p.name for p in tmp_path.iterdir() if p.name.startswith(f".out{round_}.")] == []
 
 
-def test_a_two_step_swap_killed_between_its_steps_is_undone(tmp_path, monkeypatch):
-    """Where the atomic exchange is unavailable, the old folder is renamed aside first; a kill before
-    the new one moves in leaves no folder at all — the next write puts the old one back first."""
+def _without_exchange(tmp_path, monkeypatch, staged: str):
+    """(the atomic module with its exchange turned off, an output folder holding "old", a staging
+    folder for it holding ``staged``): the two-step fallback's starting point."""
     import enigma_pack.core.atomic as atomic
 
     target = tmp_path / "out"
@@ -113,7 +113,14 @@ def test_a_two_step_swap_killed_between_its_steps_is_undone(tmp_path, monkeypatc
     (target / "manifest.json").write_text("old")
     monkeypatch.setattr(atomic, "_exchange", lambda a, b: False)
     staging = staging_dir(target)
-    (staging / "manifest.json").write_text("new")
+    (staging / "manifest.json").write_text(staged)
+    return atomic, target, staging
+
+
+def test_a_two_step_swap_killed_between_its_steps_is_undone(tmp_path, monkeypatch):
+    """Where the atomic exchange is unavailable, the old folder is renamed aside first; a kill before
+    the new one moves in leaves no folder at all — the next write puts the old one back first."""
+    atomic, target, staging = _without_exchange(tmp_path, monkeypatch, "new")
     real_replace = os.replace
     calls = []
 
@@ -182,14 +189,7 @@ def test_with_the_atomic_exchange_the_folder_is_never_missing(tmp_path):
 def test_the_two_step_fallback_survives_another_writer_landing_in_between(tmp_path, monkeypatch):
     """Without the exchange: another writer's folder lands between this writer's two renames; it is
     moved aside in turn and this one lands, whole (before, the rename failed and the build with it)."""
-    import enigma_pack.core.atomic as atomic
-
-    target = tmp_path / "out"
-    target.mkdir()
-    (target / "manifest.json").write_text("old")
-    monkeypatch.setattr(atomic, "_exchange", lambda a, b: False)
-    mine = staging_dir(target)
-    (mine / "manifest.json").write_text("mine")
+    atomic, target, mine = _without_exchange(tmp_path, monkeypatch, "mine")
     real = {"rename": os.rename, "replace": os.replace}
     landed = []
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from enigma_pack.core.glsl import prepare
-from enigma_pack.core.glsl.prepare import prepare_stage, prepare_stages
+from enigma_pack.core.glsl.prepare import prepare_stage, prepare_stage_uncached
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -37,11 +37,11 @@ def test_remembered_preparation_is_the_computed_one(tmp_path, monkeypatch):
         first = prepare_stage(text, stage, shared_limit=32768)
         prepare._MEMORY.clear()
         again = prepare_stage(text, stage, shared_limit=32768)  # from the cache folder
-        assert first == again == prepare_stages(text, stage, shared_limit=32768)
+        assert first == again == prepare_stage_uncached(text, stage, shared_limit=32768)
     assert len(_entries(cache)) >= len({t for t, _ in stages})
     # Another argument is another entry, not the same one.
     text, stage = stages[0]
-    assert prepare_stage(text, stage, core=False) == prepare_stages(text, stage, core=False)
+    assert prepare_stage(text, stage, core=False) == prepare_stage_uncached(text, stage, core=False)
 
 
 def test_a_damaged_entry_is_recomputed(tmp_path, monkeypatch):
@@ -54,7 +54,7 @@ def test_a_damaged_entry_is_recomputed(tmp_path, monkeypatch):
     (entry,) = _entries(cache)
     entry.write_bytes(entry.read_bytes()[:-7] + b"garbage")
     prepare._MEMORY.clear()
-    assert prepare_stage(text, "fragment") == good == prepare_stages(text, "fragment")
+    assert prepare_stage(text, "fragment") == good == prepare_stage_uncached(text, "fragment")
     assert good.removed == ("unused",)
 
 

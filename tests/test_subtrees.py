@@ -78,7 +78,8 @@ def test_every_pack_flattens_the_same_with_the_memo(pack, monkeypatch):
     assert _resolve_stages(pack, True, monkeypatch) == _resolve_stages(pack, False, monkeypatch)
 
 
-def test_synthetic_pack_flattens_the_same_and_replays(tmp_path, monkeypatch):
+def _synthetic(root: Path, **shape) -> Path:
+    """The benchmarks' synthetic pack (deep guarded headers) at ``root``."""
     import sys
 
     sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -86,9 +87,13 @@ def test_synthetic_pack_flattens_the_same_and_replays(tmp_path, monkeypatch):
         from synthetic_pack import generate
     finally:
         sys.path.remove(str(ROOT / "benchmarks"))
-    pack = generate(tmp_path / "syn", programs=24, depth=6, width=4)
-    monkeypatch.setenv("ENIGMA_PACK_NO_CACHE", "1")
-    monkeypatch.setenv("ENIGMA_PACK_JOBS", "1")
+    return generate(root, **shape)
+
+
+def _count_stores(monkeypatch) -> list:
+    """The subtree stores the resolver makes from now on, in order (to read their counts)."""
+    import enigma_pack.resolve.resolver as resolver
+
     stores = []
     real = flatten_mod.subtree_store
 
@@ -96,9 +101,15 @@ def test_synthetic_pack_flattens_the_same_and_replays(tmp_path, monkeypatch):
         stores.append(real(*a, **k))
         return stores[-1]
 
-    import enigma_pack.resolve.resolver as resolver
-
     monkeypatch.setattr(resolver, "subtree_store", counting)
+    return stores
+
+
+def test_synthetic_pack_flattens_the_same_and_replays(tmp_path, monkeypatch):
+    pack = _synthetic(tmp_path / "syn", programs=24, depth=6, width=4)
+    monkeypatch.setenv("ENIGMA_PACK_NO_CACHE", "1")
+    monkeypatch.setenv("ENIGMA_PACK_JOBS", "1")
+    stores = _count_stores(monkeypatch)
     with_memo = _resolve_stages(pack, True, monkeypatch)
     assert with_memo == _resolve_stages(pack, False, monkeypatch)
     assert stores and stores[0].hits > 0 and stores[0].misses > 0  # shared guarded headers are replayed
@@ -238,28 +249,13 @@ def test_watch_keeps_entries_across_builds_and_an_edit_invalidates_its_includers
     """watch's cache keeps the memo's entries: after a header edit the next build replays the
     headers that did not change and re-records the edited one's includers, and equals a fresh build."""
     import shutil
-    import sys
 
     from enigma_pack.build import resolve
     from enigma_pack.resolve.cache import BuildCache
 
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        from synthetic_pack import generate
-    finally:
-        sys.path.remove(str(ROOT / "benchmarks"))
-    pack = generate(tmp_path / "syn", programs=16, depth=5, width=3)
+    pack = _synthetic(tmp_path / "syn", programs=16, depth=5, width=3)
     monkeypatch.setenv("ENIGMA_PACK_JOBS", "1")
-    stores = []
-    real = flatten_mod.subtree_store
-
-    def counting(*a, **k):
-        stores.append(real(*a, **k))
-        return stores[-1]
-
-    import enigma_pack.resolve.resolver as resolver
-
-    monkeypatch.setattr(resolver, "subtree_store", counting)
+    stores = _count_stores(monkeypatch)
     cache = BuildCache()
     resolve(pack, cache=cache)
     first_recorded = stores[-1].misses

@@ -79,8 +79,8 @@ class BuildCache:
     #: A cache that serves rebuilds (``watch``): a rebuild that flattens few of the stages does it
     #: in this process, where the subtree memo's entries stay for the next one (``parallel.py``).
     incremental: bool = False
-    #: Memory key -> disk key.
-    _disk_keys: dict[tuple, str] = field(default_factory=dict, repr=False)  # (limits, memory key) -> disk key
+    #: (resource ceilings, memory key) -> disk key.
+    _disk_keys: dict[tuple, str] = field(default_factory=dict, repr=False)
 
     def engine(self, open_engine: Callable[[], Any]) -> Any:
         """The engine pack's source: ``open_engine()`` on the first call, the same object afterwards."""

@@ -35,6 +35,7 @@ from .cpp import Preprocessor
 from .cpp.engine import _MAX_INCLUDE_DEPTH
 from .cpp.scan import SourceLines
 from .cpp.subtrees import RecordingDiagnostics, StageMemo, SubtreeStore, defined_names
+from .dag import bottom_up
 from .includes import IncludeGraph, IncludeSite
 
 GENERATED = "<generated>"
@@ -163,11 +164,6 @@ def flatten_stage(
     """
     if graph.in_cycle(entry):
         return None
-    outer = diags
-    memo: StageMemo | None = None
-    if subtrees is not None and not include_once:
-        memo = StageMemo(subtrees, lambda path, n: replay_splice(path, n), lambda: budget[0], _MAX_INCLUDE_DEPTH)
-        diags = RecordingDiagnostics(memo)
     seen: set[str] = {entry}
     ceiling = limit("stage_lines")
     budget = [ceiling]
@@ -246,6 +242,11 @@ def flatten_stage(
             return None
         return splice(site)
 
+    outer = diags
+    memo: StageMemo | None = None
+    if subtrees is not None and not include_once:
+        memo = StageMemo(subtrees, replay_splice, lambda: budget[0], _MAX_INCLUDE_DEPTH)
+        diags = RecordingDiagnostics(memo)  # the callbacks above emit into it too
     pp = Preprocessor(defines, diags, mode="glsl", include=on_include, skipped_include=on_skipped_include, memo=memo)
     result = pp.process(load(entry))
     if memo is not None:
@@ -372,25 +373,13 @@ def subtree_store(graph: IncludeGraph, file_lines: Callable[[str], list[str]],
 
     heights: dict[str, int] = {}
 
+    def children(path: str):
+        return graph.graph.successors(path) if path in graph.graph else ()
+
     def height(path: str) -> int:
-        """The longest include chain below ``path`` (post-order without recursion: a chain may be
-        thousands of files long; a cycle reads as too deep)."""
-        stack = [path]
-        visiting: set[str] = set()
-        while stack:
-            p = stack[-1]
-            if p in heights:
-                stack.pop()
-                continue
-            succ = list(graph.graph.successors(p)) if p in graph.graph else []
-            pending = [s for s in succ if s not in heights]
-            if pending and p not in visiting:
-                visiting.add(p)
-                stack.extend(pending)
-                continue
-            heights[p] = 1 + max((heights.get(s, _MAX_INCLUDE_DEPTH) for s in succ), default=0)
-            stack.pop()
-        return heights[path]
+        """The longest include chain below ``path`` (a cycle reads as too deep)."""
+        return bottom_up(path, children, lambda p, below: 1 + max(below, default=0), heights,
+                         missing=_MAX_INCLUDE_DEPTH)
 
     names = set(macro_names)
     for node in graph.nodes.values():
@@ -410,8 +399,7 @@ def subtree_store(graph: IncludeGraph, file_lines: Callable[[str], list[str]],
             kept.clear()
             kept.update(signature=signature, entries={})
         entries = kept["entries"]
-    children = None if graph.cycles else (lambda p: graph.graph.successors(p) if p in graph.graph else ())
-    return SubtreeStore(graph.closure, file_text, eligible, height, names, version, entries, children)
+    return SubtreeStore(children, file_text, eligible, height, names, version, entries)
 
 
 #: Entries ``watch`` keeps across builds before it starts again (~1 KiB to ~1 MiB each).

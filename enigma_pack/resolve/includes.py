@@ -21,6 +21,7 @@ from ..core.diagnostics import Diagnostics, Span
 from ..core.lines import split_lines
 from ..pack import PackPathError, normalize
 from .cpp import conditionals_balanced
+from .dag import bottom_up
 
 ROOT = "shaders"
 ENGINE_PREFIX = "engine:"
@@ -348,26 +349,12 @@ class IncludeGraph:
         """Made bottom-up from the closures of the files ``path`` includes (each once per graph: a
         breadth-first walk per file cost a deep pack ~0.3 s); where the graph has a cycle, by a walk."""
         closures = self._closures
-        graph = self.graph
-        if path not in graph:
+        if path not in self.graph:
             closures[path] = frozenset((path,))
-            return closures[path]
-        if self.cycles:
-            closures[path] = frozenset({path} | nx.descendants(graph, path))
-            return closures[path]
-        stack = [path]
-        while stack:  # post-order without recursion (include chains may be long)
-            p = stack[-1]
-            if p in closures:
-                stack.pop()
-                continue
-            succ = list(graph.successors(p))
-            pending = [s for s in succ if s not in closures]
-            if pending:
-                stack.extend(pending)
-                continue
-            closures[p] = frozenset((p,)).union(*(closures[s] for s in succ))
-            stack.pop()
+        elif self.cycles:
+            closures[path] = frozenset({path} | nx.descendants(self.graph, path))
+        else:
+            bottom_up(path, self.graph.successors, lambda p, below: frozenset((p,)).union(*below), closures)
         return closures[path]
 
     def in_cycle(self, path: str) -> bool:

@@ -100,7 +100,7 @@ def prefetch(cache, jobs: Sequence[tuple], flatten: Callable) -> Prefetch | None
     """
     global _JOBS, _FLATTEN
     todo = [job for job in jobs if not cache.answers(job[0])]
-    if getattr(cache, "incremental", False) and 2 * len(todo) < len(jobs):
+    if cache.incremental and 2 * len(todo) < len(jobs):
         # A rebuild of a few stages (a header edited under `watch`): here, the subtree memo kept
         # from the builds before replays most of them, and keeps what it records for the next.
         return None

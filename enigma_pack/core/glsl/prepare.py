@@ -33,7 +33,7 @@ from .compat import to_core
 from .shared import SharedSpill, spill_shared
 from .unused import remove_unused_functions
 
-__all__ = ["PreparedStage", "prepare_stage", "prepare_stages", "prepare_text"]
+__all__ = ["PreparedStage", "prepare_stage", "prepare_stage_uncached", "prepare_text"]
 
 _LINE_DIRECTIVE = re.compile(r"^[ \t]*#[ \t]*line\b")
 _INCLUDE_WORD = re.compile(r"#([ \t]*)include\b")
@@ -135,9 +135,9 @@ def _code_fingerprint() -> str:
 
 def prepare_stage(text: str, stage: str, *, remove_unused: bool = True, core: bool = True,
                   shared_limit: int | None = None) -> PreparedStage:
-    """:func:`prepare_stages`'s work for one stage, remembered: in this process and in the user's
-    cache folder (``core.store``; off with ``$ENIGMA_PACK_NO_CACHE``), keyed by the text, the
-    arguments and this code. A large pack's preparation is seconds of pure Python (Photon: ~4 s of a
+    """:func:`prepare_stage_uncached`, remembered: in this process and in the user's cache folder
+    (``core.store``; off with ``$ENIGMA_PACK_NO_CACHE``), keyed by the text, the arguments and this
+    code. A large pack's preparation is seconds of pure Python (Photon: ~4 s of a
     6 s preview render) and the same at every render and lint of an unchanged program.
     """
     key = hashlib.sha256("\0".join((
@@ -151,7 +151,7 @@ def prepare_stage(text: str, stage: str, *, remove_unused: bool = True, core: bo
     if store is not None:
         hit = store.get_object(key, PreparedStage)
     if hit is None:
-        hit = prepare_stages(text, stage, remove_unused=remove_unused, core=core, shared_limit=shared_limit)
+        hit = prepare_stage_uncached(text, stage, remove_unused=remove_unused, core=core, shared_limit=shared_limit)
         if store is not None and store.put_object(key, hit):
             store.evict()
     _MEMORY[key] = hit
@@ -160,7 +160,7 @@ def prepare_stage(text: str, stage: str, *, remove_unused: bool = True, core: bo
     return hit
 
 
-def prepare_stages(text: str, stage: str, *, remove_unused: bool = True, core: bool = True,
+def prepare_stage_uncached(text: str, stage: str, *, remove_unused: bool = True, core: bool = True,
                    shared_limit: int | None = None) -> PreparedStage:
     """Prepare one flattened ``stage`` (``vertex``, ``fragment``, ``compute``, …) for compiling.
 
@@ -173,8 +173,8 @@ def prepare_stages(text: str, stage: str, *, remove_unused: bool = True, core: b
             gets its largest ``shared`` arrays moved to storage buffers (None: never).
 
     Examples:
-        >>> p = prepare_stages("#version 330 core\\n#line 2 1\\nfloat f() { return 1.0; }\\nvoid main() {}\\n",
-        ...                    "fragment")
+        >>> p = prepare_stage_uncached(
+        ...     "#version 330 core\\n#line 2 1\\nfloat f() { return 1.0; }\\nvoid main() {}\\n", "fragment")
         >>> p.text, p.removed, p.rewritten
         ('#version 330 core\\n\\n\\nvoid main() {}\\n', ('f',), False)
     """

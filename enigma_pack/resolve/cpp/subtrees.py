@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Callable, Iterable
 
 from ...core.diagnostics import Diagnostic, Diagnostics
+from ..dag import bottom_up
 
 if TYPE_CHECKING:
     from .engine import Preprocessor
@@ -90,7 +91,6 @@ class Entry:
 class _Rec:
     """An entry being recorded."""
 
-    path: str
     entry: Entry
     lo: int  # output cursor (lines and expanded)
     xo: int  # hoisted-extension cursor
@@ -104,9 +104,7 @@ class SubtreeStore:
     """The entries of one build, with the static facts about each file they need.
 
     Args:
-        closure: ``path`` → every file it reaches (itself included).
-        children: ``path`` → the files it includes directly (None: the graph has a cycle somewhere,
-            use ``closure``).
+        children: ``path`` → the files it includes directly.
         file_text: ``path`` → the text the preprocessor will read (options applied), or None.
         eligible_file: ``path`` → whether its own conditionals balance and it takes part (no cycle).
         height: ``path`` → the longest include chain below it.
@@ -117,11 +115,9 @@ class SubtreeStore:
         entries: Where entries are kept (a dict that outlives the build, or a new one).
     """
 
-    def __init__(self, closure: Callable[[str], Iterable[str]], file_text: Callable[[str], str | None],
+    def __init__(self, children: Callable[[str], Iterable[str]], file_text: Callable[[str], str | None],
                  eligible_file: Callable[[str], bool], height: Callable[[str], int], names: Iterable[str],
-                 version: Callable[[str], str] | None = None, entries: dict | None = None,
-                 children: Callable[[str], Iterable[str]] | None = None) -> None:
-        self._closure = closure
+                 version: Callable[[str], str] | None = None, entries: dict | None = None) -> None:
         self._children = children
         self._file_text = file_text
         self._eligible_file = eligible_file
@@ -153,38 +149,14 @@ class SubtreeStore:
         return self._own[path]
 
     def reach(self, path: str) -> frozenset[str] | None:
-        """The names of ``M`` in ``path``'s include closure; None when it is not memoised."""
-        reached = self._reach
-        if path in reached:
-            return reached[path]
-        if self._children is None:
-            out: set[str] = set()
-            result: frozenset[str] | None = None
-            for p in self._closure(path):
-                own = self._own_names(p)
-                if own is None:
-                    break
-                out.update(own)
-            else:
-                result = frozenset(out)
-            reached[path] = result
-            return result
-        stack = [path]  # bottom-up from the children's, without recursion
-        while stack:
-            p = stack[-1]
-            if p in reached:
-                stack.pop()
-                continue
-            kids = list(self._children(p))
-            pending = [k for k in kids if k not in reached]
-            if pending:
-                stack.extend(pending)
-                continue
+        """The names of ``M`` in ``path``'s include closure; None when it is not memoised (a file
+        below it is not; a cycle counts as one that is not)."""
+
+        def combine(p: str, below: list) -> frozenset[str] | None:
             own = self._own_names(p)
-            parts = [reached[k] for k in kids]
-            reached[p] = None if own is None or None in parts else own.union(*parts)
-            stack.pop()
-        return reached[path]
+            return None if own is None or None in below else own.union(*below)
+
+        return bottom_up(path, self._children, combine, self._reach, missing=None)
 
     def add(self, path: str, entry: Entry) -> None:
         found = self.entries.setdefault(self.key(path), [])
@@ -222,7 +194,6 @@ class StageMemo:
         self.max_depth = max_depth
         self.recs: list[_Rec] = []
         self.replaying = 0
-        self.pp: Preprocessor | None = None
 
     # ------------------------------------------------------------------------ hooks while recording
 
@@ -312,7 +283,7 @@ class StageMemo:
         ordered = tuple(names)
         entry = Entry(ordered, tuple(macros.get(n) for n in ordered), table.version, 0, 0, 0)
         self._flush(pp)
-        rec = _Rec(path, entry, len(pp._out_lines), len(pp._out_extensions), table._run_budget, table.demand,
+        rec = _Rec(entry, len(pp._out_lines), len(pp._out_extensions), table._run_budget, table.demand,
                    len(table._poisoned), tainted)
         table.demand = _NONE
         self.recs.append(rec)
