@@ -24,6 +24,7 @@ import re
 from dataclasses import dataclass, field
 
 from .unused import mask_source
+from .words import word_findall, word_finditer, word_search, word_sub
 
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _VERSION = re.compile(r"^[ \t]*#[ \t]*version[ \t]+(\d+)(?:[ \t]+(\w+))?[ \t]*$", re.M)
@@ -102,6 +103,16 @@ _SUBSUMED_EXTENSIONS = re.compile(
     r"ARB_texture_rectangle|ARB_explicit_attrib_location|ARB_draw_buffers|EXT_draw_buffers2|"
     r"ARB_texture_query_lod_disabled)\b.*$"
 )
+# Searched with `words` (the leading word boundary checked by hand: see that module).
+_TEXTURE_SAMPLER = re.compile(r"uniform\s+sampler\w*\s+texture\s*;")
+_UNSIGNED_INT = re.compile(r"unsigned\s+int\b")
+_VARYING_OUT = re.compile(r"varying(\s+)out\b")
+_FTRANSFORM = re.compile(r"ftransform\s*\(\s*\)")
+
+
+def _indexed(name: str, index: int | None = None) -> re.Pattern:
+    """``name[index]`` with any blanks (``None``: any decimal index, captured)."""
+    return re.compile(re.escape(name) + r"\s*\[\s*" + (r"(\d+)" if index is None else str(index)) + r"\s*\]")
 
 
 @dataclass(slots=True)
@@ -153,8 +164,24 @@ def needs_core_rewrite(text: str) -> bool:
     return profile == "compatibility" or (version < 150 and profile != "es")
 
 
+_STORAGE = re.compile(r"\b(?:in|uniform|attribute|varying|out)\b")
+
+
 def _declared(text: str, name: str) -> bool:
-    return re.search(r"\b(?:in|uniform|attribute|varying|out)\b[^;{}]*\b" + re.escape(name) + r"\b", text) is not None
+    """Whether a storage qualifier stands before ``name`` in its statement (``\\b(?:in|uniform|…)\\b
+    [^;{}]*\\bname\\b``): each ``name`` is found by its literal, then the text back to the statement's
+    start is searched for a qualifier (the one-pattern search backtracked through every statement).
+
+    Examples:
+        >>> _declared("uniform vec3 a, chunkOffset;", "chunkOffset"), _declared("x = chunkOffset;", "chunkOffset")
+        (True, False)
+    """
+    for m in word_finditer(re.compile(re.escape(name) + r"\b"), text):
+        p = m.start()
+        q = max(text.rfind(";", 0, p), text.rfind("{", 0, p), text.rfind("}", 0, p))
+        if _STORAGE.search(text, q + 1, p):
+            return True
+    return False
 
 
 def _wrap_calls(text: str, name: str, inner: str, rewrites: list[str]) -> str:
@@ -216,6 +243,8 @@ def to_core(text: str, stage: str) -> CoreText:
     lines = body.split("\n")
     depth = 0
     for i, line in enumerate(lines):
+        if "#" not in line:
+            continue  # every pattern below is a directive
         if _IF.match(line):
             depth += 1
         elif _ENDIF.match(line):
@@ -253,20 +282,20 @@ def to_core(text: str, stage: str) -> CoreText:
 
     # A sampler called `texture` (common in 1.20 packs) would hide the core function of that name.
     texture_var = re.compile(r"(?<![A-Za-z0-9_.])texture(?![A-Za-z0-9_])(?!\s*\()")
-    if "texture" in present and re.search(r"\buniform\s+sampler\w*\s+texture\s*;", body):
+    if "texture" in present and word_search(_TEXTURE_SAMPLER, body):
         body = texture_var.sub("gtexture", body)
         rewrites.append("sampler `texture` -> gtexture")
 
     # Storage qualifiers of 1.20 (and EXT_gpu_shader4's `varying out` fragment outputs, `unsigned int`).
-    if "unsigned" in present and re.search(r"\bunsigned\s+int\b", body):
-        body = re.sub(r"\bunsigned\s+int\b", "uint", body)
+    if "unsigned" in present and word_search(_UNSIGNED_INT, body):
+        body = word_sub(_UNSIGNED_INT, "uint", body)
         rewrites.append("unsigned int -> uint")
     if stage == "vertex":
         sub("attribute", "in")
         sub("varying", "out")
     elif stage == "fragment":
-        if "varying" in present and re.search(r"\bvarying\s+out\b", body):
-            body = re.sub(r"\bvarying(\s+)out\b", lambda m: "out" + m.group(1) + " " * 7, body)
+        if "varying" in present and word_search(_VARYING_OUT, body):
+            body = word_sub(_VARYING_OUT, lambda m: "out" + m.group(1) + " " * 7, body)
             rewrites.append("varying out -> out")
         sub("varying", "in")
 
@@ -274,28 +303,28 @@ def to_core(text: str, stage: str) -> CoreText:
     if stage == "vertex":
         for name, (rep, decls) in _VERTEX_INPUTS.items():
             sub(name, rep, decls)
-        if "ftransform" in present and re.search(r"\bftransform\s*\(\s*\)", body):
-            body = re.sub(r"\bftransform\s*\(\s*\)", "(projectionMatrix * modelViewMatrix * vec4(vaPosition + chunkOffset, 1.0))", body)
+        if "ftransform" in present and word_search(_FTRANSFORM, body):
+            body = word_sub(_FTRANSFORM, "(projectionMatrix * modelViewMatrix * vec4(vaPosition + chunkOffset, 1.0))", body)
             need(("uniform mat4 projectionMatrix;", "uniform mat4 modelViewMatrix;", "in vec3 vaPosition;",
                   "uniform vec3 chunkOffset;"))
             rewrites.append("ftransform() -> projectionMatrix * modelViewMatrix * position")
         sub("gl_FrontColor", "iris_FrontColor", ("out vec4 iris_FrontColor;",))
         sub("gl_FogFragCoord", "iris_FogFragCoord", ("out float iris_FogFragCoord;",))
-        for k in sorted({int(x) for x in (re.findall(r"\bgl_TexCoord\s*\[\s*(\d+)\s*\]", body) if "gl_TexCoord" in present else ())}):
-            body = re.sub(r"\bgl_TexCoord\s*\[\s*" + str(k) + r"\s*\]", f"iris_TexCoord{k}", body)
+        for k in sorted({int(x) for x in (word_findall(_indexed("gl_TexCoord"), body) if "gl_TexCoord" in present else ())}):
+            body = word_sub(_indexed("gl_TexCoord", k), f"iris_TexCoord{k}", body)
             need((f"out vec4 iris_TexCoord{k};",))
             rewrites.append(f"gl_TexCoord[{k}] -> iris_TexCoord{k}")
     elif stage == "fragment":
         sub("gl_Color", "iris_FrontColor", ("in vec4 iris_FrontColor;",))
         sub("gl_FogFragCoord", "iris_FogFragCoord", ("in float iris_FogFragCoord;",))
-        for k in sorted({int(x) for x in (re.findall(r"\bgl_TexCoord\s*\[\s*(\d+)\s*\]", body) if "gl_TexCoord" in present else ())}):
-            body = re.sub(r"\bgl_TexCoord\s*\[\s*" + str(k) + r"\s*\]", f"iris_TexCoord{k}", body)
+        for k in sorted({int(x) for x in (word_findall(_indexed("gl_TexCoord"), body) if "gl_TexCoord" in present else ())}):
+            body = word_sub(_indexed("gl_TexCoord", k), f"iris_TexCoord{k}", body)
             need((f"in vec4 iris_TexCoord{k};",))
             rewrites.append(f"gl_TexCoord[{k}] -> iris_TexCoord{k}")
         # Legacy outputs: each constant index becomes an output at that location.
-        slots = sorted({int(x) for x in (re.findall(r"\bgl_FragData\s*\[\s*(\d+)\s*\]", body) if "gl_FragData" in present else ())})
+        slots = sorted({int(x) for x in (word_findall(_indexed("gl_FragData"), body) if "gl_FragData" in present else ())})
         for k in slots:
-            body = re.sub(r"\bgl_FragData\s*\[\s*" + str(k) + r"\s*\]", f"iris_FragData{k}", body)
+            body = word_sub(_indexed("gl_FragData", k), f"iris_FragData{k}", body)
             need((f"layout(location = {k}) out vec4 iris_FragData{k};",))
             rewrites.append(f"gl_FragData[{k}] -> iris_FragData{k}")
         # Draw buffers below the highest one written get an output too (zero, below): a program that
@@ -312,13 +341,13 @@ def to_core(text: str, stage: str) -> CoreText:
     # Matrices, in every stage.
     for name, (rep, decls) in _MATRICES.items():
         sub(name, rep, decls)
-    for k in sorted({int(x) for x in (re.findall(r"\bgl_TextureMatrix\s*\[\s*(\d+)\s*\]", body) if "gl_TextureMatrix" in present else ())}):
-        pattern = r"\bgl_TextureMatrix\s*\[\s*" + str(k) + r"\s*\]"
+    for k in sorted({int(x) for x in (word_findall(_indexed("gl_TextureMatrix"), body) if "gl_TextureMatrix" in present else ())}):
+        pattern = _indexed("gl_TextureMatrix", k)
         if k == 0:
-            body = re.sub(pattern, "textureMatrix", body)
+            body = word_sub(pattern, "textureMatrix", body)
             need(("uniform mat4 textureMatrix;",))
         else:
-            body = re.sub(pattern, _LIGHTMAP_MATRIX, body)
+            body = word_sub(pattern, _LIGHTMAP_MATRIX, body)
         rewrites.append(f"gl_TextureMatrix[{k}] -> {'textureMatrix' if k == 0 else 'the lightmap matrix'}")
     for name, (rep, decls) in _FOG.items():
         if "gl_Fog" in present and name in body:
@@ -346,13 +375,14 @@ def to_core(text: str, stage: str) -> CoreText:
     return CoreText(head + new_version + prelude + body, True, rewrites)
 
 
-# A fragment output's type and name. (No `layout(...)` prefix in the pattern: it never changes
-# the groups, and an optional prefix tried at every position cost 3× the search.)
+# A fragment output's type and name, and `main`'s head: searched with `words` (a word boundary
+# checked by hand before the literal). No `layout(...)` prefix in the pattern: it never changes
+# the groups, and an optional prefix tried at every position cost 3× the search.
 _OUT_DECL = re.compile(
-    r"\bout\s+(?:(?:highp|mediump|lowp|flat|smooth|noperspective|centroid)\s+)*"
+    r"out\s+(?:(?:highp|mediump|lowp|flat|smooth|noperspective|centroid)\s+)*"
     r"((?:[iu]?vec[234])|float|int|uint)\s+([A-Za-z_]\w*)\s*;"
 )
-_MAIN = re.compile(r"\bvoid\s+main\s*\(\s*(?:void)?\s*\)\s*\{")
+_MAIN = re.compile(r"void\s+main\s*\(\s*(?:void)?\s*\)\s*\{")
 
 
 def _zero_outputs(body: str, needed: list[str], rewrites: list[str]) -> str:
@@ -362,10 +392,10 @@ def _zero_outputs(body: str, needed: list[str], rewrites: list[str]) -> str:
     the output itself) or leave channels unwritten; NVIDIA starts outputs at zero in practice, Mesa
     leaves them undefined (llvmpipe: whatever the register held, NaN included).
     """
-    masked = "\n".join(mask_source(body.split("\n")).lines)
-    names = [(t, n) for t, n in (m.groups() for m in _OUT_DECL.finditer(masked))]
-    names += [(t, n) for t, n in (m.groups() for m in (_OUT_DECL.search(d) for d in needed) if m)]
-    main = _MAIN.search(masked)
+    masked = mask_source(body.split("\n")).text
+    names = [(t, n) for t, n in (m.groups() for m in word_finditer(_OUT_DECL, masked))]
+    names += [(t, n) for t, n in (m.groups() for m in (word_search(_OUT_DECL, d) for d in needed) if m)]
+    main = word_search(_MAIN, masked)
     if main is None or not names:
         return body
     init = "".join(f" {n} = {t}(0);" for t, n in dict.fromkeys(names))

@@ -18,6 +18,7 @@ from __future__ import annotations
 import bisect
 import re
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Sequence
 
 __all__ = ["MaskedSource", "mask_line", "mask_source", "remove_unused_functions"]
@@ -26,6 +27,8 @@ _IDENT_RE = re.compile(r"[A-Za-z_]\w*")
 _STRUCTURE_RE = re.compile(r"[{}();]")
 _HEAD_TOKEN_RE = re.compile(r"[A-Za-z_]\w*|\S")
 _DEFINE_RE = re.compile(r"\s*#\s*define\s+([A-Za-z_]\w*)(\([^)]*\))?")
+# _DEFINE_RE at the start of each line of a text, with the rest of the line as the body.
+_DEFINE_LINES_RE = re.compile(r"^[^\S\n]*#[^\S\n]*define[^\S\n]+([A-Za-z_]\w*)(\([^)\n]*\))?(.*)$", re.M)
 _PASTE_RE = re.compile(r"(?<!\w)(\w*)\s*##\s*(\w*)")
 # Qualifiers that may stand before a function's return type; a definition's blanked range starts at
 # the first of them so nothing of an unrelated earlier construct is swallowed.
@@ -33,19 +36,75 @@ _RETURN_QUALIFIERS = frozenset(("highp", "mediump", "lowp", "precise", "const", 
 _WHITESPACE = " \t\r\n\f\v"
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class MaskedSource:
     """Source lines with comments and preprocessor lines replaced by spaces (same lengths).
 
     ``directive[i]`` tells whether line ``i`` belongs to a preprocessor directive (continuations
-    included); ``macros`` maps every ``#define``d name to the identifiers of its body, and
-    ``pasted`` holds the literal fragments next to a ``##`` in a body (macro parameters left out).
+    included); ``text`` is the masked lines joined by newlines; ``groups`` holds each directive's
+    lines with only their comments masked, in order (what :attr:`defines` is read from, on first
+    use: most users of a mask never ask).
     """
 
     lines: tuple[str, ...]
     directive: tuple[bool, ...]
-    macros: dict[str, frozenset[str]]
-    pasted: frozenset[str]
+    text: str
+    groups: tuple[tuple[str, ...], ...]
+
+    @cached_property
+    def defines(self) -> tuple[tuple[str, str, str], ...]:
+        """Each ``#define`` in order: (name, parameter list with its parentheses or "", body)."""
+        found = _defines_one_scan(self.groups)
+        return found if found is not None else _defines_by_group(self.groups)
+
+    @cached_property
+    def pasted(self) -> frozenset[str]:
+        """The literal fragments next to a ``##`` in a ``#define`` body (parameters and numbers left out)."""
+        found: set[str] = set()
+        for _, params, body in self.defines:
+            if "##" in body:
+                names = set(_IDENT_RE.findall(params))
+                for left, right in _PASTE_RE.findall(body):
+                    found.update(f for f in (left, right) if f and f not in names and not f.isdigit())
+        return frozenset(found)
+
+    @cached_property
+    def macros(self) -> dict[str, frozenset[str]]:
+        """Every ``#define``d name -> the identifiers of its last body."""
+        return {name: frozenset(_IDENT_RE.findall(body)) for name, body in self._last_bodies().items()}
+
+    def macro_names(self) -> set[str]:
+        """Every ``#define``d name and every identifier in the last body of each (one scan)."""
+        last = self._last_bodies()
+        names = set(last)
+        names.update(_IDENT_RE.findall(" ".join(last.values())))
+        return names
+
+    def _last_bodies(self) -> dict[str, str]:
+        return {name: body for name, _, body in self.defines}
+
+
+def _defines_by_group(groups: Sequence[Sequence[str]]) -> tuple[tuple[str, str, str], ...]:
+    """The ``#define`` of each directive (its comment-masked lines) that is one, in order."""
+    out: list[tuple[str, str, str]] = []
+    for group in groups:
+        if any("define" in line for line in group):
+            joined = " ".join(line.rstrip("\r").removesuffix("\\") for line in group)
+            m = _DEFINE_RE.match(joined)
+            if m is not None:
+                out.append((m.group(1), m.group(2) or "", joined[m.end():]))
+    return tuple(out)
+
+
+def _defines_one_scan(groups: Sequence[Sequence[str]]) -> tuple[tuple[str, str, str], ...] | None:
+    """:func:`_defines_by_group` in one regex scan, where every directive is one line with nothing
+    to strip (no continuation, no carriage return); None where that does not hold."""
+    if not groups or any(len(g) != 1 for g in groups) or groups[-1][0].endswith("\\"):
+        return None
+    joined = "\n".join(g[0] for g in groups)
+    if "\r" in joined:
+        return None
+    return tuple(_DEFINE_LINES_RE.findall(joined))
 
 
 def mask_line(text: str, in_comment: bool) -> tuple[str, bool]:
@@ -91,7 +150,10 @@ def mask_source(lines: Sequence[str]) -> MaskedSource:
     """Mask comments and preprocessor lines of ``lines``, and collect ``#define`` bodies.
 
     A line is a directive when its first non-blank character is ``#`` and no block comment is open
-    at its start (the rule our preprocessor uses); a trailing backslash continues it.
+    at its start (the rule our preprocessor uses); a trailing backslash continues it. The
+    ``#define`` lines are only kept here and read when :attr:`MaskedSource.defines` is first asked
+    for: a large pack's flattened stages are a third ``#define`` lines, and most masks (the compat
+    rewrite's, the lint rules') never look at them.
 
     Examples:
         >>> m = mask_source(["#define F(x) get_##x + helper(x)", "float a; // c"])
@@ -102,8 +164,7 @@ def mask_source(lines: Sequence[str]) -> MaskedSource:
     """
     out: list[str] = []
     directive: list[bool] = []
-    macros: dict[str, frozenset[str]] = {}
-    pasted: set[str] = set()
+    groups: list[tuple[str, ...]] = []
     in_comment = False
     continuing = False
     group: list[str] = []
@@ -116,28 +177,14 @@ def mask_source(lines: Sequence[str]) -> MaskedSource:
             group.append(masked)
             continuing = text.rstrip("\r").endswith("\\")
             if not continuing:
-                _read_define(group, macros, pasted)
+                groups.append(tuple(group))
                 group = []
         else:
             out.append(masked)
             directive.append(False)
     if group:
-        _read_define(group, macros, pasted)
-    return MaskedSource(tuple(out), tuple(directive), macros, frozenset(pasted))
-
-
-def _read_define(group: list[str], macros: dict[str, frozenset[str]], pasted: set[str]) -> None:
-    joined = " ".join(line.rstrip("\r").removesuffix("\\") for line in group)
-    m = _DEFINE_RE.match(joined)
-    if m is None:
-        return
-    body = joined[m.end():]
-    params = set(_IDENT_RE.findall(m.group(2) or ""))
-    macros[m.group(1)] = frozenset(_IDENT_RE.findall(body))
-    if "##" not in body:
-        return
-    for left, right in _PASTE_RE.findall(body):
-        pasted.update(f for f in (left, right) if f and f not in params and not f.isdigit())
+        groups.append(tuple(group))
+    return MaskedSource(tuple(out), tuple(directive), "\n".join(out), tuple(groups))
 
 
 @dataclass(frozen=True, slots=True)
@@ -273,7 +320,7 @@ def remove_unused_functions(text: str) -> tuple[str, list[str]]:
     """
     lines = text.split("\n")
     masked = mask_source(lines)
-    flat = "\n".join(masked.lines)
+    flat = masked.text
     try:
         functions = _find_functions(flat)
     except _Unbalanced:
@@ -294,9 +341,7 @@ def remove_unused_functions(text: str) -> tuple[str, list[str]]:
     outside.append(flat[last:])
     roots = set(_IDENT_RE.findall(" ".join(outside)))
     roots.add("main")
-    for name, body in masked.macros.items():
-        roots.add(name)
-        roots.update(body)
+    roots.update(masked.macro_names())
     roots.update(f.name for f in functions if f.subroutine)
     if masked.pasted:
         roots.update(n for n in calls if any(frag in n for frag in masked.pasted))
