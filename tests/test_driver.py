@@ -173,6 +173,27 @@ def test_link_errors_and_warnings(gl):
 
 
 @pytest.mark.gl
+@pytest.mark.parametrize("isolated", [False, True], ids=["in-process", "child"])
+def test_compile_only_skips_the_link_and_keeps_the_compile_logs(gl, isolated):
+    # The link error of test_link_errors_and_warnings is not reached; compile logs are the same.
+    vs = "#version 330 core\nout vec3 texcoord;\nvoid main() { texcoord = vec3(0.0); gl_Position = vec4(0.0); }\n"
+    fs = "#version 330 core\nin vec2 texcoord;\nout vec4 c;\nvoid main() { c = vec4(texcoord, 0.0, 1.0); }\n"
+    driver = Driver(compat=True, isolated=True) if isolated else gl
+    try:
+        linked = driver.submit({"vertex": vs, "fragment": fs}).result()
+        only = driver.submit({"vertex": vs, "fragment": fs}, link=False).result()
+        assert not linked.ok and linked.link_entries
+        assert only.ok and only.link_log == "" and only.stages == linked.stages
+        broken = driver.submit({"fragment": "#version 330 core\nvoid main() { nope(); }\n"}, link=False).result()
+        assert not broken.ok and broken.stages[0].entries[0].line == 2
+        warned = driver.submit({"fragment": WARNS}, link=False).result()
+        assert warned.ok and warned.stages[0].entries
+    finally:
+        if isolated:
+            driver.close()
+
+
+@pytest.mark.gl
 def test_compat_context_accepts_compatibility_and_legacy_programs(gl):
     assert gl.info.compat_profile, gl.info
     assert gl.info.family == "mesa"

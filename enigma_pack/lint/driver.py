@@ -218,8 +218,9 @@ class _GL:
         self.get_shader_iv(shader, _GL_COMPILE_STATUS, ctypes.byref(status))
         return shader, bool(status.value), self._log(self.get_shader_iv, self.get_shader_info_log, shader)
 
-    def run(self, stages: list[tuple[str, str]]) -> dict:
-        """Compile each (stage, text), link them if all compiled; delete every object made."""
+    def run(self, stages: list[tuple[str, str]], link: bool = True) -> dict:
+        """Compile each (stage, text), link them if all compiled (and ``link``); delete every object
+        made. Without ``link``, ``linked`` is whether every stage compiled."""
         results, shaders = [], []
         try:
             for stage, text in stages:
@@ -229,6 +230,8 @@ class _GL:
                 results.append([stage, ok, log])
             if not all(ok for _, ok, _ in results) or not results:
                 return {"stages": results, "linked": False, "link_log": ""}
+            if not link:
+                return {"stages": results, "linked": True, "link_log": ""}
             program = self.create_program()
             try:
                 for shader in shaders:
@@ -264,9 +267,9 @@ class _InProcess:
             self.info = self.gl.info()
             self.shared_limit = self.gl.shared_limit()
 
-    def run(self, stages: list[tuple[str, str]]) -> dict:
+    def run(self, stages: list[tuple[str, str]], link: bool = True) -> dict:
         with self.ctx:
-            return self.gl.run(stages)
+            return self.gl.run(stages, link)
 
     def cache_active(self) -> bool:
         with self.ctx:
@@ -281,7 +284,8 @@ class _Worker:
 
     Protocol: one JSON object per line each way. The child's first line is
     ``{"info": …, "shared_limit": …}`` or ``{"error": …}``; then each request
-    ``{"stages": [[stage, text], …]}`` (with ``"prepare"`` options: the child prepares them) gets one reply.
+    ``{"stages": [[stage, text], …]}`` (with ``"prepare"`` options: the child prepares them;
+    ``"link": false``: compile only) gets one reply.
     """
 
     def __init__(self, compat: bool) -> None:
@@ -325,10 +329,10 @@ class _Worker:
             raise DriverUnavailable(f"the driver process exited with status {code}{detail}")
         return json.loads(line)
 
-    def run(self, stages: list[tuple[str, str]]) -> dict:
-        return self.submit(stages).result()
+    def run(self, stages: list[tuple[str, str]], link: bool = True) -> dict:
+        return self.submit(stages, None, link).result()
 
-    def submit(self, stages: list[tuple[str, str]], prepare: dict | None = None) -> Future:
+    def submit(self, stages: list[tuple[str, str]], prepare: dict | None = None, link: bool = True) -> Future:
         """Send a request without waiting; replies come back in order on a reader thread."""
         future: Future = Future()
         with self._lock:
@@ -343,6 +347,8 @@ class _Worker:
             request: dict = {"stages": stages}
             if prepare is not None:
                 request["prepare"] = prepare
+            if not link:
+                request["link"] = False
             if self._writer is None:
                 # Requests go through a writer thread: a write to a full pipe (the child busy
                 # compiling) must not stall the front end that submits them.
@@ -429,7 +435,7 @@ def _worker_main() -> None:
                                              shared_limit=prep.get("shared_limit"),
                                              core=bool(prep.get("core", True))).text)
                           for st, text in stages]
-            send(backend.run(stages))
+            send(backend.run(stages, bool(request.get("link", True))))
     backend.close()
 
 
@@ -526,12 +532,14 @@ class Driver:
         return ProgramResult(ok, results, link_log, tuple(parse_log(link_log, dialect)))
 
     def submit(self, stages: Mapping[str, str], *, prepare: bool = False, remove_unused: bool = False,
-               core: bool = True) -> Future:
+               core: bool = True, link: bool = True) -> Future:
         """Like :meth:`compile_program` but returns at once with a future of the
         :class:`ProgramResult`. With a child-process driver the caller keeps working while the child
         prepares (``prepare=True``: :func:`~enigma_pack.core.glsl.prepare.prepare_stage` there, with
         this driver's :attr:`shared_limit`; ``core=False`` keeps compatibility-profile text as
-        written, for the portable verdict) and compiles; in process it runs now.
+        written, for the portable verdict) and compiles; in process it runs now. ``link=False``
+        compiles the stages only (the result is ok when each compiled): the portable verdict reads
+        compile logs, and llvmpipe spends two thirds of a program's time in the link.
         """
         if self._backend is None:
             raise DriverUnavailable("the driver was closed")
@@ -539,7 +547,7 @@ class Driver:
         outer: Future = Future()
         if isinstance(self._backend, _Worker):
             options = {"remove_unused": remove_unused, "shared_limit": self.shared_limit, "core": core}
-            inner = self._backend.submit(named, options if prepare else None)
+            inner = self._backend.submit(named, options if prepare else None, link)
 
             def done(f: Future) -> None:
                 try:
@@ -553,7 +561,7 @@ class Driver:
             named = [(st, prepare_stage(text, st, remove_unused=remove_unused, shared_limit=self.shared_limit,
                                         core=core).text)
                      for st, text in named]
-        outer.set_result(self._result(self._backend.run(named)))
+        outer.set_result(self._result(self._backend.run(named, link)))
         return outer
 
     def close(self) -> None:

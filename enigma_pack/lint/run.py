@@ -196,7 +196,7 @@ class _Compiler:
 
     def _key(self, pb, core: bool = True) -> str:
         raw = {stage: fs.text for stage, fs in pb.stages.items()}
-        kind = "prepared-core" if core else "prepared-as-written"
+        kind = "prepared-core" if core else "prepared-as-written;compile-only"
         return DriverCache.key(self.driver.info.identity(), raw,
                                f"{kind};unused={self.opts.iris_unused};shared={self.driver.shared_limit}")
 
@@ -226,8 +226,9 @@ class _Compiler:
         self.compiled += 1
         raw = {stage: fs.text for stage, fs in pb.stages.items()}
         driver = self.driver if core else self._portable_driver()
+        # The portable verdict reads the compile logs only (EP407): its link is not run.
         self._jobs[key] = ("future", driver.submit(raw, prepare=True, remove_unused=self.opts.iris_unused,
-                                                   core=core))
+                                                   core=core, link=core))
 
     def _portable_driver(self):
         """A second driver process for the as-written compiles: the two verdicts' compiles run on
