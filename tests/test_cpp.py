@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from enigma_pack.core.diagnostics import Diagnostics, Span
 from enigma_pack.core.codes import registry
@@ -695,6 +699,35 @@ def test_parse_directive(text, directive, name, params, body):
 def test_parse_directive_errors(text, fragment):
     parsed = parse_directive(text)
     assert parsed.error is not None and fragment in parsed.error
+
+
+_DIRECTIVE_PIECES = ["#", "define", "undef", "ifdef", "if", " ", "\t", "\f", "\v", "A", "x1", "_", "1", "(", ")", ",",
+                     "+", "é", "#define ", "(a, b)", "( )", "\\", "\r"]
+
+
+def _shortcut_is_the_grammar(text: str) -> bool:
+    from enigma_pack.resolve.cpp.directives import _simple_define, parse_directive_lark
+
+    fast = _simple_define(text)
+    return fast is None or fast == parse_directive_lark(text)
+
+
+@settings(max_examples=3000, deadline=None, derandomize=True, database=None)
+@given(st.lists(st.sampled_from(_DIRECTIVE_PIECES), min_size=1, max_size=14).map("".join))
+def test_plain_define_shortcut_equals_the_grammar_on_generated_lines(text):
+    assert _shortcut_is_the_grammar(text)
+    assert _shortcut_is_the_grammar("#define " + text)
+
+
+def test_plain_define_shortcut_equals_the_grammar_on_shipped_packs():
+    from enigma_pack.resolve.cpp.directives import _simple_define
+
+    root = Path(__file__).resolve().parent.parent
+    lines = {line.strip() for f in [*root.glob("packs/**/*.glsl"), *root.glob("packs/**/*.?sh"), *root.glob("tests/packs*/**/*.?sh")]
+             for line in f.read_text(encoding="utf-8", errors="replace").split("\n") if line.strip().startswith("#")}
+    taken = [line for line in sorted(lines) if _simple_define(line) is not None]
+    assert len(taken) > 50  # the shortcut is what most `#define` lines take
+    assert all(_shortcut_is_the_grammar(line) for line in sorted(lines))
 
 
 def test_span_of_continued_directive_covers_all_lines():

@@ -54,6 +54,34 @@ def _ppline_parser() -> Lark:
 _DEFINE_HEAD_RE = re.compile(r"#\s*define\s+([A-Za-z_][A-Za-z0-9_]*)")
 
 
+# A well-formed `#define` as the grammar reads it (object-like: the name then blanks and a body, or
+# nothing; function-like: the name, `(` directly after it, parameters, `)`, an optional body), in
+# the grammar's own character classes. Most lines of a large pack are these; each costs ~0.4 ms
+# through the LALR parser and ~2 µs here (tests/test_cpp.py holds the two equal).
+_PLAIN_DEFINE_RE = re.compile(
+    r"#[ \t\f\v]*define[ \t\f\v]+([A-Za-z_][A-Za-z0-9_]*)"
+    r"(?:(\((?:[ \t\f\v]*|[ \t\f\v]*[A-Za-z_][A-Za-z0-9_]*[ \t\f\v]*(?:,[ \t\f\v]*[A-Za-z_][A-Za-z0-9_]*[ \t\f\v]*)*)\))"
+    r"(?:[ \t\f\v]*(\S.*))?|(?:[ \t\f\v]+(\S.*))?)"
+)
+# Directive words the lexer would read as keywords where a macro name stands: left to the grammar.
+_KEYWORDS = frozenset(("define", "undef", "ifdef", "ifndef"))
+
+
+def _simple_define(text: str) -> DirectiveLine | None:
+    """The :class:`DirectiveLine` of a well-formed ``#define`` without a grammar parse; None for any
+    other line (the grammar decides those, errors included)."""
+    m = _PLAIN_DEFINE_RE.fullmatch(text)
+    if m is None or m.group(1) in _KEYWORDS:
+        return None
+    name, params = m.group(1), m.group(2)
+    if params is None:
+        return DirectiveLine("define", name, None, m.group(4) or "")
+    names = tuple(p.strip(" \t\f\v") for p in params[1:-1].split(",")) if params[1:-1].strip(" \t\f\v") else ()
+    if len(set(names)) != len(names) or _KEYWORDS.intersection(names):
+        return None  # the grammar's error for a duplicate parameter
+    return DirectiveLine("define", name, names, m.group(3) or "")
+
+
 @functools.lru_cache(maxsize=16384)
 def parse_directive(text: str) -> DirectiveLine:
     """Split a directive line (comments removed, blanks trimmed) into its parts.
@@ -65,6 +93,14 @@ def parse_directive(text: str) -> DirectiveLine:
         >>> parse_directive("#define 1X").error
         'Invalid macro name `1X`'
     """
+    simple = _simple_define(text)
+    if simple is not None:
+        return simple
+    return parse_directive_lark(text)
+
+
+def parse_directive_lark(text: str) -> DirectiveLine:
+    """:func:`parse_directive` through the grammar, without the shortcut for plain ``#define`` lines."""
     try:
         tree = _ppline_parser().parse(text)
     except UnexpectedInput as exc:
