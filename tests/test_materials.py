@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from enigma_pack.core.diagnostics import Diagnostics, Severity, Span
 from enigma_pack.parse import properties
@@ -291,3 +293,33 @@ def test_fixup_then_properties_continue_over_blank_lines():
         (2, "minecraft:sand", (), False),
     ]
     assert table.blocks[2].span.line == 4
+
+
+_ENTRY_PIECES = ["%", ":", "a", "b", "=", "_", "1", "minecraft", ":x=y", " ", "\t", "é", "\u00a0", ".", "-", "%c:"]
+
+
+def _split_equals_the_grammar(text: str) -> None:
+    from enigma_pack.resolve import materials
+
+    piece = materials._Piece(text, Span("block.properties", 3, 5, 3, 5 + len(text)))
+    fast, parsed = Diagnostics(), Diagnostics()
+    assert materials._segments(piece, fast) == materials._segments_parsed(piece, parsed)
+    assert list(fast) == list(parsed)
+
+
+@settings(max_examples=1500, deadline=None, derandomize=True, database=None)
+@given(st.lists(st.sampled_from(_ENTRY_PIECES), max_size=12).map("".join))
+def test_entry_split_without_the_grammar_equals_the_grammar(text):
+    # Block entries the shortcut takes (`%`?, segments, colons) and the malformed ones it leaves.
+    _split_equals_the_grammar(text)
+
+
+def test_entry_split_equals_the_grammar_on_test_packs():
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent
+    words = {w for f in root.glob("**/block.properties") for line in f.read_text(encoding="utf-8").split("\n")
+             for w in line.replace("=", " ").split()}
+    assert words
+    for w in sorted(words):
+        _split_equals_the_grammar(w)

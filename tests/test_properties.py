@@ -5,6 +5,8 @@ from __future__ import annotations
 import random
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from enigma_pack.core.diagnostics import Diagnostics, Severity, Span
 from enigma_pack.core.codes import registry
@@ -377,3 +379,33 @@ def test_java_trim_is_not_unicode_strip():
     # Java's trim() strips control characters but not U+00A0; Python's strip() does the opposite.
     out = preprocess_properties("\x01k=v\x02\n\u00a0x=y", PATH, {}, Diagnostics())
     assert out.split("\n") == ["k=v", "\u00a0x=y"]
+
+
+_PROPERTY_PIECES = ["a", "b", "=", ":", " ", "\t", "\f", "\v", "\n", "\r\n", "\r", "#", "!", "é", "key", "val", "\udc80",
+                    "x=y", "  =", ":: ", "block.1=", "minecraft:stone:axis=y"]
+
+
+def _by_line_equals_the_grammar(text: str) -> None:
+    from enigma_pack.parse.properties import parse_properties_lark
+
+    fast, parsed = Diagnostics(), Diagnostics()
+    assert parse_properties(text, "block.properties", fast) == parse_properties_lark(text, "block.properties", parsed)
+    assert list(fast) == list(parsed)
+
+
+@settings(max_examples=2000, deadline=None, derandomize=True, database=None)
+@given(st.lists(st.sampled_from(_PROPERTY_PIECES), max_size=16).map("".join))
+def test_line_reader_equals_the_grammar_on_generated_text(text):
+    # Texts without a backslash take the line reader; the rest (and lone `\r`) the grammar itself.
+    _by_line_equals_the_grammar(text)
+
+
+def test_line_reader_equals_the_grammar_on_pack_files():
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    files = [*root.glob("packs/**/*.properties"), *root.glob("tests/**/*.properties")]
+    assert files
+    for f in files:
+        # Without its backslashes every file takes the line reader.
+        _by_line_equals_the_grammar(f.read_text(encoding="utf-8").replace("\\", ""))

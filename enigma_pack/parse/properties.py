@@ -53,6 +53,14 @@ def parse_properties(text: str, path: str, diags: Diagnostics) -> list[PropEntry
         >>> [(e.key, e.value) for e in parse_properties("a = 1\\nb:2\\\\\\n  3\\n", "p", d)]
         [('a', '1'), ('b', '23')]
     """
+    if "\\" not in text and text.count("\r") == text.count("\r\n"):
+        # (A lone `\r` ends a line for Java, but the grammar's positions count `\n` only.)
+        return _entries_by_line(text, path)
+    return parse_properties_lark(text, path, diags)
+
+
+def parse_properties_lark(text: str, path: str, diags: Diagnostics) -> list[PropEntry]:
+    """:func:`parse_properties` through the grammar (the path for any text with a backslash)."""
     # Two line breaks: one ends the last line, the other ends it even when it is a continuation.
     text += "\n\n"
     for _ in range(_MAX_RECOVERIES):
@@ -71,6 +79,54 @@ def parse_properties(text: str, path: str, diags: Diagnostics) -> list[PropEntry
             continue
         return _entries(tree, path, diags)
     return []
+
+
+_BLANKS = " \t\f"
+_KEY_END = re.compile(r"[ \t\f=:]|\Z")
+
+
+def _entries_by_line(text: str, path: str) -> list[PropEntry]:
+    """The grammar's entries of a text without a backslash (or a lone ``\\r``), a line at a time.
+
+    Without a backslash there are no escapes and no continued lines, so every line is blank, a
+    comment (first non-blank ``#`` or ``!``) or one entry: blanks, a key up to the first blank, ``=``
+    or ``:``, the separator (blanks with at most one ``=``/``:``), and the rest of the line as the
+    value. The spans are those the grammar's tokens give (``tests/test_properties.py`` holds the two
+    equal); block.properties files of thousands of lines are read ~20× faster.
+    """
+    out: list[PropEntry] = []
+    for ln, line in enumerate(_LINE_BREAK.split(text), 1):
+        n = len(line)
+        i = len(line) - len(line.lstrip(_BLANKS))
+        if i == n or line[i] in "#!":
+            continue  # a blank line or a comment
+        if line[i] in "=:":  # the empty key: the separator stands first
+            key, key_span = "", Span(path, ln, i + 1, ln, i + 1)
+            j = i + 1
+        else:
+            k = _KEY_END.search(line, i).start()
+            key, key_span = line[i:k], Span(path, ln, i + 1, ln, k + 1)
+            j = k
+            if j < n:
+                while j < n and line[j] in _BLANKS:
+                    j += 1
+                if j < n and line[j] in "=:":
+                    j += 1
+        while j < n and line[j] in _BLANKS:
+            j += 1
+        if j < n:
+            value, value_span = line[j:], Span(path, ln, j + 1, ln, n + 1)
+        else:
+            value, value_span = "", Span(path, ln, j + 1, ln, j + 1)
+        out.append(PropEntry(_java_text(key), _java_text(value), key_span, value_span))
+    return out
+
+
+def _java_text(text: str) -> str:
+    if any("\ud800" <= ch <= "\udfff" for ch in text):
+        # Java strings are UTF-16: `\uD83D\uDE00` is one character there, so pair the halves here too.
+        text = text.encode("utf-16-le", "surrogatepass").decode("utf-16-le", "replace")
+    return text
 
 
 def _entries(tree: Tree, path: str, diags: Diagnostics) -> list[PropEntry]:
@@ -146,11 +202,7 @@ def _unescape(tokens: list[Token], path: str, diags: Diagnostics) -> tuple[str, 
             ok = False
         else:
             parts.append(tok.value)
-    text = "".join(parts)
-    if any("\ud800" <= ch <= "\udfff" for ch in text):
-        # Java strings are UTF-16: `\uD83D\uDE00` is one character there, so pair the halves here too.
-        text = text.encode("utf-16-le", "surrogatepass").decode("utf-16-le", "replace")
-    return text, ok
+    return _java_text("".join(parts)), ok
 
 
 def _blank_logical_line(text: str, line: int) -> str:

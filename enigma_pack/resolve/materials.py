@@ -384,7 +384,29 @@ def _segment(piece: _Piece, text: str, start: int) -> _Piece:
     return _Piece(text, span_in_value(piece.span, start, start + len(text)))
 
 
+# Text the entry grammar accepts: an optional leading `%`, then segments and colons (no blank, no
+# other `%`). Such an entry's segments are its `:`-split pieces, found here without a parse (a
+# large pack's block.properties has thousands); anything else goes to the grammar, errors included.
+_PLAIN_ENTRY_RE = re.compile(r"%?[^%\s]*")
+
+
 def _segments(piece: _Piece, diags: Diagnostics) -> tuple[bool, list[_Piece]] | None:
+    if _PLAIN_ENTRY_RE.fullmatch(piece.text):
+        text = piece.text
+        is_tag = text.startswith("%")
+        pos = 1 if is_tag else 0
+        segments = []
+        for part in text[pos:].split(":"):
+            segments.append(_segment(piece, part, pos))
+            pos += len(part) + 1
+        while len(segments) > 1 and not segments[-1].text:
+            segments.pop()  # Java's split drops trailing empty strings
+        return is_tag, segments
+    return _segments_parsed(piece, diags)
+
+
+def _segments_parsed(piece: _Piece, diags: Diagnostics) -> tuple[bool, list[_Piece]] | None:
+    """:func:`_segments` through ``grammars/blockentry.lark`` (malformed entries: EP140)."""
     try:
         tree = _parser().parse(piece.text)
     except UnexpectedInput as exc:
