@@ -382,7 +382,8 @@ def test_java_trim_is_not_unicode_strip():
 
 
 _PROPERTY_PIECES = ["a", "b", "=", ":", " ", "\t", "\f", "\v", "\n", "\r\n", "\r", "#", "!", "é", "key", "val", "\udc80",
-                    "x=y", "  =", ":: ", "block.1=", "minecraft:stone:axis=y"]
+                    "x=y", "  =", ":: ", "block.1=", "minecraft:stone:axis=y", "\\\n", "\\\r\n", "\\", " \\\n",
+                    "x\\\n  ", "\\\\", "#x\\\n", " \\\n#y"]
 
 
 def _by_line_equals_the_grammar(text: str) -> None:
@@ -393,10 +394,11 @@ def _by_line_equals_the_grammar(text: str) -> None:
     assert list(fast) == list(parsed)
 
 
-@settings(max_examples=2000, deadline=None, derandomize=True, database=None)
+@settings(max_examples=3000, deadline=None, derandomize=True, database=None)
 @given(st.lists(st.sampled_from(_PROPERTY_PIECES), max_size=16).map("".join))
 def test_line_reader_equals_the_grammar_on_generated_text(text):
-    # Texts without a backslash take the line reader; the rest (and lone `\r`) the grammar itself.
+    # Texts whose backslashes only continue lines take the line reader; the rest (escapes, lone
+    # `\r`, a blank line continued) the grammar itself.
     _by_line_equals_the_grammar(text)
 
 
@@ -407,5 +409,7 @@ def test_line_reader_equals_the_grammar_on_pack_files():
     files = [*root.glob("packs/**/*.properties"), *root.glob("tests/**/*.properties")]
     assert files
     for f in files:
+        text = f.read_text(encoding="utf-8")
+        _by_line_equals_the_grammar(text)
         # Without its backslashes every file takes the line reader.
-        _by_line_equals_the_grammar(f.read_text(encoding="utf-8").replace("\\", ""))
+        _by_line_equals_the_grammar(text.replace("\\", ""))

@@ -53,9 +53,11 @@ def parse_properties(text: str, path: str, diags: Diagnostics) -> list[PropEntry
         >>> [(e.key, e.value) for e in parse_properties("a = 1\\nb:2\\\\\\n  3\\n", "p", d)]
         [('a', '1'), ('b', '23')]
     """
-    if "\\" not in text and text.count("\r") == text.count("\r\n"):
+    if text.count("\r") == text.count("\r\n") and _CONTINUATIONS_ONLY.fullmatch(text):
         # (A lone `\r` ends a line for Java, but the grammar's positions count `\n` only.)
-        return _entries_by_line(text, path)
+        entries = _entries_by_line(text, path)
+        if entries is not None:
+            return entries
     return parse_properties_lark(text, path, diags)
 
 
@@ -83,41 +85,79 @@ def parse_properties_lark(text: str, path: str, diags: Diagnostics) -> list[Prop
 
 _BLANKS = " \t\f"
 _KEY_END = re.compile(r"[ \t\f=:]|\Z")
+# Texts the line reader takes: every backslash ends a line (a continuation) and follows a character
+# that is neither a backslash nor a line break; anything else (escapes, `\\\\`, a backslash at the
+# start of a line or at the very end) goes to the grammar.
+_CONTINUATIONS_ONLY = re.compile(r"(?:[^\\]|(?<=[^\\\n\r])\\(?=\r?\n))*")
 
 
-def _entries_by_line(text: str, path: str) -> list[PropEntry]:
-    """The grammar's entries of a text without a backslash (or a lone ``\\r``), a line at a time.
+def _entries_by_line(text: str, path: str) -> list[PropEntry] | None:
+    """The grammar's entries of a text whose only backslashes continue lines, a line at a time.
 
-    Without a backslash there are no escapes and no continued lines, so every line is blank, a
-    comment (first non-blank ``#`` or ``!``) or one entry: blanks, a key up to the first blank, ``=``
-    or ``:``, the separator (blanks with at most one ``=``/``:``), and the rest of the line as the
-    value. The spans are those the grammar's tokens give (``tests/test_properties.py`` holds the two
-    equal); block.properties files of thousands of lines are read ~20× faster.
+    There are no escapes, so every logical line is blank, a comment (first non-blank ``#`` or ``!``;
+    a backslash at its end is comment text) or one entry: blanks, a key up to the first blank, ``=``
+    or ``:``, the separator (blanks with at most one ``=``/``:``), and the rest as the value. A
+    backslash at a line's end joins the next line, its leading blanks dropped, as the grammar's
+    ignored continuation does. The spans are those the grammar's tokens give (``tests/test_properties.py``
+    holds the two equal); files of thousands of lines are read ~4–20× faster. None where a
+    continued line holds only blanks before its backslash (where the grammar's reading depends on
+    whether a blank token came first): the caller parses those with the grammar.
     """
     out: list[PropEntry] = []
-    for ln, line in enumerate(_LINE_BREAK.split(text), 1):
-        n = len(line)
+    lines = _LINE_BREAK.split(text)
+    ln, count = 0, len(lines)
+    while ln < count:
+        line = lines[ln]
+        ln += 1
         i = len(line) - len(line.lstrip(_BLANKS))
-        if i == n or line[i] in "#!":
+        if i == len(line) or line[i] in "#!":
             continue  # a blank line or a comment
-        if line[i] in "=:":  # the empty key: the separator stands first
-            key, key_span = "", Span(path, ln, i + 1, ln, i + 1)
+        # The logical line: [line number, column of its first character, start in the joined text].
+        pieces = [line[:-1] if line.endswith("\\") else line]
+        frags = [(ln, 1, 0)]
+        while line.endswith("\\") and ln < count:
+            if not pieces[-1].strip(_BLANKS):
+                return None
+            line = lines[ln]
+            ln += 1
+            blank = len(line) - len(line.lstrip(_BLANKS))
+            frags.append((ln, blank + 1, sum(map(len, pieces))))
+            pieces.append(line[blank:-1] if line.endswith("\\") else line[blank:])
+        if line.endswith("\\") and not pieces[-1].strip(_BLANKS):
+            return None
+        joined = pieces[0] if len(pieces) == 1 else "".join(pieces)
+
+        def at(o: int) -> tuple[int, int]:
+            for row, col, start in reversed(frags):
+                if o >= start:
+                    return row, col + o - start
+            return frags[0][0], frags[0][1] + o
+
+        def span(a: int, b: int) -> Span:
+            """The span of joined[a:b] (b > a), or the empty span just after joined[a - 1] (b == a)."""
+            if b == a:
+                row, col = at(a - 1)
+                return Span(path, row, col + 1, row, col + 1)
+            (r0, c0), (r1, c1) = at(a), at(b - 1)
+            return Span(path, r0, c0, r1, c1 + 1)
+
+        n = len(joined)
+        if joined[i] in "=:":  # the empty key: the separator stands first
+            row, col = at(i)
+            key, key_span = "", Span(path, row, col, row, col)
             j = i + 1
         else:
-            k = _KEY_END.search(line, i).start()
-            key, key_span = line[i:k], Span(path, ln, i + 1, ln, k + 1)
+            k = _KEY_END.search(joined, i).start()
+            key, key_span = joined[i:k], span(i, k)
             j = k
             if j < n:
-                while j < n and line[j] in _BLANKS:
+                while j < n and joined[j] in _BLANKS:
                     j += 1
-                if j < n and line[j] in "=:":
+                if j < n and joined[j] in "=:":
                     j += 1
-        while j < n and line[j] in _BLANKS:
+        while j < n and joined[j] in _BLANKS:
             j += 1
-        if j < n:
-            value, value_span = line[j:], Span(path, ln, j + 1, ln, n + 1)
-        else:
-            value, value_span = "", Span(path, ln, j + 1, ln, j + 1)
+        value, value_span = (joined[j:], span(j, n)) if j < n else ("", span(j, j))
         out.append(PropEntry(_java_text(key), _java_text(value), key_span, value_span))
     return out
 
