@@ -136,10 +136,10 @@ def lint_sources(monkeypatch, pack: Path) -> dict[str, dict[str, str]]:
 
     run = lint_driver._InProcess.run
 
-    def recording_run(self, stages):
+    def recording_run(self, stages, link=True):
         if current:
             compiled.setdefault(current[-1], dict(stages))
-        return run(self, stages)
+        return run(self, stages, link)
 
     monkeypatch.setattr(lint_run._Compiler, "start", start)
     monkeypatch.setattr(lint_run._Compiler, "submit", recording_submit)
