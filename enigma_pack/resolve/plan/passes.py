@@ -81,7 +81,9 @@ class Plan:
 
 
 def load_defaults() -> dict:
-    return yaml.safe_load((pack_path("engine") / ROOT / "defaults.yaml").read_text(encoding="utf-8"))
+    # The engine's own file (not pack input): libyaml's loader where PyYAML has it, ~6× faster.
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    return yaml.load((pack_path("engine") / ROOT / "defaults.yaml").read_text(encoding="utf-8"), Loader=loader)
 
 
 def _slot_names(group: str) -> list[str]:
