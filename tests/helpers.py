@@ -67,3 +67,15 @@ def no_gl(reason: str):
     if os.environ.get("ENIGMA_PACK_REQUIRE_GL") or os.environ.get("ENIGMA_REQUIRE_GL"):
         pytest.fail(f"ENIGMA_PACK_REQUIRE_GL is set, but {reason}")
     pytest.skip(reason)
+
+
+def flattened_programs(pack: Path, out: Path) -> list[str]:
+    """The text of every flattened program file ``enigma-pack build`` writes for ``pack`` (into
+    ``out``), in file order; the build must succeed and write at least one."""
+    from enigma_pack.build import build_pack
+
+    result = build_pack(pack, out)
+    assert result.ok, [d.concise() for d in result.diagnostics]
+    texts = [p.read_text(encoding="utf-8") for p in sorted((out / "programs").iterdir())]
+    assert texts
+    return texts

@@ -13,6 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from enigma_runtime.glsl_text import code_view, split_directives
+
+from helpers import flattened_programs
 from enigma_runtime.lowering import _top_level
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -110,14 +112,8 @@ def _flattened_programs() -> list[Path]:
 
 @pytest.mark.parametrize("pack", _flattened_programs(), ids=lambda p: p.name)
 def test_scans_equal_the_loops_on_flattened_programs(pack, tmp_path):
-    from enigma_pack.build import build_pack
-
-    result = build_pack(pack, tmp_path / "out")
-    assert result.ok
-    programs = sorted((tmp_path / "out" / "programs").iterdir())
-    assert programs
-    for p in programs:
-        _check(p.read_text(encoding="utf-8"))
+    for text in flattened_programs(pack, tmp_path / "out"):
+        _check(text)
 
 
 _PIECES = st.sampled_from(["/", "*", "//", "/*", "*/", "#", "\n", " ", "\t", "\r", "\x0c", "\u00a0", "\u2028", "a", "_x1",

@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from enigma_pack.core.glsl import compat
 from enigma_pack.core.glsl.unused import _defines_by_group, _defines_one_scan, mask_source
 from enigma_pack.core.glsl.words import word_findall, word_finditer, word_search, word_sub
+from helpers import flattened_programs
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -63,15 +64,8 @@ def _packs() -> list[Path]:
 
 @pytest.mark.parametrize("pack", _packs(), ids=lambda p: p.name)
 def test_word_searches_equal_the_bounded_patterns_on_flattened_programs(pack, tmp_path):
-    from enigma_pack.build import build_pack
-
-    result = build_pack(pack, tmp_path / "out")
-    assert result.ok
-    programs = sorted((tmp_path / "out" / "programs").iterdir())
-    assert programs
     defines = 0
-    for p in programs:
-        text = p.read_text(encoding="utf-8")
+    for text in flattened_programs(pack, tmp_path / "out"):
         _check(text)
         # The compat rewrite's own view: the text with its comments and directives masked.
         _check(mask_source(text.split("\n")).text)
