@@ -201,9 +201,15 @@ def test_the_stage_line_budget_holds_across_replays(monkeypatch):
     assert "EP205" in store.codes and store.hits >= 1
 
 
+def _chain(length: int) -> dict[str, str]:
+    """Headers d0 … d{length}, each including the next."""
+    files = {f"shaders/lib/d{i}.glsl": f'#include "/lib/d{i + 1}.glsl"\nfloat d{i};\n' for i in range(length)}
+    files[f"shaders/lib/d{length}.glsl"] = "float bottom;\n"
+    return files
+
+
 def test_the_include_depth_limit_holds_across_replays():
-    files = {f"shaders/lib/d{i}.glsl": f'#include "/lib/d{i + 1}.glsl"\nfloat d{i};\n' for i in range(110)}
-    files["shaders/lib/d110.glsl"] = "float bottom;\n"
+    files = _chain(110)
     files["shaders/a.fsh"] = _prog('#include "/lib/d30.glsl"')
     files["shaders/b.fsh"] = _prog('#include "/lib/d0.glsl"')
     files["shaders/c.fsh"] = _prog('#include "/lib/d5.glsl"')
@@ -213,8 +219,7 @@ def test_the_include_depth_limit_holds_across_replays():
 
 
 def test_a_chain_of_thousands_of_includes_is_reported_not_a_recursion_error():
-    files = {f"shaders/lib/d{i}.glsl": f'#include "/lib/d{i + 1}.glsl"\nfloat d{i};\n' for i in range(3000)}
-    files["shaders/lib/d3000.glsl"] = "float bottom;\n"
+    files = _chain(3000)
     files["shaders/a.fsh"] = _prog('#include "/lib/d0.glsl"')
     files["shaders/b.fsh"] = _prog('#include "/lib/d2950.glsl"')
     store = _both(files, ["shaders/a.fsh", "shaders/b.fsh"])

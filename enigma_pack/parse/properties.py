@@ -126,29 +126,14 @@ def _entries_by_line(text: str, path: str) -> list[PropEntry] | None:
         if line.endswith("\\") and not pieces[-1].strip(_BLANKS):
             return None
         joined = pieces[0] if len(pieces) == 1 else "".join(pieces)
-
-        def at(o: int) -> tuple[int, int]:
-            for row, col, start in reversed(frags):
-                if o >= start:
-                    return row, col + o - start
-            return frags[0][0], frags[0][1] + o
-
-        def span(a: int, b: int) -> Span:
-            """The span of joined[a:b] (b > a), or the empty span just after joined[a - 1] (b == a)."""
-            if b == a:
-                row, col = at(a - 1)
-                return Span(path, row, col + 1, row, col + 1)
-            (r0, c0), (r1, c1) = at(a), at(b - 1)
-            return Span(path, r0, c0, r1, c1 + 1)
-
         n = len(joined)
         if joined[i] in "=:":  # the empty key: the separator stands first
-            row, col = at(i)
+            row, col = _at(frags, i)
             key, key_span = "", Span(path, row, col, row, col)
             j = i + 1
         else:
             k = _KEY_END.search(joined, i).start()
-            key, key_span = joined[i:k], span(i, k)
+            key, key_span = joined[i:k], _span(path, frags, i, k)
             j = k
             if j < n:
                 while j < n and joined[j] in _BLANKS:
@@ -157,9 +142,26 @@ def _entries_by_line(text: str, path: str) -> list[PropEntry] | None:
                     j += 1
         while j < n and joined[j] in _BLANKS:
             j += 1
-        value, value_span = (joined[j:], span(j, n)) if j < n else ("", span(j, j))
+        value, value_span = (joined[j:], _span(path, frags, j, n)) if j < n else ("", _span(path, frags, j, j))
         out.append(PropEntry(_java_text(key), _java_text(value), key_span, value_span))
     return out
+
+
+def _at(frags: list[tuple[int, int, int]], o: int) -> tuple[int, int]:
+    """(line, column) of offset ``o`` of a logical line made of ``frags`` (line, column, offset)."""
+    for row, col, start in reversed(frags):
+        if o >= start:
+            return row, col + o - start
+    return frags[0][0], frags[0][1] + o
+
+
+def _span(path: str, frags: list[tuple[int, int, int]], a: int, b: int) -> Span:
+    """The span of the logical line's [a, b) (b > a), or the empty span just after its a - 1 (b == a)."""
+    if b == a:
+        row, col = _at(frags, a - 1)
+        return Span(path, row, col + 1, row, col + 1)
+    (r0, c0), (r1, c1) = _at(frags, a), _at(frags, b - 1)
+    return Span(path, r0, c0, r1, c1 + 1)
 
 
 def _java_text(text: str) -> str:

@@ -391,18 +391,22 @@ _PLAIN_ENTRY_RE = re.compile(r"%?[^%\s]*")
 
 
 def _segments(piece: _Piece, diags: Diagnostics) -> tuple[bool, list[_Piece]] | None:
-    if _PLAIN_ENTRY_RE.fullmatch(piece.text):
-        text = piece.text
-        is_tag = text.startswith("%")
-        pos = 1 if is_tag else 0
-        segments = []
-        for part in text[pos:].split(":"):
-            segments.append(_segment(piece, part, pos))
-            pos += len(part) + 1
-        while len(segments) > 1 and not segments[-1].text:
-            segments.pop()  # Java's split drops trailing empty strings
-        return is_tag, segments
-    return _segments_parsed(piece, diags)
+    if not _PLAIN_ENTRY_RE.fullmatch(piece.text):
+        return _segments_parsed(piece, diags)
+    text = piece.text
+    is_tag = text.startswith("%")
+    pos = 1 if is_tag else 0
+    segments = []
+    for part in text[pos:].split(":"):
+        segments.append(_segment(piece, part, pos))
+        pos += len(part) + 1
+    return is_tag, _drop_trailing_empty(segments)
+
+
+def _drop_trailing_empty(segments: list[_Piece]) -> list[_Piece]:
+    while len(segments) > 1 and not segments[-1].text:
+        segments.pop()  # Java's split drops trailing empty strings
+    return segments
 
 
 def _segments_parsed(piece: _Piece, diags: Diagnostics) -> tuple[bool, list[_Piece]] | None:
@@ -429,9 +433,7 @@ def _segments_parsed(piece: _Piece, diags: Diagnostics) -> tuple[bool, list[_Pie
             segments.append(_segment(piece, *current))
             current = ("", token.end_pos)
     segments.append(_segment(piece, *current))
-    while len(segments) > 1 and not segments[-1].text:
-        segments.pop()  # Java's split drops trailing empty strings
-    return is_tag, segments
+    return is_tag, _drop_trailing_empty(segments)
 
 
 def _parse_entry(piece: _Piece, diags: Diagnostics) -> _Entry | None:
