@@ -144,6 +144,51 @@ def test_pack_rules(make_pack):
     assert near.help == "Did you mean `gbuffers_water`?"
 
 
+def test_a_target_written_through_its_image_is_not_unwritten(make_pack):
+    """A compute pass that stores into `colorimg2` writes colortex2: sampling it later is no EP302
+    (a public pack's reflections buffer was reported as only ever holding its clear colour)."""
+    pack = make_pack(
+        {
+            "shaders/composite.csh": (
+                "#version 430 core\nlayout(local_size_x = 8, local_size_y = 8) in;\n"
+                "const vec2 workGroupsRender = vec2(1.0, 1.0);\nlayout(rgba16f) uniform image2D colorimg2;\n"
+                "void main() { imageStore(colorimg2, ivec2(gl_GlobalInvocationID.xy), vec4(1.0)); }\n"
+            ),
+            "shaders/composite1.fsh": (
+                "#version 330 core\nuniform sampler2D colortex2;\nuniform sampler2D colortex7;\nin vec2 uv;\n"
+                "/* RENDERTARGETS: 0 */\nout vec4 c;\n"
+                "void main() { c = texture(colortex2, uv) + texture(colortex7, uv); }\n"
+            ),
+        }
+    )
+    result = lint_pack(pack, LintOptions(driver=False))
+    unwritten = {d.message.split("`")[1] for d in result.diagnostics if d.code == "EP302"}
+    assert unwritten == {"colortex7"}  # the image-written target is not reported; the other still is
+
+
+def test_misnamed_program_keys_point_at_their_line(make_pack):
+    """`alphaTest.`, `scale.` and `flip.` keys naming no program are reported at their own line
+    (a public pack's `alphaTest.gbuffer_lightning` was reported at line 1)."""
+    pack = make_pack(
+        {
+            "shaders/shaders.properties": (
+                "# header\nsprites = true\n"
+                "alphaTest.gbuffer_lightning = off\n"
+                "scale.compsite2 = 0.5\n"
+                "flip.composte3.colortex1 = true\n"
+                "alphaTest.gbuffer_lightning = GREATER 0.1\n"
+            ),
+            "shaders/composite.fsh": "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n",
+        }
+    )
+    result = lint_pack(pack, LintOptions(driver=False))
+    ep300 = sorted((d.span.line, d.message) for d in result.diagnostics if d.code == "EP300")
+    # Once per key, at the entry in effect (a repeated key: the last one, as Java properties read it)
+    assert [line for line, _ in ep300] == [4, 5, 6]
+    assert "scale.compsite2" in ep300[0][1] and "flip.composte3" in ep300[1][1]
+    assert "alphaTest.gbuffer_lightning" in ep300[2][1]
+
+
 @pytest.mark.gl
 def test_cli_sarif_output_validates(runner, make_pack, tmp_path, monkeypatch):
     import jsonschema

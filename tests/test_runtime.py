@@ -236,6 +236,22 @@ def test_compute_pass_writes_its_image(gl, built, scene):
 
 
 @pytest.mark.gl
+def test_a_target_used_only_through_images_is_shared_by_its_passes(gl, built, scene):
+    """colortex3 is never sampled: one compute pass stores 100 into `colorimg3`, the next raises the
+    even columns to 150 with `imageAtomicMax`, a fragment pass `imageLoad`s it. The target is
+    planned from its image uses (R32UI, from its format directive), so all three see one texture;
+    before, it was not planned, the images stayed unbound and the frame was black."""
+    manifest, _ = built("image_only")
+    target = manifest["targets"]["colortex3"]
+    assert target["format"] == "R32UI"
+    assert set(target["written_by"]) == {"composite_compute", "composite1_compute", "composite2"}
+    pipe = _pipeline(gl, built, "image_only")
+    image = _render(pipe, scene)
+    assert (image[:, 0::2, 0] == 150).all() and (image[:, 1::2, 0] == 100).all()
+    pipe.release()
+
+
+@pytest.mark.gl
 def test_custom_texture_replaces_the_sampler(gl, built, scene):
     manifest, _ = built("custom_texture")
     assert _pass(manifest, "composite")["textures"] == ["colortex5"]

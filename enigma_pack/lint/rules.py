@@ -40,11 +40,11 @@ def rule_property_program_names(resolved, diags: Diagnostics) -> None:
     for name, (_expr, span) in props.enabled.items():
         checks.append(("program", name.split("/")[-1], span, known))
     for name in props.alpha_test:
-        checks.append(("alphaTest", name, None, known))
+        checks.append(("alphaTest", name, props.key_spans.get(("alphaTest", name)), known))
     for name in props.scale:
-        checks.append(("scale", name, None, known))
+        checks.append(("scale", name, props.key_spans.get(("scale", name)), known))
     for name in props.flips:
-        checks.append(("flip", name, None, flip_known))
+        checks.append(("flip", name, props.key_spans.get(("flip", name)), flip_known))
     seen = set()
     for prefix, name, span, pool in checks:
         if name in pool or (prefix, name) in seen:

@@ -141,6 +141,8 @@ class ShaderProperties:
     scale: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     buffer_size: dict[int, tuple[str, str]] = field(default_factory=dict)
     alpha_test: dict[str, tuple[str, float] | None] = field(default_factory=dict)
+    #: (``alphaTest`` | ``scale`` | ``flip``, program) → the key of its first entry (for diagnostics).
+    key_spans: dict[tuple[str, str], Span] = field(default_factory=dict)
     textures: list[TextureBinding] = field(default_factory=list)
     noise_texture: TextureBinding | None = None
     custom_uniform_entries: list[PropEntry] = field(default_factory=list)
@@ -325,6 +327,7 @@ def _flip(props, e, rest, diags):
     b = _bool(e, diags)
     if b is not None:
         props.flips.setdefault(program, {})[idx] = b
+        props.key_spans.setdefault(("flip", program), e.key_span)
 
 
 @REG.on("program.", prefix=True)
@@ -337,6 +340,7 @@ def _program(props, e, rest, diags):
 
 @REG.on("scale.", prefix=True)
 def _scale(props, e, rest, diags):
+    props.key_spans.setdefault(("scale", rest), e.key_span)
     parts = e.value.split()
     try:
         nums = [float(p) for p in parts]
@@ -366,6 +370,7 @@ def _size(props, e, rest, diags):
 
 @REG.on("alphaTest.", prefix=True)
 def _alpha(props, e, rest, diags):
+    props.key_spans.setdefault(("alphaTest", rest), e.key_span)
     v = e.value.split()
     if v and v[0] in ("off", "false"):
         props.alpha_test[rest] = None

@@ -20,7 +20,17 @@ def plan_targets(entries, state, defaults, props: ShaderProperties, sampled: set
             if a.get("side") == "alt":
                 alt_needed.add(a["target"])
         for t in spec.get("samples", []):
-            sampled_by.setdefault(t, []).append(spec["id"])
+            base = image_target(t)
+            if base is not None:
+                # `colorimgN` / `shadowcolorimgN`: the target itself, bound as an image, which the
+                # pass may both load and store (a target used only through images is planned too).
+                for users in (sampled_by.setdefault(base, []), written.setdefault(base, [])):
+                    if spec["id"] not in users:
+                        users.append(spec["id"])
+                continue
+            users = sampled_by.setdefault(t, [])
+            if spec["id"] not in users:
+                users.append(spec["id"])
         for side in spec.get("reads", {}).items():
             if side[1] == "alt":
                 alt_needed.add(side[0])
@@ -66,6 +76,16 @@ def plan_targets(entries, state, defaults, props: ShaderProperties, sampled: set
         t["sampled_by"] = sampled_by.get(name, [])
         targets[name] = t
     return targets
+
+
+def image_target(name: str) -> str | None:
+    """The target an image uniform binds: ``colorimg3`` → ``colortex3``, ``shadowcolorimg1`` →
+    ``shadowcolor1``; None for any other name."""
+    for prefix, base, count in (("colorimg", "colortex", 16), ("shadowcolorimg", "shadowcolor", 8)):
+        digits = name[len(prefix):]
+        if name.startswith(prefix) and digits.isdigit() and int(digits) < count and digits == str(int(digits)):
+            return f"{base}{digits}"
+    return None
 
 
 def _split_target(name: str) -> tuple[str | None, int]:
