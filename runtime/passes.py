@@ -309,7 +309,7 @@ def _read_center_depth(pipe, frame) -> None:
     if prev is None or half_life <= 0:
         value = depth
     else:
-        value = depth + (prev - depth) * 0.5 ** ((1.0 / 60.0) / half_life)
+        value = depth + (prev - depth) * 0.5 ** (pipe.state.frame_time / half_life)
     pipe.state.center_depth = value
     frame.values["centerDepthSmooth"] = value
 

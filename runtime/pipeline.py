@@ -43,7 +43,7 @@ from .resources import Resources
 from .state_cache import StateCache
 from .targets import RenderTargets, clear_method_for, target_specs
 from .timing import PassTimer, timing_method_for
-from .uniforms import FrameState, frame_uniforms
+from .uniforms import FRAME_TIME, FrameState, frame_uniforms
 from .uploads import SceneMeshes
 from .world import WorldSettings, generate_world
 
@@ -278,7 +278,7 @@ class Pipeline:
         return read_texture(self.targets.texture(name, side))
 
     def render(self, scene, meshes: dict | None = None, atlas: np.ndarray | None = None,
-               timings: bool = False, read: str = "sync"):
+               timings: bool = False, read: str = "sync", frame_time: float | None = None):
         """Render one frame of ``scene`` and return the final image.
 
         Args:
@@ -294,6 +294,9 @@ class Pipeline:
                 (warm-up and measured frames: :meth:`read_output` reads the last one later);
                 ``"async"`` starts the read into a pixel buffer object and returns a
                 :class:`PendingImage` at once, without waiting for the GPU.
+            frame_time: The frame's ``frameTime`` in seconds (1/60 when omitted); the game time the
+                frame advances ``frameTimeCounter`` and every smoothed value by. Warm-up frames
+                pass a longer one, so what a pack smooths over time settles in fewer frames.
 
         Returns:
             ``(H, W, 4)`` uint8 RGBA, top row first; None for ``read="none"``; a
@@ -306,6 +309,7 @@ class Pipeline:
             raise ValueError(f"read must be one of {', '.join(READ_MODES)}, not {read!r}")
         gpu = self._scene_meshes(scene, meshes)
         self.resources.ensure_atlas(atlas, self.programs.values())
+        self.state.frame_time = FRAME_TIME if frame_time is None else float(frame_time)
         frame = frame_uniforms(scene, self.manifest, self.size, self.state, self.resources.atlas_size,
                                _eye_environment(scene))
         self.frame = frame
@@ -351,6 +355,7 @@ class Pipeline:
                 self.warn_once(("timer",), "EP446", None,
                                "This driver offers no GL timer queries; pass timings are empty")
         self.state.frame += 1
+        self.state.elapsed += self.state.frame_time
         if read == "async":
             return pending
         if read == "none":

@@ -36,6 +36,7 @@ from .context import proc_address_loader
 from .expr import EvalState, evaluate_all
 
 __all__ = [
+    "FRAME_TIME",
     "FIXED_UNIFORMS",
     "RENDER_STAGES",
     "FrameState",
@@ -51,7 +52,8 @@ __all__ = [
 ]
 
 _GL_LINEAR, _GL_EXP, _GL_EXP2 = 9729, 2048, 2049
-_FRAME_TIME = 1.0 / 60.0
+#: ``frameTime`` of a frame rendered as the game renders it: 60 frames a second.
+FRAME_TIME = 1.0 / 60.0
 _FRAME_COUNTER_WRAP = 720720
 _CELESTIAL_DISTANCE = 100.0
 _SHADOW_CAMERA_DISTANCE = 100.0
@@ -322,6 +324,10 @@ class FrameState:
     """What carries over between frames: counters, previous matrices, smoothed values."""
 
     frame: int = 0
+    #: ``frameTime`` of the frame being rendered (seconds) and the game time since the first frame
+    #: (``frameTimeCounter`` is the scene's ``frame_time`` plus it).
+    frame_time: float = FRAME_TIME
+    elapsed: float = 0.0
     previous_model_view: np.ndarray | None = None
     previous_projection: np.ndarray | None = None
     previous_camera: np.ndarray | None = None
@@ -413,9 +419,10 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
     cel = celestial(world_time, float(settings.get("sunPathRotation", 0.0) or 0.0))
     sky, fog_color = sky_colors(world_time, rain)
     frame = state.frame
-    frame_time_counter = (float(getattr(scene, "frame_time", 0.0) or 0.0) + frame * _FRAME_TIME) % 3600.0
+    dt = float(state.frame_time)
+    frame_time_counter = (float(getattr(scene, "frame_time", 0.0) or 0.0) + state.elapsed) % 3600.0
     state.wetness = _halflife_mix(state.wetness, rain, float(settings.get(
-        "wetnessHalflife" if (state.wetness or 0.0) < rain else "drynessHalflife", 600.0) or 0.0), _FRAME_TIME)
+        "wetnessHalflife" if (state.wetness or 0.0) < rain else "drynessHalflife", 600.0) or 0.0), dt)
     # The camera in world coordinates: the scene's origin moves the world, not the meshes (they are
     # built in player space, so `camera_position` below stays the mesh space's).
     origin = np.asarray(getattr(scene, "origin", (0.0, 0.0, 0.0)) or (0.0, 0.0, 0.0), dtype=np.float64)
@@ -474,7 +481,7 @@ def frame_uniforms(scene, manifest: dict, size: tuple[int, int], state: FrameSta
         "worldDay": world_day,
         "moonPhase": world_day % 8,
         "frameCounter": frame % _FRAME_COUNTER_WRAP,
-        "frameTime": _FRAME_TIME,
+        "frameTime": dt,
         "frameTimeCounter": frame_time_counter,
         "cloudTime": float(ticks),
         "sunAngle": cel.sun_angle,

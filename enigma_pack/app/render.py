@@ -24,6 +24,7 @@ from enigma_runtime.context import QUICK_WORK, ContextError, create_context
 from enigma_runtime.inputs import ProgramInputs, unmodelled_inputs
 from enigma_runtime.scene import Scene, SceneError
 from enigma_runtime.scene import load_scene as _runtime_load_scene
+from enigma_runtime.uniforms import FRAME_TIME
 
 from ..build import build_pack
 from ..core.diagnostics import Diagnostic, Diagnostics, Span
@@ -58,8 +59,15 @@ __all__ = [
 DEFAULT_SIZE = (320, 180)
 #: Auto warm-up stops once the mean colour of the image moves by at most this (0..255) twice in a row…
 WARMUP_SETTLED = 0.25
-#: … or after this many frames.
+#: … or after this many frames in all, of which the frames at the game's rate (the second run of
+#: :func:`warm_up`) may take up to ``WARMUP_FINISH_MAX``.
 WARMUP_MAX = 48
+WARMUP_FINISH_MAX = 16
+#: The ``frameTime`` of a warm-up frame, seconds (15 game frames): what a pack smooths over time
+#: (auto-exposure as ``mix(target, previous, exp(-rate · frameTime))``, Iris's smoothed uniforms)
+#: settles in a few frames instead of hundreds; what accumulates per frame (temporal anti-aliasing,
+#: reprojected clouds) then settles in frames of 1/60 s. The frame shown is an ordinary 1/60 s frame.
+WARMUP_FRAME_TIME = 0.25
 
 NO_GL_HELP = "Install `libegl1` and `libgl1-mesa-dri`"
 
@@ -192,27 +200,47 @@ def open_context(diags: Diagnostics, quick: bool = False):
         return None
 
 
-def warm_up(pipe, scene: Scene, frames: int | None) -> int:
+def warm_up(pipe, scene: Scene, frames: int | None, frame_time: float = WARMUP_FRAME_TIME,
+            finish: bool = True) -> int:
     """Render and discard frames before the one shown; returns how many.
 
     ``frames=None`` decides from the pack: a pack that reads a target before writing it and never
-    clears it (:meth:`enigma_runtime.pipeline.Pipeline.history_targets`) gets frames until its mean
-    colour settles (:data:`WARMUP_SETTLED`, at most :data:`WARMUP_MAX` frames); any other pack none (its first frame is its
-    steady state, so it costs nothing).
+    clears it (:meth:`enigma_runtime.pipeline.Pipeline.history_targets`) gets frames until its
+    mean colour settles, any other pack none (its first frame is its steady state, so it costs
+    nothing). They come in two runs: frames of ``frame_time`` of game time
+    (:data:`WARMUP_FRAME_TIME`) until the image settles — what the pack smooths over time, such
+    as auto-exposure — then, with ``finish``, frames of 1/60 s until it settles again — what
+    accumulates per frame (temporal anti-aliasing, reprojected clouds) at the game's own rate, as
+    it would hold after long frames that moved every animation 15× as far; at most
+    :data:`WARMUP_MAX` frames in all. ``frames=N`` renders N: the first two thirds of
+    ``frame_time``, the rest (with ``finish``) of 1/60 s.
     """
     if frames is not None:
-        for _ in range(frames):
-            pipe.render(scene, read="none")
-        return max(0, frames)
+        frames = max(0, frames)
+        long = frames - frames // 3 if finish else frames
+        for i in range(frames):
+            pipe.render(scene, read="none", frame_time=frame_time if i < long else FRAME_TIME)
+        return frames
     if not pipe.history_targets():
         return 0
+    count = _settle(pipe, scene, frame_time, WARMUP_MAX - (WARMUP_FINISH_MAX if finish else 0))
+    if finish and frame_time != FRAME_TIME:
+        count += _settle(pipe, scene, FRAME_TIME, WARMUP_MAX - count)
+    return count
+
+
+def _settle(pipe, scene: Scene, frame_time: float, limit: int) -> int:
+    """Frames of ``frame_time`` until the mean colour moves by at most :data:`WARMUP_SETTLED` twice
+    in a row (at most ``limit``); returns how many."""
     # Settled is judged on the mean colour, not per pixel: temporal anti-aliasing jitters every
     # pixel from frame to frame for good, while what warms up (exposure, accumulation) moves the
     # whole image.
-    previous = _mean_rgb(pipe.render(scene))
+    if limit <= 0:
+        return 0
+    previous = _mean_rgb(pipe.render(scene, frame_time=frame_time))
     count, calm = 1, 0
-    while count < WARMUP_MAX and calm < 2:
-        mean = _mean_rgb(pipe.render(scene))
+    while count < limit and calm < 2:
+        mean = _mean_rgb(pipe.render(scene, frame_time=frame_time))
         count += 1
         calm = calm + 1 if float(np.abs(mean - previous).max()) <= WARMUP_SETTLED else 0
         previous = mean

@@ -124,7 +124,8 @@ def _warmup_option(value: str) -> int | None:
 @click.option("--warmup", "warmup", default="auto", show_default=True, metavar="auto|N",
               callback=lambda _c, _p, v: _warmup_option(v),
               help="Frames rendered and discarded first; auto: until the image settles, for packs that carry "
-                   "state across frames (auto-exposure, temporal filters), else none.")
+                   "state across frames (auto-exposure, temporal filters), else none. Warm-up frames last "
+                   "0.25 s of game time (what adapts over time settles), the last third 1/60 s.")
 @click.option("--timeout", "timeout", type=click.FloatRange(min=0), default=0, show_default=True, metavar="SECONDS",
               help="Stop a pass (or the compile) that runs longer than this, naming it (EP448, exit 1); "
                    "the frames are then rendered in a child process. 0: no limit.")
