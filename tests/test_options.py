@@ -434,6 +434,11 @@ LINE_CASES = [
     ("vector-const-plain", ["const vec3 sunColor = vec3(1.0);"], {}, {}, []),
     ("unknown-const-annotated", ["const float cloudHeight = 128.0; // [64.0 128.0]"], {}, {}, ["EP224"]),
     ("unknown-const-plain", ["const float cloudHeight = 128.0;"], {}, {}, []),
+    # A bracketed note that does not list the const's value is a comment (a public pack's format const)
+    ("unknown-const-bracket-note", ["const int colortex8Format = RGBA16F; // [RGB] Previous color | [A] Luminance"],
+     {}, {}, []),
+    ("unknown-const-list-without-value", ["const float cloudHeight = 128.0; // [64.0 96.0]"], {}, {}, ["EP224"]),
+    ("unknown-const-word-list-with-value", ["const int mode = LOW; // [LOW HIGH]"], {}, {}, ["EP224"]),
     ("const-bool-bad-value", ["const bool generateShadowMipmap = 1;"], {}, {}, ["EP225"]),
     ("const-expr-annotated", ["const float sunPathRotation = 2.0 * x; // [0.0 2.0]"], {}, {}, ["EP223"]),
     (

@@ -98,6 +98,8 @@ def test_a_pack_smoothing_over_time_settles_in_long_warm_up_frames(make_pack, gl
     settled = render_pack(pack, None, size=(16, 9))
     assert settled.ok and 2 <= settled.warmup_frames < WARMUP_MAX
     assert settled.image[0, 0, 0] >= 250
+    # At least two long frames, each 15 game frames; at most all of them long.
+    assert 2 * 0.25 <= settled.warmup_seconds <= settled.warmup_frames * 0.25 + 1e-9
     fixed = render_pack(pack, None, size=(16, 9), debug=DebugOptions(warmup=settled.warmup_frames))
     assert fixed.ok and fixed.image[0, 0, 0] >= 250  # `--warmup N` warms up as the automatic one does
     # The same number of frames at the game's rate: 1 - exp(-1.25 n / 60) after n frames.

@@ -157,6 +157,7 @@ class RenderResult:
     cull_stats: CullStats | None = None
     dumps: list[tuple[int, Path]] = field(default_factory=list)
     warmup_frames: int = 0
+    warmup_seconds: float = 0.0  # the game time those frames lasted
     inputs: list[ProgramInputs] | None = None
 
     @property
@@ -277,6 +278,7 @@ def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int,
         if options.cull_camera:
             pipe.cull_camera = scene.cull_camera
         result.warmup_frames = warm_up(pipe, scene, options.warmup)
+        result.warmup_seconds = float(pipe.state.elapsed)
         image = debug.render_frames(pipe, scene, options.frames, timings=options.timings,
                                     observers=[checker] if checker is not None else [],
                                     last_frame_observers=dumpers)

@@ -173,7 +173,8 @@ def render(pack: Path | None, scene_spec, size, out: Path, profile, defines, tic
     if not save_png(result.image, out, diags):
         fail(diags, pack, fmt, "no image written")
     width, height = result.size
-    warmed = f" after {result.warmup_frames} warm-up frames" if result.warmup_frames else ""
+    warmed = (f" after {result.warmup_frames} warm-up frames ({result.warmup_seconds:.1f} s of game time)"
+              if result.warmup_frames else "")
     console.stdout().print(f"[result.ok]rendered[/] {width}x{height} `{result.scene.name or 'scene'}`{warmed} → "
                            f"[result.path]{out}[/]", highlight=False)
     n = len(result.diagnostics.errors)

@@ -186,6 +186,8 @@ class _LineScan:
 
 _EMPTY_SCAN = _LineScan()
 _ANNOTATED = re.compile(r"//.*\[.*\]")
+_FIRST_LIST = re.compile(r"\[([^\]]*)\]")
+_VALUE_LIKE = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)[fF]?|true|false")
 _DEFINED = re.compile(r"\bdefined\s*\(?\s*([A-Za-z_]\w*)")
 _NEAR_IFDEF = re.compile(r"#\s*ifn?def\s+([A-Za-z_]\w*)")
 
@@ -316,6 +318,12 @@ def _scan_const(cur: _Cursor) -> _LineScan:
         comment = None
     configurable = name[0] in CONFIGURABLE_CONSTS
     if not configurable:
+        listed = _FIRST_LIST.search(comment or "")
+        entries = [e for e in listed.group(1).split(" ") if e] if listed else []
+        if not entries or not (value[0] in entries or all(_VALUE_LIKE.fullmatch(e) for e in entries)):
+            # A bracketed word that is neither this const's value nor a list of values (`[RGB]
+            # previous colour`) is a comment, not an option the author meant.
+            return _EMPTY_SCAN
         return near_miss(
             "EP224",
             f"`{name[0]}` is not a configurable const, so its allowed-values list is ignored",
