@@ -587,6 +587,8 @@ ERROR_CASES = [
     ("EP196-float", "#if 1.5\n#endif", "EP196", 1, 1),
     ("EP197-warning", "#warning slow path", "EP197", 1, 1),
     ("EP198-shift", "#if 1 << 64\n#endif", "EP198", 1, 1),
+    ("EP199-trailing", "#if 1 2\n#endif", "EP199", 1, 1),
+    ("EP199-single-equals", "#define A 1\n#if A = 2\n#endif", "EP199", 2, 1),
 ]
 
 
@@ -615,6 +617,33 @@ def test_bad_if_is_false_and_processing_continues():
     result, diags = run("#if 1 +\na\n#else\nb\n#endif\nc")
     assert texts(result) == ["b", "c"]
     assert diags.codes() == ["EP191"]
+
+
+@pytest.mark.parametrize("defines, expected",
+                         [("", ["a", "z"]), ("#define BLUR_WATER\n", ["#define BLUR_WATER", "b", "z"])],
+                         ids=["undefined", "defined"])
+def test_an_expression_ending_early_is_evaluated_up_to_there(defines, expected):
+    """As Iris's preprocessor (JCPP) reads it: `!defied(X)` — a misspelt `defined` — is the
+    undefined identifier `defied` (0); the expression ends there and `(X) && …` is ignored with a
+    warning. A public pack's shaders.properties has this line; it must build, not fail."""
+    source = defines + "#if !defined(BLUR_WATER) && !defied(BLUR_DOF) && !defined(BLINDNESS)\na\n#else\nb\n#endif\nz"
+    result, diags = run(source)
+    assert texts(result) == expected
+    assert diags.codes() == ["EP199"] and not diags.errors
+    assert "(BLUR_DOF) && !defined(BLINDNESS)" in diags.warnings[0].message
+
+
+def test_an_elif_ending_early_is_evaluated_up_to_there():
+    result, diags = run("#if 0\na\n#elif 2 3\nb\n#endif")
+    assert texts(result) == ["b"] and diags.codes() == ["EP199"]
+
+
+def test_an_incomplete_expression_stays_an_error():
+    """Only a complete expression followed by extra text is read as JCPP reads it; a missing
+    operand, `)` or `:` is still EP191 (JCPP itself reports those as errors)."""
+    for source in ("#if 1 + (2 3)\n#endif", "#if (1\n#endif", "#if 1 ? 2\n#endif", "#if 1 &&\n#endif"):
+        _, diags = run(source)
+        assert diags.codes() == ["EP191"], source
 
 
 def test_elif_after_else_branch_is_inactive():

@@ -375,6 +375,19 @@ def test_directive_errors_in_properties_are_reported_at_the_file_line():
     assert [(d.code, d.span.line) for d in diags] == [("EP191", 2), ("EP193", 5)]
 
 
+def test_a_misspelt_defined_in_properties_is_read_as_iris_reads_it():
+    """Shrimple's shaders.properties: `!defied(EFFECT_BLUR_DOF)` ends the `#if` expression early
+    (EP199, a warning); the branch is taken as Iris takes it, and the file is read on."""
+    diags = Diagnostics()
+    text = ("#if !defined(EFFECT_BLUR_WATER) && !defied(EFFECT_BLUR_DOF)\n"
+            "    program.composite50.enabled=false\n#endif\nsun=false\n")
+    entries = read_properties(text, PATH, {}, diags)
+    assert [(e.key, e.value) for e in entries] == [("program.composite50.enabled", "false"), ("sun", "false")]
+    assert diags.codes() == ["EP199"] and diags.warnings[0].span.line == 1
+    entries = read_properties(text, PATH, {"EFFECT_BLUR_WATER": "1"}, Diagnostics())
+    assert [e.key for e in entries] == ["sun"]
+
+
 def test_java_trim_is_not_unicode_strip():
     # Java's trim() strips control characters but not U+00A0; Python's strip() does the opposite.
     out = preprocess_properties("\x01k=v\x02\n\u00a0x=y", PATH, {}, Diagnostics())

@@ -257,3 +257,12 @@ EP198:
   example: |
     #if (1 << 64) > 0
   fix: Shift by 0 to 63 bits.
+EP199:
+  name: if-trailing-tokens
+  severity: warning
+  summary: Text after a complete `#if` expression is ignored
+  what: An `#if`/`#elif` expression is complete before the end of its line, and what follows cannot continue it (a typo such as `!defied(X)`, where the undefined `defied` ends the expression and `(X) …` is left over, or a single `=`).
+  why: Iris's preprocessor (JCPP) evaluates the expression up to that point and only warns about the rest ("Unexpected nonwhite token"), so the pack loads in the game; enigma-pack takes the same value, so the build matches, but the condition is almost certainly not the one the author meant.
+  example: |
+    #if !defined(BLUR_WATER) && !defied(BLUR_DOF)
+  fix: Correct the expression (here `defined`), so that every part of it counts.

@@ -33,20 +33,50 @@ class _ExprError:
     column: int
 
 
+@dataclass(frozen=True, slots=True)
+class _Prefix:
+    """A complete expression followed by text that cannot continue it: Iris's preprocessor (JCPP)
+    evaluates the expression and only warns about the rest (EP199)."""
+
+    tree: Tree | Token
+    rest: str
+
+
 @functools.lru_cache(maxsize=4096)
-def _parse_expr(text: str) -> Tree | Token | _ExprError:
+def _parse_expr(text: str) -> Tree | Token | _ExprError | _Prefix:
     try:
         return _ppexpr_parser().parse(text)
     except UnexpectedInput as exc:
-        if isinstance(exc, UnexpectedCharacters):
-            ch = text[exc.pos_in_stream] if exc.pos_in_stream < len(text) else ""
-            return _ExprError(f"unexpected character `{ch}`", exc.column)
-        if isinstance(exc, (UnexpectedEOF,)) or (
-            isinstance(exc, UnexpectedToken) and exc.token.type == "$END"
-        ):
-            return _ExprError("unexpected end of expression", len(text) + 1)
-        tok = exc.token if isinstance(exc, UnexpectedToken) else ""
-        return _ExprError(f"unexpected `{tok}`", getattr(exc, "column", 1) or 1)
+        failed = exc
+    # JCPP reads an expression by precedence climbing and stops at the first token after a complete
+    # operand that is no binary operator; the parser fails at that same token, so a prefix that
+    # parses whole is what JCPP evaluates.
+    at = _failure_offset(failed)
+    if at is not None and text[:at].strip():
+        try:
+            return _Prefix(_ppexpr_parser().parse(text[:at]), text[at:].strip())
+        except UnexpectedInput:
+            pass
+    return _error_of(text, failed)
+
+
+def _failure_offset(exc: UnexpectedInput) -> int | None:
+    """Where the parse failed (None at the end of the text: nothing is left over)."""
+    if isinstance(exc, UnexpectedCharacters):
+        return exc.pos_in_stream
+    if isinstance(exc, UnexpectedToken) and exc.token.type != "$END":
+        return exc.token.start_pos
+    return None
+
+
+def _error_of(text: str, exc: UnexpectedInput) -> _ExprError:
+    if isinstance(exc, UnexpectedCharacters):
+        ch = text[exc.pos_in_stream] if exc.pos_in_stream < len(text) else ""
+        return _ExprError(f"unexpected character `{ch}`", exc.column)
+    if isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END"):
+        return _ExprError("unexpected end of expression", len(text) + 1)
+    tok = exc.token if isinstance(exc, UnexpectedToken) else ""
+    return _ExprError(f"unexpected `{tok}`", getattr(exc, "column", 1) or 1)
 
 
 class _EvalError(Exception):
@@ -198,6 +228,15 @@ def evaluate_condition(
             help="Write a C integer expression", notes=notes,
         )
         return None
+    if isinstance(parsed, _Prefix):
+        rest = parsed.rest if len(parsed.rest) <= 40 else parsed.rest[:40] + "…"
+        diags.emit(
+            "EP199", span, f"`#{word}` expression ends before `{rest}`, which is ignored",
+            help="Correct the expression so every part of it counts (a misspelt `defined`?)",
+            notes=["Iris's preprocessor evaluates the expression up to there and warns about the rest;"
+                   " enigma-pack does the same", *notes],
+        )
+        parsed = parsed.tree
     evaluator = _Evaluator(table.is_defined)
     try:
         value = evaluator.eval(parsed)
