@@ -193,6 +193,28 @@ def test_compute_programs_with_letters_run_before_their_slot(make_pack, tmp_path
     assert any(d.code == "EP263" for d in r.diagnostics)  # composite_c after the missing _b
 
 
+def test_program_files_of_other_mods_are_a_note_not_an_unknown_name(make_pack, tmp_path):
+    """`clrwl_*` (Colorwheel) and `physics_ocean` (Physics Mod) are known names that Iris does not
+    run: a note (EP270) each, no pass; a misspelt program name is still EP262 with its suggestion."""
+    fs = "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
+    pack = make_pack({
+        "shaders/composite.fsh": fs,
+        "shaders/world0/clrwl_gbuffers.fsh": fs,
+        "shaders/world0/clrwl_shadow.vsh": fs,
+        "shaders/physics_ocean.fsh": fs,
+        "shaders/composit1.fsh": fs,
+    })
+    r, m = _build(pack, tmp_path / "a")
+    notes = sorted((d.span.path, d.severity.value) for d in r.diagnostics if d.code == "EP270")
+    assert notes == [("shaders/physics_ocean.fsh", "info"), ("shaders/world0/clrwl_gbuffers.fsh", "info"),
+                     ("shaders/world0/clrwl_shadow.vsh", "info")]
+    assert "Colorwheel" in next(d.message for d in r.diagnostics if d.code == "EP270" and "clrwl" in d.span.path)
+    unknown = [d for d in r.diagnostics if d.code == "EP262"]
+    assert [d.span.path for d in unknown] == ["shaders/composit1.fsh"]
+    assert unknown[0].help == "Did you mean `composite1`?"
+    assert not any(p.get("program", "").startswith(("clrwl", "physics")) for p in m["passes"])
+
+
 def test_per_buffer_blend_for_unwritten_buffer_warns(make_pack, tmp_path):
     pack = make_pack(
         {

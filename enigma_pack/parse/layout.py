@@ -151,8 +151,23 @@ def _scan_folder(source: PackSource, set_id: str, folder: str, known: set[str], 
     return ps
 
 
+#: Program names other mods read from a shader pack, not Iris: (name prefix, mod). A pack ships
+#: them for players who have the mod; Iris and the preview never run them (EP270, a note).
+MOD_PROGRAMS = (("clrwl_", "Colorwheel"), ("physics_ocean", "Physics Mod"))
+
+
+def _mod_of(stem: str) -> str | None:
+    return next((mod for prefix, mod in MOD_PROGRAMS if stem.startswith(prefix)), None)
+
+
 def _unknown_program(stem: str, path: str, known: set[str], diags: Diagnostics, compute: bool = False) -> None:
     import difflib
+
+    mod = _mod_of(stem)
+    if mod is not None:
+        diags.emit("EP270", Span(path, 1, 1),
+                   f"Program `{stem}` is for the {mod} mod: Iris does not run it, nor does the preview")
+        return
 
     candidates = sorted(known | {f"{g}{n}" for g in ARRAY_GROUPS for n in ("", "1", "2")})
     near = difflib.get_close_matches(stem, candidates, n=1, cutoff=0.75)

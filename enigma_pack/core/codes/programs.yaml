@@ -78,3 +78,11 @@ EP269:
   why: This is how packs switch passes off per option; the note says which expression did it.
   example: "program.composite2.enabled = BLOOM   (BLOOM is off)"
   fix: Nothing, if intended.
+EP270:
+  name: mod-program-file
+  severity: info
+  summary: A program file another mod reads, not Iris
+  what: The file's name is a program of a mod with its own shader support — `clrwl_*` (Colorwheel), `physics_ocean` (Physics Mod) — which loads it from the pack when that mod is installed.
+  why: Iris never runs it, so enigma-pack does not build it into a pass or render it; the note says the file is known, where an unknown name would be EP262.
+  example: shaders/world0/clrwl_gbuffers.fsh
+  fix: Nothing; the mod uses it.
