@@ -32,29 +32,30 @@ def rule_property_program_names(resolved, diags: Diagnostics) -> None:
     props = resolved.properties
     known = _known_programs(resolved)
     flip_known = known | {f"{g}_pre" for g in ("begin", "prepare", "deferred", "composite", "shadowcomp")}
-    checks: list[tuple[str, str, Span | None, set[str]]] = []
+    # (key prefix, program name to look up, the name as written, span, the names it may be)
+    checks: list[tuple[str, str, str, Span | None, set[str]]] = []
     for name, span in props.blend_spans.items():
-        checks.append(("blend", name, span, known))
+        checks.append(("blend", name, name, span, known))
     for (name, _idx), span in props.buffer_blend_spans.items():
-        checks.append(("blend", name, span, known))
+        checks.append(("blend", name, name, span, known))
     for name, (_expr, span) in props.enabled.items():
-        checks.append(("program", name.split("/")[-1], span, known))
+        checks.append(("program", name.split("/")[-1], name, span, known))
     for name in props.alpha_test:
-        checks.append(("alphaTest", name, props.key_spans.get(("alphaTest", name)), known))
+        checks.append(("alphaTest", name, name, props.key_spans.get(("alphaTest", name)), known))
     for name in props.scale:
-        checks.append(("scale", name, props.key_spans.get(("scale", name)), known))
+        checks.append(("scale", name, name, props.key_spans.get(("scale", name)), known))
     for name in props.flips:
-        checks.append(("flip", name, props.key_spans.get(("flip", name)), flip_known))
+        checks.append(("flip", name, name, props.key_spans.get(("flip", name)), flip_known))
     seen = set()
-    for prefix, name, span, pool in checks:
-        if name in pool or (prefix, name) in seen:
+    for prefix, name, written, span, pool in checks:
+        if name in pool or (prefix, written) in seen:
             continue
-        seen.add((prefix, name))
+        seen.add((prefix, written))
         near = difflib.get_close_matches(name, sorted(pool), n=1, cutoff=0.75)
         diags.emit(
             "EP300",
             span or Span("shaders/shaders.properties", 1, 1),
-            f"`{prefix}.{name}…` names no program",
+            f"`{prefix}.{written}…` names no program",
             help=f"Did you mean `{near[0]}`?" if near else "Use a program name such as `gbuffers_water` or `composite1`",
         )
 
