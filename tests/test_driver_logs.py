@@ -77,9 +77,16 @@ def test_autodetect_matches_explicit_vendor(path):
         ("0:7(2): info: just so you know\n", "mesa", [("info", 7, "just so you know")]),
         ("0(3) : fatal error C9999: out of memory\n", "nvidia", [("error", 3, "out of memory")]),
         ("NOTE: 0:4: 'f' : note text\n", "glslang", [("info", 4, "'f' : note text")]),
+        # Mesa's preprocessor: the location line ends at `error: `, the message is the next line.
+        ('16:13(47): preprocessor error: \nPasting "f_8" and "(" does not give a valid preprocessing token.\n'
+         '16:13(47): preprocessor error: \nPasting "g_0" and "(" does not give a valid preprocessing token.\n',
+         "mesa", [("error", 13, 'Pasting "f_8" and "(" does not give a valid preprocessing token.'),
+                  ("error", 13, 'Pasting "g_0" and "(" does not give a valid preprocessing token.')]),
+        ("0:2(1): error: \n", "mesa", [("error", 2, "")]),
     ],
     ids=["crlf", "empty", "blank-lines", "other-family-autodetects", "unmatched-info", "unmatched-error",
-         "indented-continuation", "mesa-info", "nvidia-fatal", "glslang-note"],
+         "indented-continuation", "mesa-info", "nvidia-fatal", "glslang-note", "mesa-message-on-next-line",
+         "mesa-empty-message-at-end"],
 )
 def test_parse_log_edge_cases(log, vendor, expected):
     assert [(e.severity, e.line, e.message) for e in parse_log(log, vendor)] == expected

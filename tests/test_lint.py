@@ -166,6 +166,26 @@ def test_a_target_written_through_its_image_is_not_unwritten(make_pack):
     assert unwritten == {"colortex7"}  # the image-written target is not reported; the other still is
 
 
+def test_a_sampler_a_custom_texture_replaces_is_not_an_unwritten_target(make_pack):
+    """`texture.composite.colortex7 = lut.png`: composite's colortex7 reads the texture, so no
+    EP302 (a public pack's 3D lookup table was reported as a target only holding its clear colour)."""
+    from PIL import Image
+
+    pack = make_pack(
+        {
+            "shaders/shaders.properties": "texture.composite.colortex7 = lut.png\n",
+            "shaders/composite.fsh": (
+                "#version 330 core\nuniform sampler2D colortex7;\nuniform sampler2D colortex6;\nin vec2 uv;\n"
+                "/* RENDERTARGETS: 0 */\nout vec4 c;\nvoid main() { c = texture(colortex7, uv) + texture(colortex6, uv); }\n"
+            ),
+        }
+    )
+    Image.new("RGBA", (2, 2)).save(pack / "shaders" / "lut.png")
+    result = lint_pack(pack, LintOptions(driver=False))
+    unwritten = {d.message.split("`")[1] for d in result.diagnostics if d.code == "EP302"}
+    assert unwritten == {"colortex6"}
+
+
 def test_misnamed_program_keys_point_at_their_line(make_pack):
     """`alphaTest.`, `scale.` and `flip.` keys naming no program are reported at their own line
     (a public pack's `alphaTest.gbuffer_lightning` was reported at line 1)."""

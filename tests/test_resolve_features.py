@@ -215,6 +215,32 @@ def test_program_files_of_other_mods_are_a_note_not_an_unknown_name(make_pack, t
     assert not any(p.get("program", "").startswith(("clrwl", "physics")) for p in m["passes"])
 
 
+def test_setup_and_shadowcomp_dispatches_get_read_sides(make_pack, tmp_path):
+    """Compute dispatches outside the flip groups read colour targets as their group sees them
+    (`setup` before any flip, `shadowcomp` as the shadow pass) and may use shadow images; a pack
+    with both (Alpha Piscium) ended the build in a KeyError."""
+    cs = ("#version 430 core\nlayout(local_size_x = 8) in;\nconst ivec3 workGroups = ivec3(1, 1, 1);\n"
+          "uniform sampler2D colortex1;\nuniform sampler2D shadowcolor0;\n"
+          "layout(rgba8) uniform image2D shadowcolorimg1;\n"
+          "void main() { imageStore(shadowcolorimg1, ivec2(0), texture(colortex1, vec2(0.5)) + texture(shadowcolor0, vec2(0.5))); }\n")
+    pack = make_pack({
+        "shaders/setup.csh": cs,
+        "shaders/shadowcomp.csh": cs,
+        "shaders/shadow.vsh": "#version 330 core\nin vec3 vaPosition;\nvoid main() { gl_Position = vec4(vaPosition, 1.0); }\n",
+        "shaders/shadow.fsh": "#version 330 core\n/* RENDERTARGETS: 0 */\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n",
+        "shaders/composite.fsh": ("#version 330 core\n/* RENDERTARGETS: 1 */\nout vec4 c;\n"
+                                  "void main() { c = vec4(1.0); }\n"),
+    })
+    _, m = _build(pack, tmp_path / "a")
+    computes = {p["group"]: p for p in m["passes"] if p["kind"] == "compute" and p["group"] in ("setup", "shadowcomp")}
+    assert set(computes) == {"setup", "shadowcomp"}
+    for p in computes.values():
+        assert p["reads"]["colortex1"] == "main"
+        assert "shadowcolorimg1" not in p["reads"]
+    assert computes["setup"]["reads"]["shadowcolor0"] == "main"
+    assert set(m["targets"]["shadowcolor1"]["written_by"]) == {p["id"] for p in computes.values()}
+
+
 def test_per_buffer_blend_for_unwritten_buffer_warns(make_pack, tmp_path):
     pack = make_pack(
         {

@@ -163,7 +163,10 @@ def parse_log(text: str, vendor: str | None = None) -> list[LogEntry]:
             continue
         found = _match(line, patterns)
         if found is None:
-            if entries and raw[:1].isspace():
+            # An indented line continues the entry before it; so does any line after an entry
+            # whose message is empty: Mesa's preprocessor prints `0:13(47): preprocessor error: `
+            # and its message on the next line.
+            if entries and (raw[:1].isspace() or not entries[-1].message):
                 entries[-1] = _continue(entries[-1], line.strip(), raw)
                 continue
             sev = "error" if re.search(r"\berror\b", line, re.IGNORECASE) else "info"
@@ -195,7 +198,8 @@ def parse_log(text: str, vendor: str | None = None) -> list[LogEntry]:
 
 
 def _continue(entry: LogEntry, text: str, raw: str) -> LogEntry:
-    return replace(entry, message=f"{entry.message}\n{text}", raw=f"{entry.raw}\n{raw}")
+    message = f"{entry.message}\n{text}" if entry.message else text
+    return replace(entry, message=message, raw=f"{entry.raw}\n{raw}")
 
 
 @dataclass(frozen=True, slots=True)

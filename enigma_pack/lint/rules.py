@@ -98,11 +98,13 @@ def _first_writer(resolved, target: str) -> tuple[str | None, Span | None]:
 def rule_target_flow(resolved, diags: Diagnostics) -> None:
     """Colour buffers written but never read, and buffers read but never written."""
     final_out = {"colortex0"}
+    # A sampler a custom texture replaces (`texture.<stage>.colortex7 = …`) reads that texture.
+    replaced = {p["id"]: set(p.get("textures", [])) for p in resolved.passes}
     for name, t in sorted(resolved.targets.items()):
         if t["kind"] not in ("colortex", "shadowcolor"):
             continue
         writers = [w for w in t["written_by"]]
-        readers = t["sampled_by"]
+        readers = [r for r in t["sampled_by"] if name not in replaced.get(r, ())]
         if writers and not readers and name not in final_out:
             pid, span = _first_writer(resolved, name)
             if span is None:

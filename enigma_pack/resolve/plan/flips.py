@@ -9,6 +9,13 @@ from ..properties import ShaderProperties
 FLIP_GROUPS = ("begin", "prepare", "deferred", "composite")
 
 
+def _index(name: str, kind: str) -> int | None:
+    """N of ``colortexN`` / ``shadowcolorN`` (``kind``); None for any other name, such as the
+    image ``shadowcolorimg6``."""
+    digits = name[len(kind):]
+    return int(digits) if name.startswith(kind) and digits.isdigit() else None
+
+
 def schedule_flips(entries: list[dict], props: ShaderProperties) -> None:
     """Compute read/write sides of every pass."""
     flipped: set[int] = set()
@@ -32,8 +39,8 @@ def schedule_flips(entries: list[dict], props: ShaderProperties) -> None:
         spec = e["spec"]
         reads = {}
         for t in spec.get("samples", []):
-            if t.startswith("colortex"):
-                reads[t] = side(int(t[8:]), flipped)
+            if _index(t, "colortex") is not None:
+                reads[t] = side(_index(t, "colortex"), flipped)
         spec["reads"] = dict(sorted(reads.items()))
         if e["kind"] == "fullscreen":
             for a in spec["attachments"]:
@@ -65,7 +72,7 @@ def schedule_flips(entries: list[dict], props: ShaderProperties) -> None:
                 fl = state_after["deferred"]
             else:
                 fl = state_after["prepare"]
-            reads = {t: side(int(t[8:]), fl) for t in spec.get("samples", []) if t.startswith("colortex")}
+            reads = {t: side(_index(t, "colortex"), fl) for t in spec.get("samples", []) if _index(t, "colortex") is not None}
             spec["reads"] = dict(sorted(reads.items()))
             for a in spec["attachments"]:
                 if a["target"].startswith("colortex"):
@@ -78,10 +85,18 @@ def schedule_flips(entries: list[dict], props: ShaderProperties) -> None:
                 a["side"] = "main" if i in shadow_flipped else "alt"
             for i in spec["draw_buffers"]:
                 shadow_flipped ^= {i}
-            reads = {t: side(int(t[8:]), state_after["begin"]) for t in spec.get("samples", []) if t.startswith("colortex")}
+            reads = {t: side(_index(t, "colortex"), state_after["begin"]) for t in spec.get("samples", [])
+                     if _index(t, "colortex") is not None}
+            spec["reads"] = dict(sorted(reads.items()))
+        elif e["kind"] == "compute" and "reads" not in spec:
+            # Dispatches outside the flip groups: `shadowcomp` sees the colour targets as the shadow
+            # pass does (after `begin`), `setup` before any flip.
+            fl = state_after["begin"] if e["group"] == "shadowcomp" else set()
+            reads = {t: side(_index(t, "colortex"), fl) for t in spec.get("samples", []) if _index(t, "colortex") is not None}
             spec["reads"] = dict(sorted(reads.items()))
         if e["kind"] in ("fullscreen", "compute", "geometry"):
-            sreads = {t: side(int(t[len("shadowcolor"):]), shadow_flipped) for t in spec.get("samples", []) if t.startswith("shadowcolor")}
+            sreads = {t: side(_index(t, "shadowcolor"), shadow_flipped) for t in spec.get("samples", [])
+                      if _index(t, "shadowcolor") is not None}
             if sreads and e["group"] != "shadowcomp":
                 spec["reads"].update(sreads)
                 spec["reads"] = dict(sorted(spec["reads"].items()))
