@@ -466,6 +466,23 @@ class NonFinite:
     frame: int
 
 
+def _packs_bits(pipeline, program: str) -> bool:
+    """Whether a stage of ``program`` makes floats from bit patterns (``uintBitsToFloat``,
+    ``intBitsToFloat``): its NaN may be packed data rather than a fault."""
+    record = (pipeline.manifest.get("programs") or {}).get(program) or {}
+    for stage in (record.get("stages") or {}).values():
+        path = stage.get("path")
+        if not path:
+            continue
+        try:
+            text = (pipeline.root / path).read_text(encoding="utf-8", errors="replace")
+        except OSError:
+            continue
+        if "BitsToFloat" in text:
+            return True
+    return False
+
+
 def _entry_span(pipeline, program: str) -> Span | None:
     record = (pipeline.manifest.get("programs") or {}).get(program) or {}
     stages = record.get("stages") or {}
@@ -543,6 +560,9 @@ class FiniteChecker:
             notes=[
                 f"pixel ({f.first[0]}, {f.first[1]}) from the top left = ({value})",
                 f"`{f.target}` is `{fmt}`; frame {f.frame}; passes after `{f.pass_id}` were not checked",
+                *([f"`{f.program}` makes floats from bit patterns (`uintBitsToFloat`/`intBitsToFloat`): if "
+                   f"`{f.target}` holds packed bits, these NaN are data, not a fault (`check --nonfinite warn` "
+                   "judges such a pack by its image)"] if _packs_bits(pipeline, f.program) else []),
             ],
         )
 

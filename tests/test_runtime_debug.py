@@ -281,6 +281,8 @@ FINITE_PACKS = {
     "nan": ("0.25", "0.0 / 0.0"),
     "inf": ("0.25", "1.0 / 0.0"),
     "nan-first-pass": ("0.0 / 0.0", "0.0 / 0.0"),
+    # Packed bits, as voxel ray tracers store data: a quiet NaN's bit pattern made a float.
+    "nan-bits": ("0.25", "uintBitsToFloat(0x7FC00000u)"),
 }
 
 
@@ -507,6 +509,23 @@ def test_check_finite_names_the_first_pass_and_target(gl, built, scene, name, pa
     assert f"`{pass_id}`" in d.message and "`colortex3`" in d.message
     assert f"{count} of {SIZE[0] * SIZE[1]} pixels" in d.message
     assert f"first at ({first[0]}, {first[1]})" in d.message
+    assert not any("bit patterns" in n for n in d.notes)  # `0.0 / 0.0` is a fault, not packed data
+    pipe.release()
+
+
+@pytest.mark.gl
+def test_check_finite_says_when_the_nan_may_be_packed_bits(gl, built, scene):
+    """A program that makes floats with `uintBitsToFloat` may store packed data whose bits read as
+    NaN (Octray's G-buffer): EP444 still names the pass, and a note says the NaN may be data."""
+    from enigma_runtime.debug import FiniteChecker
+
+    pipe = _pipeline(gl, built, "nan-bits")
+    checker = FiniteChecker()
+    pipe.observers.append(checker)
+    pipe.render(scene, meshes=NO_MESHES, atlas=WHITE_ATLAS)
+    assert (checker.finding.pass_id, checker.finding.nan) == ("composite1", 30)
+    (d,) = [d for d in pipe.diagnostics.sorted() if d.code == "EP444"]
+    assert any("bit patterns" in n and "`colortex3`" in n for n in d.notes)
     pipe.release()
 
 
