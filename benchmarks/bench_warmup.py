@@ -56,15 +56,22 @@ def main(argv: list[str] | None = None) -> int:
     truth_frames = max(1, round(a.truth_seconds / FRAME_TIME))
     scene = load_scene(None, Diagnostics())
     ctx = create_context()
-    table = Table(title=f"automatic warm-up at {size[0]}x{size[1]} (at most {WARMUP_MAX} frames); "
-                        f"truth: {truth_frames} frames of 1/60 s")
-    for col in ("pack", "warm-up frames", "frames", "warm-up s", "mean |Δ| vs truth", "FLIP vs truth"):
-        table.add_column(col, justify="left" if col in ("pack", "warm-up frames") else "right")
+    console = Console(width=140)
+
+    def new_table() -> Table:
+        table = Table(title=f"automatic warm-up at {size[0]}x{size[1]} (at most {WARMUP_MAX} frames); "
+                            f"truth: {truth_frames} frames of 1/60 s")
+        for col in ("pack", "warm-up frames", "frames", "warm-up s", "mean |Δ| vs truth", "FLIP vs truth"):
+            table.add_column(col, justify="left" if col in ("pack", "warm-up frames") else "right")
+        return table
+
     for pack in a.packs:
+        table = new_table()  # one per pack, printed when it is done: a long run keeps what it measured
         with tempfile.TemporaryDirectory() as tmp:
             out = Path(tmp) / "out"
             if not build_pack(pack, out).ok:
                 table.add_row(pack.name, "build failed", "", "", "", "")
+                console.print(table)
                 continue
             manifest = load(out)
             probe = Pipeline.from_manifest(manifest, out, ctx, size)
@@ -72,6 +79,7 @@ def main(argv: list[str] | None = None) -> int:
             probe.release()
             if not temporal:
                 table.add_row(pack.name, "none needed (no state across frames)", "0", "", "", "")
+                console.print(table)
                 continue
             first = True
             for ft, finish in policies:
@@ -98,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
                 c = compare(truth, image, flip=True)
                 label = "1/60 s" if ft == FRAME_TIME else f"{ft:.3g} s" + (", then 1/60 s" if finish else "")
                 table.add_row("", label, str(frames), f"{wall:.1f}", f"{c.mean:.2f}", f"{c.flip:.3f}")
-    Console(width=140).print(table)
+        console.print(table)
     ctx.release()
     return 0
 
