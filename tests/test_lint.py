@@ -173,10 +173,12 @@ def test_a_sampler_a_custom_texture_replaces_is_not_an_unwritten_target(make_pac
 
     pack = make_pack(
         {
-            "shaders/shaders.properties": "texture.composite.colortex7 = lut.png\n",
+            # colortex7 by name, colortex5 by its legacy alias (MakeUp's cloud texture is `gaux2`)
+            "shaders/shaders.properties": "texture.composite.colortex7 = lut.png\ntexture.composite.gaux2 = lut.png\n",
             "shaders/composite.fsh": (
-                "#version 330 core\nuniform sampler2D colortex7;\nuniform sampler2D colortex6;\nin vec2 uv;\n"
-                "/* RENDERTARGETS: 0 */\nout vec4 c;\nvoid main() { c = texture(colortex7, uv) + texture(colortex6, uv); }\n"
+                "#version 330 core\nuniform sampler2D colortex7;\nuniform sampler2D colortex6;\n"
+                "uniform sampler2D gaux2;\nin vec2 uv;\n/* RENDERTARGETS: 0 */\nout vec4 c;\n"
+                "void main() { c = texture(colortex7, uv) + texture(colortex6, uv) + texture(gaux2, uv); }\n"
             ),
         }
     )

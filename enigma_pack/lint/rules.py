@@ -13,6 +13,7 @@ import re
 from typing import Callable
 
 from ..core.diagnostics import Diagnostics, Span
+from ..core.vocabulary import SAMPLER_ALIASES
 from ..parse.layout import ARRAY_GROUPS, array_slot
 from ..resolve.plan.facts import fs_memo
 from .glsl_rules import check_file_layout, check_glsl
@@ -99,7 +100,7 @@ def rule_target_flow(resolved, diags: Diagnostics) -> None:
     """Colour buffers written but never read, and buffers read but never written."""
     final_out = {"colortex0"}
     # A sampler a custom texture replaces (`texture.<stage>.colortex7 = …`) reads that texture.
-    replaced = {p["id"]: set(p.get("textures", [])) for p in resolved.passes}
+    replaced = {p["id"]: {SAMPLER_ALIASES.get(n, n) for n in p.get("textures", [])} for p in resolved.passes}
     for name, t in sorted(resolved.targets.items()):
         if t["kind"] not in ("colortex", "shadowcolor"):
             continue
