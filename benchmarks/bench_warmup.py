@@ -14,7 +14,7 @@ seconds of 1/60 s frames, timed so that its last frame has the same ``frameTimeC
 policy's frame shown (animations in the same phase), and the two are compared by mean |ΔRGB|
 (0..255) and LDR-FLIP. A pack with temporal jitter never holds still: the truth's distance to its
 own next frame is printed as the floor. The seconds are the warm-up frames' wall time on this
-machine (the truth ran first, so the shader variants come from Mesa's cache).
+machine (a probe frame drew first, so the shader variants come from Mesa's cache).
 """
 
 from __future__ import annotations
@@ -76,6 +76,8 @@ def main(argv: list[str] | None = None) -> int:
             manifest = load(out)
             probe = Pipeline.from_manifest(manifest, out, ctx, size)
             temporal = probe.history_targets()
+            if temporal:
+                probe.render(scene, read="none")  # first-draw compiles, off every policy's clock
             probe.release()
             if not temporal:
                 table.add_row(pack.name, "none needed (no state across frames)", "0", "", "", "")
