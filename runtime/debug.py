@@ -560,9 +560,9 @@ class FiniteChecker:
             notes=[
                 f"pixel ({f.first[0]}, {f.first[1]}) from the top left = ({value})",
                 f"`{f.target}` is `{fmt}`; frame {f.frame}; passes after `{f.pass_id}` were not checked",
-                *([f"`{f.program}` makes floats from bit patterns (`uintBitsToFloat`/`intBitsToFloat`): if "
-                   f"`{f.target}` holds packed bits, these NaN are data, not a fault (`check --nonfinite warn` "
-                   "judges such a pack by its image)"] if _packs_bits(pipeline, f.program) else []),
+                *([(f"`{f.program}` makes floats from bit patterns (`uintBitsToFloat`/`intBitsToFloat`): if "
+                    f"`{f.target}` holds packed bits, these NaN are data, not a fault (`check --nonfinite warn` "
+                    "judges such a pack by its image)")] if _packs_bits(pipeline, f.program) else []),
             ],
         )
 

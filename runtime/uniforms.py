@@ -36,8 +36,8 @@ from .context import proc_address_loader
 from .expr import EvalState, evaluate_all
 
 __all__ = [
-    "FRAME_TIME",
     "FIXED_UNIFORMS",
+    "FRAME_TIME",
     "RENDER_STAGES",
     "FrameState",
     "FrameUniforms",

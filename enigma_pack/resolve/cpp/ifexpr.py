@@ -233,8 +233,8 @@ def evaluate_condition(
         diags.emit(
             "EP199", span, f"`#{word}` expression ends before `{rest}`, which is ignored",
             help="Correct the expression so every part of it counts (a misspelt `defined`?)",
-            notes=["Iris's preprocessor evaluates the expression up to there and warns about the rest;"
-                   " enigma-pack does the same", *notes],
+            notes=[("Iris's preprocessor evaluates the expression up to there and warns about the rest;"
+                    " enigma-pack does the same"), *notes],
         )
         parsed = parsed.tree
     evaluator = _Evaluator(table.is_defined)
