@@ -17,7 +17,7 @@ slice is reachable), then ``colorimgN``/``shadowcolorimgN`` as their targets wit
 
 from __future__ import annotations
 
-from enigma_pack.core.vocabulary import BUFFER_ALIASES
+from enigma_pack.core.vocabulary import BUFFER_ALIASES, image_target
 
 from .context import LayeredImageBind
 from .mipmaps import image_format
@@ -141,11 +141,7 @@ class Binder:
             unit += 1
         image_unit = 0
         for name in cp.writer.images:
-            target = None
-            if name.startswith("colorimg") and name[8:].isdigit():
-                target = f"colortex{int(name[8:])}"
-            elif name.startswith("shadowcolorimg") and name[14:].isdigit():
-                target = f"shadowcolor{int(name[14:])}"
+            target = image_target(name)
             if name in images:
                 tex, layout, _rec = images[name]
                 fmt = image_format(layout)

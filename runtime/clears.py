@@ -32,6 +32,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+from enigma_pack.core.vocabulary import image_target
+
 from .binding import target_for
 from .context import ImageCopy
 from .glsl_text import code_view
@@ -136,12 +138,10 @@ def plan_clears(pipe) -> ClearPlan:
                 reads = spec.get("reads") or {}
                 read(target, reads.get(target) or latest.get(target, "main"), f"pass `{pid}` samples it")
             for image in cp.writer.images:
-                for prefix, base in (("colorimg", "colortex"), ("shadowcolorimg", "shadowcolor")):
-                    if image.startswith(prefix) and image[len(prefix):].isdigit():
-                        target = f"{base}{int(image[len(prefix):])}"
-                        for s in ("main", "alt"):
-                            if target in candidates:
-                                keep((target, s), f"pass `{pid}` binds it as image `{image}`")
+                target = image_target(image)
+                if target in candidates:
+                    for s in ("main", "alt"):
+                        keep((target, s), f"pass `{pid}` binds it as image `{image}`")
             colors = sorted(spec.get("attachments") or [], key=lambda a: a.get("slot", 0))
             if kind == "fullscreen" and spec.get("group") != "final":
                 full = full_slots(index, spec)

@@ -37,6 +37,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from enigma_pack.core.diagnostics import Span
+from enigma_pack.core.vocabulary import image_target
 
 from .capture import read_rgba8, read_texture, write_png
 from .formats import layout_for
@@ -223,11 +224,8 @@ def written_targets(pipeline, spec: dict) -> list[tuple[str, str]]:
         if cp is None or not cp.compute:
             return []
         for image in cp.writer.images:
-            m = re.fullmatch(r"(colorimg|shadowcolorimg)(\d+)", image)
-            if not m:
-                continue
-            name = ("colortex" if m.group(1) == "colorimg" else "shadowcolor") + str(int(m.group(2)))
-            if targets.has(name):
+            name = image_target(image)
+            if name is not None and targets.has(name):
                 side = (spec.get("reads") or {}).get(name) or pipeline.progress.latest.get(name, "main")
                 out.append((name, targets.side_of(name, side)))
     elif kind == "copy":

@@ -224,8 +224,9 @@ def warm_up(pipe, scene: Scene, frames: int | None, frame_time: float = WARMUP_F
         return frames
     if not pipe.history_targets():
         return 0
-    count = _settle(pipe, scene, frame_time, WARMUP_MAX - (WARMUP_FINISH_MAX if finish else 0))
-    if finish and frame_time != FRAME_TIME:
+    finishing = finish and frame_time != FRAME_TIME  # a second run only after long frames
+    count = _settle(pipe, scene, frame_time, WARMUP_MAX - (WARMUP_FINISH_MAX if finishing else 0))
+    if finishing:
         count += _settle(pipe, scene, FRAME_TIME, WARMUP_MAX - count)
     return count
 

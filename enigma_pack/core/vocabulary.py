@@ -28,3 +28,18 @@ RENDER_STAGES: tuple[str, ...] = tuple(
     "ENTITIES BLOCK_ENTITIES DESTROY OUTLINE DEBUG HAND_SOLID TERRAIN_TRANSLUCENT TRIPWIRE PARTICLES "
     "CLOUDS RAIN_SNOW WORLD_BORDER HAND_TRANSLUCENT".split()
 )
+
+
+def image_target(name: str) -> str | None:
+    """The render target an image uniform binds, by Iris's exact names: ``colorimg3`` →
+    ``colortex3`` (0–15), ``shadowcolorimg1`` → ``shadowcolor1`` (0–7); None for any other name.
+
+    Examples:
+        >>> image_target("colorimg9"), image_target("shadowcolorimg6"), image_target("colorimg16")
+        ('colortex9', 'shadowcolor6', None)
+    """
+    for prefix, base, count in (("colorimg", "colortex", 16), ("shadowcolorimg", "shadowcolor", 8)):
+        digits = name[len(prefix):]
+        if name.startswith(prefix) and digits.isdigit() and int(digits) < count and digits == str(int(digits)):
+            return f"{base}{digits}"
+    return None

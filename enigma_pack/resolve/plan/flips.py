@@ -16,6 +16,11 @@ def _index(name: str, kind: str) -> int | None:
     return int(digits) if name.startswith(kind) and digits.isdigit() else None
 
 
+def _sides(samples, kind: str, flipped: set[int]) -> dict[str, str]:
+    """The side (main/alt) each sampled target of ``kind`` is read from, given the flipped indices."""
+    return {t: "alt" if i in flipped else "main" for t in samples if (i := _index(t, kind)) is not None}
+
+
 def schedule_flips(entries: list[dict], props: ShaderProperties) -> None:
     """Compute read/write sides of every pass."""
     flipped: set[int] = set()
@@ -37,11 +42,7 @@ def schedule_flips(entries: list[dict], props: ShaderProperties) -> None:
                 if v:
                     flipped ^= {i}
         spec = e["spec"]
-        reads = {}
-        for t in spec.get("samples", []):
-            if _index(t, "colortex") is not None:
-                reads[t] = side(_index(t, "colortex"), flipped)
-        spec["reads"] = dict(sorted(reads.items()))
+        spec["reads"] = dict(sorted(_sides(spec.get("samples", []), "colortex", flipped).items()))
         if e["kind"] == "fullscreen":
             for a in spec["attachments"]:
                 i = int(a["target"][8:])
@@ -72,8 +73,7 @@ def schedule_flips(entries: list[dict], props: ShaderProperties) -> None:
                 fl = state_after["deferred"]
             else:
                 fl = state_after["prepare"]
-            reads = {t: side(_index(t, "colortex"), fl) for t in spec.get("samples", []) if _index(t, "colortex") is not None}
-            spec["reads"] = dict(sorted(reads.items()))
+            spec["reads"] = dict(sorted(_sides(spec.get("samples", []), "colortex", fl).items()))
             for a in spec["attachments"]:
                 if a["target"].startswith("colortex"):
                     a["side"] = side(int(a["target"][8:]), fl)
@@ -85,18 +85,14 @@ def schedule_flips(entries: list[dict], props: ShaderProperties) -> None:
                 a["side"] = "main" if i in shadow_flipped else "alt"
             for i in spec["draw_buffers"]:
                 shadow_flipped ^= {i}
-            reads = {t: side(_index(t, "colortex"), state_after["begin"]) for t in spec.get("samples", [])
-                     if _index(t, "colortex") is not None}
-            spec["reads"] = dict(sorted(reads.items()))
+            spec["reads"] = dict(sorted(_sides(spec.get("samples", []), "colortex", state_after["begin"]).items()))
         elif e["kind"] == "compute" and "reads" not in spec:
             # Dispatches outside the flip groups: `shadowcomp` sees the colour targets as the shadow
             # pass does (after `begin`), `setup` before any flip.
             fl = state_after["begin"] if e["group"] == "shadowcomp" else set()
-            reads = {t: side(_index(t, "colortex"), fl) for t in spec.get("samples", []) if _index(t, "colortex") is not None}
-            spec["reads"] = dict(sorted(reads.items()))
+            spec["reads"] = dict(sorted(_sides(spec.get("samples", []), "colortex", fl).items()))
         if e["kind"] in ("fullscreen", "compute", "geometry"):
-            sreads = {t: side(_index(t, "shadowcolor"), shadow_flipped) for t in spec.get("samples", [])
-                      if _index(t, "shadowcolor") is not None}
+            sreads = _sides(spec.get("samples", []), "shadowcolor", shadow_flipped)
             if sreads and e["group"] != "shadowcomp":
                 spec["reads"].update(sreads)
                 spec["reads"] = dict(sorted(spec["reads"].items()))

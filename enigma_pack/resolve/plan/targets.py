@@ -4,6 +4,7 @@ clears from const directives over the engine defaults; also the shadow and pack 
 
 from __future__ import annotations
 
+from ...core.vocabulary import image_target
 from ..properties import ShaderProperties
 
 
@@ -76,16 +77,6 @@ def plan_targets(entries, state, defaults, props: ShaderProperties, sampled: set
         t["sampled_by"] = sampled_by.get(name, [])
         targets[name] = t
     return targets
-
-
-def image_target(name: str) -> str | None:
-    """The target an image uniform binds: ``colorimg3`` → ``colortex3``, ``shadowcolorimg1`` →
-    ``shadowcolor1``; None for any other name."""
-    for prefix, base, count in (("colorimg", "colortex", 16), ("shadowcolorimg", "shadowcolor", 8)):
-        digits = name[len(prefix):]
-        if name.startswith(prefix) and digits.isdigit() and int(digits) < count and digits == str(int(digits)):
-            return f"{base}{digits}"
-    return None
 
 
 def _split_target(name: str) -> tuple[str | None, int]:
