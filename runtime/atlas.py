@@ -31,6 +31,7 @@ __all__ = [
     "TILE_NAMES",
     "TORCH_STICK",
     "block_atlas",
+    "mip_chain",
     "tile_uv",
     "tile_uv_table",
 ]
@@ -102,6 +103,30 @@ def tile_uv_table() -> np.ndarray:
     table = np.array([tile_uv(i) for i in range(GRID_COLUMNS * GRID_ROWS)], dtype=np.float32)
     table.flags.writeable = False
     return table
+
+
+def mip_chain(image: np.ndarray) -> list[np.ndarray]:
+    """Levels 1… of an RGBA8 image whose sides are powers of two, down to one texel.
+
+    Each level averages pairs of texels along x, then pairs of those along y, rounding halves up
+    each time: texel for texel what ``glGenerateMipmap`` gives on llvmpipe (``tests/test_atlas.py``
+    compares the two), made on the CPU so the atlas needs no blit shader compiled at its upload.
+
+    Raises:
+        ValueError: A side is not a power of two (a bug in the caller: the atlas's always are).
+    """
+    level = np.asarray(image, dtype=np.uint16)
+    h, w = level.shape[:2]
+    if h & (h - 1) or w & (w - 1):
+        raise ValueError(f"mip_chain needs power-of-two sides, got {w}x{h}")
+    out = []
+    while level.shape[0] > 1 or level.shape[1] > 1:
+        if level.shape[1] > 1:
+            level = (level[:, 0::2] + level[:, 1::2] + 1) >> 1
+        if level.shape[0] > 1:
+            level = (level[0::2] + level[1::2] + 1) >> 1
+        out.append(level.astype(np.uint8))
+    return out
 
 
 @functools.lru_cache(maxsize=4)

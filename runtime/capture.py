@@ -6,6 +6,7 @@ and nowhere else.
 
 from __future__ import annotations
 
+import ctypes
 import os
 from pathlib import Path
 
@@ -13,7 +14,9 @@ import numpy as np
 
 from enigma_pack.core.atomic import write_atomic
 
-__all__ = ["read_rgba8", "read_texture", "write_atomic", "write_png"]
+from .context import proc_address_loader
+
+__all__ = ["read_level", "read_rgba8", "read_texture", "write_atomic", "write_png"]
 
 _DTYPES = {
     "f1": np.uint8, "f2": np.float16, "f4": np.float32, "u1": np.uint8, "u2": np.uint16, "u4": np.uint32,
@@ -27,6 +30,35 @@ def read_rgba8(texture) -> np.ndarray:
     w, h = texture.size
     data = np.frombuffer(texture.read(alignment=1), dtype=np.uint8)
     return data.reshape(h, w, 4)[::-1].copy()
+
+
+_GL_FORMATS = {1: 0x1903, 2: 0x8227, 3: 0x1907, 4: 0x1908}  # RED, RG, RGB, RGBA
+_GL_TYPES = {"f1": 0x1401, "f2": 0x140B, "f4": 0x1406}  # UNSIGNED_BYTE, HALF_FLOAT, FLOAT
+
+
+def read_level(ctx, texture, level: int) -> bytes:
+    """The bytes of mip level ``level`` of a 2D colour texture of dtype ``f1``/``f2``/``f4``, bottom row
+    first, as ``Texture.read(level=…)`` returns them; through ``glGetTexImage``, so it reads levels
+    the runtime defined itself (:class:`enigma_runtime.context.TexLevels`), which moderngl refuses.
+
+    Raises:
+        ValueError: Another dtype, or no GL entry point.
+    """
+    if texture.dtype not in _GL_TYPES or texture.components not in _GL_FORMATS:
+        raise ValueError(f"read_level reads f1/f2/f4 colour textures, not {texture.dtype}")
+    loader = proc_address_loader()
+    get = loader("glGetTexImage") if loader is not None else None
+    store = loader("glPixelStorei") if loader is not None else None
+    if not get or not store:
+        raise ValueError("no glGetTexImage entry point")
+    w, h = max(1, texture.size[0] >> level), max(1, texture.size[1] >> level)
+    size = w * h * texture.components * {"f1": 1, "f2": 2, "f4": 4}[texture.dtype]
+    out = ctypes.create_string_buffer(size)
+    texture.use(location=ctx.default_texture_unit)
+    ctypes.CFUNCTYPE(None, ctypes.c_uint, ctypes.c_int)(store)(0x0D05, 1)  # PACK_ALIGNMENT
+    ctypes.CFUNCTYPE(None, ctypes.c_uint, ctypes.c_int, ctypes.c_uint, ctypes.c_uint, ctypes.c_void_p)(get)(
+        0x0DE1, level, _GL_FORMATS[texture.components], _GL_TYPES[texture.dtype], out)
+    return out.raw
 
 
 def read_texture(texture) -> np.ndarray:

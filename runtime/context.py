@@ -13,7 +13,8 @@ import ctypes.util
 import functools
 import os
 
-__all__ = ["ContextError", "create_context", "IndexedGL", "REQUIRED_GL", "proc_address_loader", "use_shader_cache"]
+__all__ = ["ContextError", "create_context", "IndexedGL", "REQUIRED_GL", "TexLevels", "proc_address_loader",
+           "use_shader_cache"]
 
 #: OpenGL version the runtime needs, as moderngl's ``version_code``.
 REQUIRED_GL = 430
@@ -44,6 +45,11 @@ def use_shader_cache() -> None:
     if "MESA_SHADER_CACHE_DIR" in os.environ or "MESA_GLSL_CACHE_DIR" in os.environ:
         return
     folder = str(default_cache_dir() / "mesa")
+    try:
+        # Mesa creates the last folder only: without its parent it turns the cache off.
+        os.makedirs(folder, exist_ok=True)
+    except OSError:
+        pass
     os.environ["MESA_SHADER_CACHE_DIR"] = folder
     os.environ["MESA_GLSL_CACHE_DIR"] = folder  # the name Mesa before 19.3 reads
 
@@ -210,6 +216,57 @@ class ImageCopy:
     def copy_2d(self, src_glo: int, dst_glo: int, width: int, height: int) -> None:
         t = self._GL_TEXTURE_2D
         self._copy(src_glo, t, 0, 0, 0, 0, dst_glo, t, 0, 0, 0, 0, width, height, 1)
+
+
+class TexLevels:
+    """Define the mip levels of a 2D texture with ``glTexImage2D`` through ctypes (moderngl defines level 0 only).
+
+    ``Texture.build_mipmaps`` (``glGenerateMipmap``) both defines the levels and fills them; on
+    llvmpipe its first use for each format compiles a blit shader that no disk cache keeps (~0.1 s a
+    format, every process). Where the runtime fills the levels itself (the compute mip chain, the
+    atlas's levels made on the CPU), it defines them here instead. ``available`` is False when an
+    entry point is missing; callers then fall back to ``build_mipmaps``.
+    """
+
+    _TEXTURE_2D, _INTERNAL_FORMAT, _UNPACK_ALIGNMENT = 0x0DE1, 0x1003, 0x0CF5
+    _RGBA, _UNSIGNED_BYTE, _FLOAT = 0x1908, 0x1401, 0x1406
+
+    def __init__(self) -> None:
+        self.available = False
+        loader = proc_address_loader()
+        names = ("glTexImage2D", "glGetTexLevelParameteriv", "glPixelStorei")
+        addresses = [loader(n) if loader is not None else None for n in names]
+        if not all(addresses):
+            return
+        u, i, p = ctypes.c_uint, ctypes.c_int, ctypes.c_void_p
+        self._image = ctypes.CFUNCTYPE(None, u, i, i, i, i, i, u, u, p)(addresses[0])
+        self._level_param = ctypes.CFUNCTYPE(None, u, i, u, ctypes.POINTER(i))(addresses[1])
+        self._store = ctypes.CFUNCTYPE(None, u, i)(addresses[2])
+        self.available = True
+
+    def define(self, ctx, texture, sizes, data=None) -> None:
+        """Define levels ``1 … len(sizes) - 1`` of ``texture`` at ``sizes`` (level 0's size first).
+
+        Args:
+            ctx: The moderngl context (its spare texture unit is used for the binding).
+            texture: A moderngl 2D colour texture with level 0 defined.
+            sizes: ``(width, height)`` of every level, level 0 first.
+            data: Optional ``(height, width, 4)`` uint8 arrays for levels 1…, uploaded as RGBA8;
+                without them the levels are defined empty (their contents undefined until written).
+        """
+        texture.use(location=ctx.default_texture_unit)
+        internal = ctypes.c_int(0)
+        self._level_param(self._TEXTURE_2D, 0, self._INTERNAL_FORMAT, ctypes.byref(internal))
+        self._store(self._UNPACK_ALIGNMENT, 1)
+        for level, (w, h) in enumerate(sizes[1:], start=1):
+            if data is not None:
+                import numpy as np  # reason: only the levels uploaded from arrays need it
+
+                pixels = np.ascontiguousarray(data[level - 1], dtype=np.uint8)
+                self._image(self._TEXTURE_2D, level, internal.value, w, h, 0, self._RGBA, self._UNSIGNED_BYTE,
+                            pixels.ctypes.data)
+            else:
+                self._image(self._TEXTURE_2D, level, internal.value, w, h, 0, self._RGBA, self._FLOAT, None)
 
 
 class TexClear:

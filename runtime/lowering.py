@@ -643,7 +643,11 @@ class FullscreenLowering:
             unit += 1
         cp.program[SIZE_UNIFORM].value = lowered.size
         w, h = lowered.size
-        cp.program.run(math.ceil(w / LOCAL_SIZE[0]), math.ceil(h / LOCAL_SIZE[1]), 1)
+        mode = pipe.draw_mode(index)
+        if mode == "probe":
+            cp.program.run(1, 1, 1)
+        elif mode == "full":
+            cp.program.run(math.ceil(w / LOCAL_SIZE[0]), math.ceil(h / LOCAL_SIZE[1]), 1)
         # Later passes sample, blend onto, copy or read back what the images wrote.
         pipe.ctx.memory_barrier()
         for name, side in colors:

@@ -178,6 +178,8 @@ def _mark_written(pipe, colors: list[tuple[str, str]]) -> None:
 
 
 def run_clear(pipe, index: int, spec: dict, frame, gpu: dict) -> None:
+    if pipe.draw_mode(index) == "none":
+        return
     # Observers (target dumps, NaN watch) read sides between passes: they see every clear.
     skip = () if pipe.observers else pipe.clear_plan.skipped
     pipe.counters.clears_skipped = pipe.targets.clear_frame(skip)
@@ -187,6 +189,13 @@ def run_copy(pipe, index: int, spec: dict, frame, gpu: dict) -> None:
     targets = pipe.targets
     latest = pipe.progress.latest
     copy = spec.get("copy")
+    if pipe.draw_mode(index) == "none":
+        # A rehearsal (Pipeline.rehearse): the sides the copies leave current, no copying.
+        for c in spec.get("copies") or []:
+            target = c.get("target", "")
+            if targets.has(target):
+                latest[target] = targets.side_of(target, c.get("to", "main"))
+        return
     if isinstance(copy, dict):
         src, dst = copy.get("from", ""), copy.get("to", "")
         if targets.has(src) and targets.has(dst):
@@ -271,7 +280,8 @@ def run_geometry(pipe, index: int, spec: dict, frame, gpu: dict) -> str | None:
         _mark_written(pipe, colors)
         return "nothing of it in view"
     fbo, size = framebuffer(pipe, spec, colors, depth)
-    fbo.viewport = (0, 0, size[0], size[1])
+    mode = pipe.draw_mode(index)
+    fbo.viewport = (0, 0, 1, 1) if mode == "probe" else (0, 0, size[0], size[1])
     fbo.depth_mask = bool((spec.get("depth") or {}).get("write", False))
     fbo.use()
     layout = pipe.state_cache.layouts.matching(layout_for_geometry(spec.get("geometry")), mesh.fields,
@@ -280,10 +290,11 @@ def run_geometry(pipe, index: int, spec: dict, frame, gpu: dict) -> str | None:
     apply_uniforms(pipe, cp, frame, overlay)
     pipe.binder.bind(index, cp, spec, pipe.progress.latest)
     vao = state.vertex_array(mesh.vbo, mesh.ibo, owner=mesh)
-    mode = moderngl.PATCHES if cp.patches else moderngl.TRIANGLES
-    for first, count in spans:
-        vao.render(mode, vertices=count, first=first)
-    pipe.counters.draws += len(spans)
+    primitive = moderngl.PATCHES if cp.patches else moderngl.TRIANGLES
+    if mode != "none":
+        for first, count in spans:
+            vao.render(primitive, vertices=count, first=first)
+        pipe.counters.draws += len(spans)
     _mark_written(pipe, colors)
     fbo.depth_mask = True
     return None
@@ -341,12 +352,17 @@ def run_fullscreen(pipe, index: int, spec: dict, frame, gpu: dict) -> None:
         fbo.viewport = (int(ox * size[0]), int(oy * size[1]), max(1, int(s * size[0])), max(1, int(s * size[1])))
     else:
         fbo.viewport = (0, 0, size[0], size[1])
+    mode = pipe.draw_mode(index)
+    if mode == "probe":
+        fbo.viewport = (0, 0, 1, 1)
     fbo.use()
     state = apply_state(pipe, spec, cp, "fullscreen", colors, None, final=final)
     overlay, _ = pass_uniforms(frame, spec)
     apply_uniforms(pipe, cp, frame, overlay)
     pipe.binder.bind(index, cp, spec, pipe.progress.latest)
-    state.vertex_array(pipe.resources.fullscreen_buffer()).render(moderngl.TRIANGLES, vertices=FULLSCREEN_VERTEX_COUNT)
+    if mode != "none":
+        vao = state.vertex_array(pipe.resources.fullscreen_buffer())
+        vao.render(moderngl.TRIANGLES, vertices=FULLSCREEN_VERTEX_COUNT)
     _mark_written(pipe, colors)
     if final:
         pipe.progress.final_done = True
@@ -372,6 +388,11 @@ def run_compute(pipe, index: int, spec: dict, frame, gpu: dict) -> None:
         z = 1
     # Bound the dispatch: a hostile manifest must not hang the driver for minutes.
     x, y, z = min(x, 65535), min(y, 65535), min(z, 65535)
+    mode = pipe.draw_mode(index)
+    if mode == "none":
+        return
+    if mode == "probe":
+        x = y = z = 1
     if cp.shared is not None:
         _bind_shared(pipe, spec, cp, x * y * z)
     cp.program.run(x, y, z)

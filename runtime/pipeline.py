@@ -184,6 +184,12 @@ class Pipeline:
         # Called as pass_hook(index, spec) after every pass: progress reporting only (unlike an
         # observer it reads nothing, so the frame keeps its skipped clears).
         self.pass_hook = None
+        # Called as pre_pass_hook(index, spec) before every pass: the compile-ahead helper
+        # (enigma_runtime.precompile) waits there for a pass a helper process is compiling.
+        self.pre_pass_hook = None
+        # The pass a rehearsal (:meth:`rehearse`) draws; None while rendering frames.
+        self._rehearsal: int | None = None
+        self._probe: SceneMeshes | None = None  # a rehearsal's meshes (never the scene's)
         self.last_timings: dict[str, float] | None = None
         # Program key -> stages rewritten from the compatibility profile (enigma_pack.core.glsl.compat).
         self.compat_programs: dict[str, list[str]] = {}
@@ -323,6 +329,8 @@ class Pipeline:
             runner = RUNNERS.get(spec.get("kind", ""))
             if runner is None:
                 continue
+            if self.pre_pass_hook is not None:
+                self.pre_pass_hook(index, spec)
             try:
                 if timer is not None:
                     with timer.measure(index):
@@ -361,6 +369,63 @@ class Pipeline:
         if read == "none":
             return None
         return read_rgba8(self.output.ensure())
+
+    def draw_mode(self, index: int) -> str:
+        """How pass ``index`` does its GPU work: ``"full"`` while rendering frames; in a
+        :meth:`rehearse`, ``"probe"`` for the rehearsed pass (its draw or dispatch, into one pixel
+        or one work group) and ``"none"`` for the passes before it (state, bindings, uniforms and
+        mip chains as the frame sets them; no draw, dispatch, clear or copy)."""
+        if self._rehearsal is None:
+            return "full"
+        return "probe" if index == self._rehearsal else "none"
+
+    def rehearse(self, scene, index: int, meshes: dict) -> None:
+        """Make the driver compile pass ``index`` for the state the first frame draws it with.
+
+        Drivers that compile a program's code at its first draw, for the GL state of that draw
+        (llvmpipe), key the code by that state. A rehearsal runs the passes before ``index`` without
+        their GPU work, so every piece of state they set (and leave set) is the frame's, then
+        draws pass ``index`` into a one-pixel viewport (:meth:`draw_mode`): the driver compiles
+        what the frame will need and, with its shader disk cache on, stores it for another
+        process (:mod:`enigma_runtime.precompile`). Nothing is read back and the frame counter
+        does not move.
+
+        Args:
+            scene: Any scene (uniform values do not change what is compiled).
+            index: The pass to compile.
+            meshes: Geometry name -> mesh; a few triangles each is enough
+                (:func:`enigma_runtime.precompile.probe_meshes`). Uploaded once for every rehearsal
+                with the same ``meshes``; the scene's own meshes stay as they were.
+        """
+        if self._probe is None or self._probe.meshes is not meshes:
+            if self._probe is not None:
+                self.state_cache.release_owned()
+                self._probe.release()
+            self._probe = SceneMeshes.upload(self.ctx, scene, meshes)
+        gpu = self._probe.gpu
+        # Fresh targets: a mip chain an earlier rehearsal allocated changes how a later one samples.
+        self.targets.reset()
+        self.resources.ensure_atlas(None, self.programs.values())
+        self.state.frame_time = FRAME_TIME
+        frame = frame_uniforms(scene, self.manifest, self.size, self.state, self.resources.atlas_size, None)
+        self.frame = frame
+        self.targets.fog_color = tuple(frame.values["fogColor"])
+        self.progress = FrameProgress()
+        self.resources.start_frame(frame)
+        self._rehearsal = int(index)
+        try:
+            for i, spec in enumerate(self.passes[: index + 1]):
+                runner = RUNNERS.get(spec.get("kind", ""))
+                if runner is not None:
+                    try:
+                        runner(self, i, spec, frame, gpu)
+                    except moderngl.Error as exc:
+                        raise RenderError(f"Pass `{spec.get('id')}` failed on the driver: {exc}") from None
+        finally:
+            self._rehearsal = None
+            self.targets.reset_filters()
+            self.mipmaps.reset_filters()
+        self.ctx.finish()
 
     def read_output(self) -> np.ndarray:
         """The last frame's final image, ``(H, W, 4)`` uint8 RGBA, top row first (a synchronous read)."""
@@ -402,6 +467,9 @@ class Pipeline:
             cp.program.release()
         if self.scene_meshes is not None:
             self.scene_meshes.release()
+        if self._probe is not None:
+            self._probe.release()
+            self._probe = None
         self.output.release()
         self.resources.release()
         self.programs.clear()

@@ -37,7 +37,8 @@ from enigma_pack.core.glsl.shared import SharedSpill
 from enigma_pack.core.limits import limit, raise_hint
 from enigma_pack.core.vocabulary import BUFFER_ALIASES
 
-from .atlas import block_atlas
+from .atlas import block_atlas, mip_chain
+from .context import TexLevels
 from .formats import layout_for
 from .uniforms import celestial, daylight
 from .uploads import fullscreen_vertices
@@ -135,7 +136,13 @@ class Resources:
         h, w = atlas.shape[:2]
         # Row 0 of the atlas is uploaded first, so v = 0 is the atlas's top row, as in Minecraft.
         tex = self.ctx.texture((w, h), 4, atlas.tobytes())
-        tex.build_mipmaps()
+        levels = TexLevels()
+        if levels.available and not (w & (w - 1) or h & (h - 1)):
+            # The levels glGenerateMipmap gives on llvmpipe, made on the CPU (no blit shader to compile).
+            chain = mip_chain(atlas)
+            levels.define(self.ctx, tex, [(w, h)] + [(c.shape[1], c.shape[0]) for c in chain], chain)
+        else:
+            tex.build_mipmaps()
         tex.filter = (moderngl.NEAREST_MIPMAP_LINEAR, moderngl.NEAREST)
         self.atlas = tex
         self.atlas_size = (w, h)

@@ -481,6 +481,19 @@ class RenderTargets:
         if compare:
             src.compare_func = compare
 
+    def reset(self) -> None:
+        """Free every target texture and framebuffer: the next use creates them again, with one
+        mip level, as before a pipeline's first frame (:meth:`Pipeline.rehearse`)."""
+        for fbo, _c, _d in self._framebuffers.values():
+            fbo.release()
+        for tex in list(self._textures.values()) + list(self._scratch.values()):
+            tex.release()
+        self._framebuffers.clear()
+        self._textures.clear()
+        self._scratch.clear()
+        self._mipmapped.clear()
+        self.bytes_allocated = 0
+
     def release(self) -> None:
         for fbo, _c, _d in self._framebuffers.values():
             fbo.release()

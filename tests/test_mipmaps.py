@@ -178,11 +178,12 @@ def _upload(gl, data: np.ndarray, fmt: str):
 
 
 def _levels(tex, fmt: str) -> list[np.ndarray]:
+    from enigma_runtime.capture import read_level
     from enigma_runtime.mipmaps import mip_sizes
 
     out = []
     for level, (w, h) in enumerate(mip_sizes(tex.size)):
-        raw = tex.read(level=level)
+        raw = read_level(tex.ctx, tex, level)
         if fmt == "RGBA8":
             out.append(np.frombuffer(raw, np.uint8).reshape(h, w, 4).astype(np.float64) / 255.0)
         else:

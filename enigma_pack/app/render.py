@@ -254,8 +254,9 @@ def _mean_rgb(image: np.ndarray) -> np.ndarray:
 
 
 def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int, int],
-                 options: DebugOptions = DebugOptions(), fullscreen: str = "auto") -> RenderResult:
-    """Render ``scene`` with a fresh pipeline of the built ``manifest`` (at ``root``) on ``ctx``."""
+                 options: DebugOptions = DebugOptions(), fullscreen: str = "auto", ahead=None) -> RenderResult:
+    """Render ``scene`` with a fresh pipeline of the built ``manifest`` (at ``root``) on ``ctx``
+    (``ahead``: helpers compiling its passes, :class:`enigma_runtime.precompile.CompileAhead`)."""
     # reason: enigma_runtime.pipeline and .debug load moderngl; commands that never render must not.
     from enigma_runtime import counters, debug, pipeline
 
@@ -274,6 +275,8 @@ def render_frame(manifest: dict, root: Path, ctx, scene: Scene, size: tuple[int,
         pipe = pipeline.Pipeline.from_manifest(manifest, root, ctx, tuple(size), diagnostics=diags,
                                                fullscreen=fullscreen)
         pipe.pass_hook = pass_hook(pipe, ctx, progress, watch)
+        if ahead is not None:
+            pipe.pre_pass_hook = ahead.before_pass
         if watch is not None and pipe.passes:
             watch(*pass_named(pipe.passes, 0))
         if options.cull_camera:
@@ -347,13 +350,23 @@ def render_manifest(root: Path, scene: Scene, size: tuple[int, int], debug: Debu
     """Render the manifest built at ``root`` on a context of its own (a quick one for a small
     preview: see :func:`enigma_runtime.context.create_context`). Under a time limit:
     :func:`enigma_pack.app.glworker.render_manifest_limited`."""
+    # reason: the helpers' module is needed only once a context exists.
+    from enigma_runtime.precompile import CompileAhead
+
     diags = Diagnostics()
-    ctx = open_context(diags, quick=quick_work(size, debug))
+    quick = quick_work(size, debug)
+    ctx = open_context(diags, quick=quick)
     if ctx is None:
         return RenderResult(diagnostics=diags, failure=RenderFailure.NO_GL, scene=scene, size=tuple(size))
+    manifest = load(root)
+    ahead = CompileAhead.start(ctx, root, manifest, size, quick=quick, fullscreen=fullscreen)
+    result = None
     try:
-        return render_frame(load(root), root, ctx, scene, size, debug, fullscreen)
+        result = render_frame(manifest, root, ctx, scene, size, debug, fullscreen, ahead=ahead)
+        return result
     finally:
+        if ahead is not None:
+            ahead.stop(completed=result is not None and result.failure is None)
         ctx.release()
 
 
