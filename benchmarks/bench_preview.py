@@ -33,12 +33,15 @@ from rich.table import Table  # noqa: E402
 from units import measure_u  # noqa: E402
 
 
-def render(args: list[str], cache: Path, out: Path) -> float:
+def render(args: list[str], cache: Path, out: Path, helpers: bool = True) -> float:
     env = dict(os.environ)
     for name in ("ENIGMA_PACK_NO_CACHE", "PYTHONDONTWRITEBYTECODE", "MESA_SHADER_CACHE_DISABLE", "MESA_SHADER_CACHE_DIR",
                  "MESA_GLSL_CACHE_DIR"):
         env.pop(name, None)
     env["XDG_CACHE_HOME"] = str(cache)
+    env.pop("ENIGMA_PACK_COMPILE_AHEAD", None)
+    if not helpers:
+        env["ENIGMA_PACK_COMPILE_AHEAD"] = "0"
     env["ENIGMA_PACK_CACHE"] = str(cache / "enigma-pack")
     t0 = time.perf_counter()
     r = subprocess.run([sys.executable, "-m", "enigma_pack", "render", *args, "-o", str(out), "--format", "concise"],
@@ -54,6 +57,8 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--size", default="320x180")
     ap.add_argument("--pack", type=Path, action="append", default=[], help="a large public pack to measure too")
+    ap.add_argument("--helpers", choices=("on", "off", "both"), default="on",
+                    help="compile-ahead helper processes (both: each row with and without, interleaved)")
     a = ap.parse_args()
     cases = [
         ("EnigmaDefault, default scene", ["--size", a.size]),
@@ -66,16 +71,22 @@ def main() -> None:
     u0 = measure_u()
     tmp = Path(tempfile.mkdtemp(prefix="enigma-bench-preview-"))
     rows = []
+    modes = {"on": [True], "off": [False], "both": [True, False]}[a.helpers]
     try:
         for label, args in cases:
-            empty, again = [], []
+            empty = {m: [] for m in modes}
+            again = {m: [] for m in modes}
             for i in range(a.repeat):
-                cache = tmp / f"cache-{len(rows)}-{i}"
-                empty.append(render(args, cache, tmp / "out.png"))
-                again.append(render(args, cache, tmp / "out.png"))
-                shutil.rmtree(cache, ignore_errors=True)
-            rows.append((label, min(empty), max(empty), min(again), max(again)))
-            print(f"{label}: empty {min(empty):.2f} s, again {min(again):.2f} s", file=sys.stderr, flush=True)
+                for helpers in modes:  # interleaved, so a change of load hits both alike
+                    cache = tmp / f"cache-{len(rows)}-{i}-{helpers}"
+                    empty[helpers].append(render(args, cache, tmp / "out.png", helpers))
+                    again[helpers].append(render(args, cache, tmp / "out.png", helpers))
+                    shutil.rmtree(cache, ignore_errors=True)
+            for helpers in modes:
+                name = label if helpers or a.helpers == "off" else f"{label}, no helpers"
+                e, g = empty[helpers], again[helpers]
+                rows.append((name, min(e), max(e), min(g), max(g)))
+                print(f"{name}: empty {min(e):.2f} s, again {min(g):.2f} s", file=sys.stderr, flush=True)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     u = min(u0, measure_u())

@@ -32,15 +32,17 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+from enigma_pack.core.store import Store, cache_disabled, digest
 from enigma_pack.core.vocabulary import image_target
 
 from .binding import target_for
 from .context import ImageCopy
 from .glsl_text import code_view
-from .lowering import _OUT_COLOR_NAME, _pass_layouts, explain_lowering
+from .lowering import _OUT_COLOR_NAME, _layout_key, _pass_layouts, explain_lowering
+from .meshcache import runtime_fingerprint
 from .programs import read_stage
 
-__all__ = ["ClearPlan", "plan_clears"]
+__all__ = ["COVERAGE_CACHE_VERSION", "ClearPlan", "covered_slots", "plan_clears"]
 
 
 @dataclass(slots=True)
@@ -55,6 +57,35 @@ class ClearPlan:
 
     skipped: frozenset[tuple[str, str]] = frozenset()
     kept: dict[tuple[str, str], str] = field(default_factory=dict)
+
+
+#: Bumped when what :func:`covered_slots` stores changes (the runtime fingerprint covers code edits).
+COVERAGE_CACHE_VERSION = "1"
+
+
+def covered_slots(fragment: str, vertex: str, layouts) -> tuple[bool, ...]:
+    """Per draw-buffer slot, whether a fullscreen draw of these stages writes every pixel of it.
+
+    The answer needs the lowering's whole analysis of the fragment stage (~20 ms a program on the
+    2-core VM, 0.1 s of EnigmaDefault's preview), and depends on nothing but the two texts and the
+    attachments' layouts, so it is kept on disk (``coverage`` namespace of
+    :class:`enigma_pack.core.store.Store`, keyed by those and the runtime's files).
+    """
+    store = None if cache_disabled() else Store("coverage", COVERAGE_CACHE_VERSION)
+    key = digest("coverage", COVERAGE_CACHE_VERSION, runtime_fingerprint(), fragment, vertex,
+                 repr([_layout_key(lay) for lay in layouts]))
+    if store is not None:
+        hit = store.get_object(key, tuple)
+        if hit is not None:
+            return hit
+    result = explain_lowering(fragment, vertex, layouts)
+    slots: tuple[bool, ...] = ()
+    if result.source:
+        written = _unconditional_outputs(fragment)
+        slots = tuple(image is not None and loc in written for loc, image in enumerate(result.outputs))
+    if store is not None and store.put_object(key, slots):
+        store.evict()
+    return slots
 
 
 def plan_clears(pipe) -> ClearPlan:
@@ -109,11 +140,7 @@ def plan_clears(pipe) -> ClearPlan:
         if memo not in coverage:
             try:
                 texts = {s: read_stage(pipe.root, stages[s]) for s in ("vertex", "fragment")}
-                result = explain_lowering(texts["fragment"], texts["vertex"], layouts)
-                slots = ()
-                if result.source:
-                    written = _unconditional_outputs(texts["fragment"])
-                    slots = tuple(image is not None and loc in written for loc, image in enumerate(result.outputs))
+                slots = covered_slots(texts["fragment"], texts["vertex"], layouts)
             except (OSError, ValueError):
                 slots = ()
             coverage[memo] = slots

@@ -34,7 +34,7 @@ from .context import IndexedGL
 from .counters import FrameCounters
 from .lowering import FULLSCREEN_MODES, FullscreenLowering, LoweringEntry
 from .mesh import build_scene_meshes
-from .meshcache import scene_meshes
+from .meshcache import eye_environment, scene_meshes
 from .mipmaps import MipmapGenerator
 from .passes import RUNNERS, FrameProgress, OutputImage, present_colortex0
 from .programs import CompiledProgram, PipelineError, ProgramError, RenderError, compile_program
@@ -109,13 +109,18 @@ def material_lookup(materials: dict):
 
 
 def _eye_environment(scene) -> dict | None:
-    """``isEyeInWater`` and ``eyeBrightness`` from the block around the camera in the scene's world."""
+    """``isEyeInWater`` and ``eyeBrightness`` from the block around the camera in the scene's world
+    (kept with the scene's meshes: :func:`enigma_runtime.meshcache.eye_environment`)."""
     settings = getattr(scene, "world", None)
     position = getattr(getattr(scene, "camera", None), "position", None)
     if settings is None or position is None:
         return None
     if not isinstance(settings, WorldSettings):
         return None
+    return eye_environment(scene, lambda: _eye_block(settings, position))
+
+
+def _eye_block(settings: WorldSettings, position) -> dict:
     world = generate_world(settings)
     name = world.block_at(position).name
     block, sky = world.light_at(position)
@@ -190,6 +195,7 @@ class Pipeline:
         # The pass a rehearsal (:meth:`rehearse`) draws; None while rendering frames.
         self._rehearsal: int | None = None
         self._probe: SceneMeshes | None = None  # a rehearsal's meshes (never the scene's)
+        self._eye: tuple | None = None  # (scene, its isEyeInWater/eyeBrightness values)
         self.last_timings: dict[str, float] | None = None
         # Program key -> stages rewritten from the compatibility profile (enigma_pack.core.glsl.compat).
         self.compat_programs: dict[str, list[str]] = {}
@@ -316,8 +322,10 @@ class Pipeline:
         gpu = self._scene_meshes(scene, meshes)
         self.resources.ensure_atlas(atlas, self.programs.values())
         self.state.frame_time = FRAME_TIME if frame_time is None else float(frame_time)
+        if self._eye is None or self._eye[0] is not scene:
+            self._eye = (scene, _eye_environment(scene))
         frame = frame_uniforms(scene, self.manifest, self.size, self.state, self.resources.atlas_size,
-                               _eye_environment(scene))
+                               self._eye[1])
         self.frame = frame
         self._report_custom_errors()
         self.targets.fog_color = tuple(frame.values["fogColor"])
