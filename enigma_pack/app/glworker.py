@@ -289,6 +289,9 @@ def render_manifest_limited(root: Path, scene, size: tuple[int, int], debug: Deb
 
 
 def _child_main(conn, quick: bool) -> None:
+    # reason: the child alone renders; the parent (check, render --timeout) never loads moderngl.
+    from enigma_runtime.precompile import CompileAhead
+
     diags = Diagnostics()
     ctx = open_context(diags, quick=quick)
     info = None
@@ -313,11 +316,17 @@ def _child_main(conn, quick: bool) -> None:
             conn.send(("progress", what, done, total))
 
         options = dataclasses.replace(options, watch=watch, progress=progress if want_progress else None)
+        # Helpers compiling ahead are this child's children: they die with it when a limit ends it.
+        ahead = CompileAhead.start(ctx, Path(root), manifest, size, quick=quick, fullscreen=fullscreen)
+        result = None
         try:
-            result = render_frame(manifest, Path(root), ctx, scene, size, options, fullscreen)
+            result = render_frame(manifest, Path(root), ctx, scene, size, options, fullscreen, ahead=ahead)
         except Exception:  # noqa: BLE001 - a bug: its traceback goes to the parent, which raises
             conn.send(("crash", traceback.format_exc()))
             continue
+        finally:
+            if ahead is not None:
+                ahead.stop(completed=result is not None and result.failure is None)
         if result.error is not None:  # runtime exceptions need not survive a pickle: their words do
             result.error = RuntimeError(str(result.error))
         conn.send(("result", result))
