@@ -411,8 +411,9 @@ class Pipeline:
                 self._probe.release()
             self._probe = SceneMeshes.upload(self.ctx, scene, meshes)
         gpu = self._probe.gpu
-        # Fresh targets: a mip chain an earlier rehearsal allocated changes how a later one samples.
-        self.targets.reset()
+        # Fresh mipmapped targets: a mip chain an earlier rehearsal allocated changes how a later
+        # one samples (the other targets are as the first frame finds them either way).
+        self.targets.reset({name for spec in self.passes for name in spec.get("mipmaps") or ()})
         self.resources.ensure_atlas(None, self.programs.values())
         self.state.frame_time = FRAME_TIME
         frame = frame_uniforms(scene, self.manifest, self.size, self.state, self.resources.atlas_size, None)

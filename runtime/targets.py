@@ -481,18 +481,21 @@ class RenderTargets:
         if compare:
             src.compare_func = compare
 
-    def reset(self) -> None:
-        """Free every target texture and framebuffer: the next use creates them again, with one
-        mip level, as before a pipeline's first frame (:meth:`Pipeline.rehearse`)."""
-        for fbo, _c, _d in self._framebuffers.values():
-            fbo.release()
-        for tex in list(self._textures.values()) + list(self._scratch.values()):
-            tex.release()
-        self._framebuffers.clear()
-        self._textures.clear()
-        self._scratch.clear()
-        self._mipmapped.clear()
-        self.bytes_allocated = 0
+    def reset(self, names=None) -> None:
+        """Free the textures of the targets ``names`` (every target when None), both sides, and the
+        framebuffers holding them: the next use creates them again, with one mip level, as before a
+        pipeline's first frame (:meth:`Pipeline.rehearse`)."""
+        keys = [k for k in self._textures if names is None or k[0] in names]
+        gone = {id(self._textures[k]) for k in keys}
+        for key, (fbo, colors, depth) in list(self._framebuffers.items()):
+            if any(id(t) in gone for t in colors) or (depth is not None and id(depth) in gone):
+                fbo.release()
+                del self._framebuffers[key]
+        for key in keys:
+            spec = self.specs[key[0]]
+            self.bytes_allocated -= spec.size[0] * spec.size[1] * (4 if spec.layout.depth else spec.layout.texel_bytes)
+            self._textures.pop(key).release()
+            self._mipmapped.discard(key)
 
     def release(self) -> None:
         for fbo, _c, _d in self._framebuffers.values():
