@@ -232,6 +232,11 @@ class Resources:
                        f"Texture `{entry.get('source', path.name)}` for `{name}` cannot be loaded: {exc}")
             return None
         nearest = entry.get("filter") == "nearest"
+        if kind == "raw":
+            info = FORMATS.get(canonical_format(str((entry.get("raw") or ["", ""])[1])) or "")
+            # A linearly filtered integer texture is incomplete in GL (it samples zero); raw files
+            # are filtered linearly by default, and NVIDIA's driver samples integer ones nearest.
+            nearest = nearest or (info is not None and info.integer)
         wrap = entry.get("wrap", "repeat") != "clamp"
         if entry.get("mipmaps") and dims == 2:
             tex.build_mipmaps()

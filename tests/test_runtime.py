@@ -265,6 +265,24 @@ def test_custom_texture_replaces_the_sampler(gl, built, scene):
 
 
 @pytest.mark.gl
+def test_raw_textures_are_sampled_linearly_and_clamped_unless_their_mcmeta_says_otherwise(gl, built, scene):
+    manifest, _ = built("raw_texture")
+    modes = {t["name"]: (t["filter"], t["wrap"]) for t in manifest["textures"]}
+    assert modes == {"colortex5": ("linear", "clamp"), "colortex6": ("nearest", "clamp")}
+    pipe = _pipeline(gl, built, "raw_texture")
+    image = _render(pipe, scene).astype(int)
+    pipe.release()
+    w, h = SIZE
+    top, bottom = image[: h // 2 - 1, :, :3], image[h // 2 + 1 :, :, :3]
+    # Linear: pure red and blue at the clamped ends, a blend between; repeat would blend the ends too.
+    assert (top[:, : w // 4 - 1] == [255, 0, 0]).all() and (top[:, -(w // 4) + 1 :] == [0, 0, 255]).all()
+    middle = top[:, w // 2]
+    assert (np.abs(middle[:, 0] - 128) <= 8).all() and (np.abs(middle[:, 2] - 128) <= 8).all()
+    # blur off: a hard edge in the middle.
+    assert (bottom[:, : w // 2] == [255, 0, 0]).all() and (bottom[:, w // 2 :] == [0, 0, 255]).all()
+
+
+@pytest.mark.gl
 def test_mipmaps_are_generated_before_the_pass(gl, built, scene):
     manifest, _ = built("mipmaps")
     assert _pass(manifest, "composite1")["mipmaps"] == ["colortex2"]

@@ -95,7 +95,7 @@ def plan_textures(props: ShaderProperties, plan: Plan, reader, layout: PackLayou
         entry["source"] = rel
         if size:
             entry["width"], entry["height"] = size
-        entry.update(_sidecar(rel, reader, layout, diags))
+        entry.update(_sidecar(rel, reader, layout, diags, raw=entry["kind"] == "raw"))
         textures.append(entry)
     # Scope: which passes see which texture.
     for spec in plan.passes:
@@ -109,9 +109,12 @@ def plan_textures(props: ShaderProperties, plan: Plan, reader, layout: PackLayou
     return textures, files
 
 
-def _sidecar(rel: str, reader, layout: PackLayout, diags: Diagnostics) -> dict:
-    # Without a sidecar a PNG is sampled nearest with repeat (Iris: blur and clamp false).
-    out = {"filter": "nearest", "wrap": "repeat", "mipmaps": False, "format": "RGBA8"}
+def _sidecar(rel: str, reader, layout: PackLayout, diags: Diagnostics, raw: bool = False) -> dict:
+    # Iris's defaults for `texture.blur` / `texture.clamp`: false for a PNG (nearest, repeat), true
+    # for a raw file (linear, clamp: lookup tables such as a precomputed atmosphere are made to be
+    # interpolated); an `.mcmeta` key left out keeps its default.
+    out = {"filter": "linear" if raw else "nearest", "wrap": "clamp" if raw else "repeat", "mipmaps": False,
+           "format": "RGBA8"}
     enigmeta = rel + ".enigmeta"
     mcmeta = rel + ".mcmeta"
     if reader.exists(enigmeta):
@@ -149,11 +152,8 @@ def _sidecar(rel: str, reader, layout: PackLayout, diags: Diagnostics) -> dict:
         except (ValueError, AttributeError):
             diags.emit("EP282", Span(mcmeta, 1, 1), f"`{mcmeta}` is not valid JSON")
             return out
-        if data.get("blur"):
-            out["filter"] = "linear"
-        else:
-            out["filter"] = "nearest"
-        out["wrap"] = "clamp" if data.get("clamp") else "repeat"
+        out["filter"] = "linear" if data.get("blur", raw) else "nearest"
+        out["wrap"] = "clamp" if data.get("clamp", raw) else "repeat"
     return out
 
 
