@@ -29,7 +29,7 @@ __all__ = ["InputKind", "ProgramInputs", "Supply", "Unmodelled", "glsl_type_name
 # Pass kinds whose program the pipeline runs.
 _PROGRAM_PASSES = ("geometry", "fullscreen", "compute")
 # Generated textures (Resources.aux_texture names) that stand in for what nothing feeds.
-_DUMMIES = ("dummy2d", "dummy3d", "dummy_shadow", "dummy_int", "dummy_uint")
+_DUMMIES = ("dummy2d", "dummy3d", "dummy_shadow", "dummy_int", "dummy_uint", "black")
 _FLAT = ("normals", "specular")
 
 _GLSL_TYPES = {

@@ -159,6 +159,8 @@ class Resources:
             tex = ctx.texture((1, 1), 4, bytes([128, 128, 255, 255]))
         elif name == "specular":
             tex = ctx.texture((1, 1), 4, bytes([0, 0, 0, 0]))
+        elif name == "black":
+            tex = ctx.texture((1, 1), 4, bytes([0, 0, 0, 255]))
         elif name == "dummy3d":
             tex = ctx.texture3d((1, 1, 1), 4, bytes(4))
         elif name == "dummy_shadow":
@@ -212,9 +214,13 @@ class Resources:
                 if self.atlas is None:
                     self.ensure_atlas(None, force=True)
                 return CustomTexture(name, self.atlas, 2, is_colortex)
+            if entry.get("resource_kind") in ("atlas_normals", "atlas_specular"):
+                # The PBR atlases of a resource pack: the flat maps a geometry pass gets without one.
+                aux = "normals" if entry["resource_kind"] == "atlas_normals" else "specular"
+                return CustomTexture(name, self.aux_texture(aux), 2, is_colortex)
             self._warn(("resource", entry.get("resource")), "EP436", span,
                        f"Resource texture `{entry.get('resource')}` is not available in the runtime; `{name}` reads black")
-            return None
+            return CustomTexture(name, self.aux_texture("black"), 2, is_colortex)
         path = self.root / str(entry.get("path", ""))
         try:
             data = path.read_bytes()

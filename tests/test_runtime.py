@@ -283,6 +283,28 @@ def test_raw_textures_are_sampled_linearly_and_clamped_unless_their_mcmeta_says_
 
 
 @pytest.mark.gl
+def test_atlas_pbr_variants_are_flat_maps_and_other_resources_read_black(gl, built, scene):
+    manifest, _ = built("resource_texture")
+    kinds = {t["name"]: t["resource_kind"] for t in manifest["textures"]}
+    assert kinds == {"colortex5": "atlas_normals", "colortex6": "atlas_specular", "depthtex2": "unknown"}
+    pipe = _pipeline(gl, built, "resource_texture")
+    image = _render(pipe, scene).astype(int)
+    codes = [d.code for d in pipe.diagnostics.sorted()]
+    res = pipe.resources
+    bound = {n: res.custom_texture(n, "composite").texture for n in ("colortex5", "colortex6", "depthtex2")}
+    assert bound == {"colortex5": res.aux_texture("normals"), "colortex6": res.aux_texture("specular"),
+                     "depthtex2": res.aux_texture("black")}
+    pipe.release()
+    w = SIZE[0]
+    normal, specular, sun = image[:, 2 : w // 3 - 2, :3], image[:, w // 3 + 2 : 2 * w // 3 - 2, :3], image[:, -(w // 3) + 2 :, :3]
+    assert (np.abs(normal - [128, 128, 255]) <= 1).all()  # flat tangent-space normal
+    assert (specular == 0).all()  # no specular, alpha 0
+    # The depth target the sampler is named after would read 1.0 (white) where nothing was drawn.
+    assert (sun == 0).all()
+    assert codes.count("EP436") == 1
+
+
+@pytest.mark.gl
 def test_mipmaps_are_generated_before_the_pass(gl, built, scene):
     manifest, _ = built("mipmaps")
     assert _pass(manifest, "composite1")["mipmaps"] == ["colortex2"]

@@ -24,8 +24,12 @@ from .passes import ROOT, Plan
 _RESOURCE_KINDS = {
     "minecraft:dynamic/lightmap_1": "lightmap",
     "minecraft:dynamic/light_map_1": "lightmap",
-    # The block atlas the terrain is textured from (the runtime's generated one).
+    # The block atlas the terrain is textured from (the runtime's generated one), and its PBR
+    # variants (Iris: a `_n`/`_s` suffix names the normal and specular atlas of the resource pack;
+    # the preview has none, so they are its flat normal and empty specular maps).
     "minecraft:textures/atlas/blocks.png": "atlas",
+    "minecraft:textures/atlas/blocks_n.png": "atlas_normals",
+    "minecraft:textures/atlas/blocks_s.png": "atlas_specular",
 }
 
 
