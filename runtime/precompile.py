@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import argparse
 import ctypes
+import dataclasses
 import os
 import signal
 import subprocess
@@ -261,9 +262,40 @@ class CompileAhead:
 # -- the helper process ------------------------------------------------------------------------------
 
 
+def probe_size(size: tuple[int, int], factor: int) -> tuple[int, int]:
+    """A render target's size in a helper: each side divided by ``factor`` (a power of two), a
+    power of two staying one and any other size staying none, which is all of a size the driver's
+    compiled code depends on; equal sizes stay equal.
+
+    Examples:
+        >>> probe_size((8192, 8192), 16), probe_size((320, 180), 16), probe_size((48, 24), 16)
+        ((512, 512), (20, 12), (3, 3))
+    """
+    def side(d: int) -> int:
+        if d & (d - 1) == 0:
+            return max(1, d // factor)
+        r = max(3, -(-d // factor))
+        return r + 1 if r & (r - 1) == 0 else r
+
+    return side(int(size[0])), side(int(size[1]))
+
+
+#: What a helper divides its render targets' sides by (:func:`probe_size`): the code compiled
+#: does not depend on sizes, and a helper holding a pack's 8192² shadow maps would double the
+#: memory a render takes and rebuild their mip chains for every pass it rehearses.
+PROBE_FACTOR = 16
+
+
 class HelperPipeline(Pipeline):
     """The helper's pipeline: its programs linked in the opposite order to the main process's, so
-    the two link different programs first (the driver's cache serves the other's)."""
+    the two link different programs first (the driver's cache serves the other's), and its render
+    targets small (:func:`probe_size`)."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        specs = self.targets.specs
+        for name, spec in list(specs.items()):
+            specs[name] = dataclasses.replace(spec, size=probe_size(spec.size, PROBE_FACTOR))
 
     def _compile_all(self) -> None:
         for key, record in sorted((self.manifest.get("programs") or {}).items(), reverse=True):
