@@ -310,3 +310,27 @@ def test_helpers_die_with_the_main_process(gl, built_default, tmp_path):
         return stat.rsplit(")", 1)[1].split()[0] == "Z"  # a zombie is dead too
 
     assert _until(gone)
+
+
+@pytest.mark.gl
+def test_a_helper_holds_small_targets_of_the_same_power_of_two_kind(gl, built_default):
+    from enigma_pack.core.manifest import load
+    from enigma_runtime.pipeline import Pipeline
+    from enigma_runtime.precompile import PROBE_FACTOR, HelperPipeline, probe_size
+
+    manifest = load(built_default)
+    main = Pipeline.from_manifest(manifest, built_default, gl, (320, 180))
+    helper = HelperPipeline.from_manifest(manifest, built_default, gl, (320, 180))
+    try:
+        assert main.targets.specs.keys() == helper.targets.specs.keys()
+        for name, spec in main.targets.specs.items():
+            small = helper.targets.specs[name].size
+            assert small == probe_size(spec.size, PROBE_FACTOR)
+            for big, little in zip(spec.size, small):
+                assert (big & (big - 1) == 0) == (little & (little - 1) == 0), name
+                assert little <= max(3, big)
+        shadow = [s for n, s in main.targets.specs.items() if n.startswith("shadowtex")]
+        assert shadow and all(helper.targets.specs[s.name].size[0] * PROBE_FACTOR == s.size[0] for s in shadow)
+    finally:
+        main.release()
+        helper.release()
