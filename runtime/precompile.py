@@ -37,10 +37,11 @@ import argparse
 import ctypes
 import dataclasses
 import os
+import select
 import signal
 import subprocess
 import sys
-import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -113,40 +114,60 @@ def _disk_cache_on() -> bool:
 
 
 class _Helper:
-    """One helper process and what it has said so far."""
+    """One helper process and what it has said so far (read from its pipe whenever asked: no thread,
+    so nothing it said is missed while the main process's thread is inside a long driver call)."""
 
-    def __init__(self, proc: subprocess.Popen, changed: threading.Condition) -> None:
+    def __init__(self, proc: subprocess.Popen) -> None:
         self.proc = proc
         self.current: int | None = None  # the pass it is compiling
         self.started: list[int] = []
         self.done: set[int] = set()
         self.ended = False
-        self._changed = changed
-        self._reader = threading.Thread(target=self._read, daemon=True)
-        self._reader.start()
+        self._pending = b""
+        os.set_blocking(proc.stdout.fileno(), False)
 
-    def _read(self) -> None:
-        stream = self.proc.stdout
-        for line in stream:
-            word, _, value = line.strip().partition(" ")
-            with self._changed:
+    def poll(self, timeout: float = 0.0) -> None:
+        """Take in everything the helper has said, waiting up to ``timeout`` s for a first word."""
+        if self.ended:
+            return
+        fd = self.proc.stdout.fileno()
+        while True:
+            ready, _, _ = select.select([fd], [], [], timeout)
+            if not ready:
+                return
+            try:
+                chunk = os.read(fd, 65536)
+            except BlockingIOError:
+                return
+            if not chunk:
+                self.ended, self.current = True, None
+                return
+            *lines, self._pending = (self._pending + chunk).split(b"\n")
+            for line in lines:
+                word, _, value = line.decode("ascii", "replace").strip().partition(" ")
                 if word == "start" and value.isdigit():
                     self.current = int(value)
                     self.started.append(self.current)
                 elif word == "done" and value.isdigit():
                     self.done.add(int(value))
                     self.current = None
-                self._changed.notify_all()
-        with self._changed:
-            self.ended = True
-            self.current = None
-            self._changed.notify_all()
+            timeout = 0.0
+
+    def wait_done(self, index: int, limit: float) -> None:
+        """Wait until the helper has finished pass ``index``, ended, or ``limit`` s have passed."""
+        deadline = time.monotonic() + limit
+        while index not in self.done and not self.ended:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return
+            self.poll(timeout=min(left, 1.0))
 
     def stop(self) -> None:
         if self.proc.poll() is None:
             self.proc.kill()
         self.proc.wait()
-        self._reader.join(timeout=5)
+        self.poll()
+        self.ended, self.current = True, None
         if self.proc.stdout is not None:
             self.proc.stdout.close()
 
@@ -162,9 +183,8 @@ class CompileAhead:
         helpers_done: Passes the helpers finished (whether or not the main process drew them since).
     """
 
-    def __init__(self, helpers: list[_Helper], changed: threading.Condition, marker: tuple[Store, str] | None):
+    def __init__(self, helpers: list[_Helper], marker: tuple[Store, str] | None):
         self._helpers = helpers
-        self._changed = changed
         self._marker = marker
         self._last = -1
         self._frame_done = False
@@ -206,7 +226,6 @@ class CompileAhead:
         key = marker_key(manifest, renderer, size, quick, fullscreen)
         if not force and store.get(key) is not None:
             return None
-        changed = threading.Condition()
         helpers = []
         for worker in range(count):
             # `-c` with the current folder taken off the path: nothing there can stand in for a module.
@@ -216,13 +235,13 @@ class CompileAhead:
                 args.append("--quick")
             try:
                 proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                                        stderr=subprocess.DEVNULL, text=True)
+                                        stderr=subprocess.DEVNULL)
             except OSError:
                 break
-            helpers.append(_Helper(proc, changed))
+            helpers.append(_Helper(proc))
         if not helpers:
             return None
-        return cls(helpers, changed, (store, key))
+        return cls(helpers, (store, key))
 
     def before_pass(self, index: int, spec: dict | None = None) -> None:
         """The main process is about to run pass ``index``: wait for a helper compiling it, stop
@@ -234,14 +253,12 @@ class CompileAhead:
             self.stop(completed=True)
             return
         self._last = index
-        with self._changed:
-            for helper in self._helpers:
-                if helper.current == index:
-                    self.waited.append(index)
-                    self._changed.wait_for(lambda h=helper: index in h.done or h.ended, timeout=HELPER_WAIT_S)
-            for helper in self._helpers:
-                self.helpers_done |= helper.done
         for helper in self._helpers:
+            helper.poll()
+            if helper.current == index:
+                self.waited.append(index)
+                helper.wait_done(index, HELPER_WAIT_S)
+            self.helpers_done |= helper.done
             # Helpers go from the last pass to the first: one past the main process has nothing left.
             if not helper.ended and helper.started and helper.started[-1] < index:
                 helper.stop()
@@ -250,9 +267,8 @@ class CompileAhead:
         """Stop every helper; ``completed``: the main process drew a whole frame (the marker is
         written, so the next render of this pipeline starts none)."""
         for helper in self._helpers:
-            with self._changed:
-                self.helpers_done |= helper.done
             helper.stop()
+            self.helpers_done |= helper.done
         if completed and self._marker is not None:
             store, key = self._marker
             store.put(key, b"1")

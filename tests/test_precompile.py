@@ -171,11 +171,11 @@ def test_a_render_after_its_helper_ran_compiles_nothing_and_draws_the_same_pixel
 # -- the main process's side -------------------------------------------------------------------------------
 
 
-def _fake_helper(changed, script: str) -> _Helper:
+def _fake_helper(script: str) -> _Helper:
     """A process that says what a helper says, one step each time the test writes a line to it."""
     proc = subprocess.Popen([sys.executable, "-c", script], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                             stderr=subprocess.DEVNULL, text=True)
-    return _Helper(proc, changed)
+    return _Helper(proc)
 
 
 def _step(helper: _Helper) -> None:
@@ -204,10 +204,9 @@ sys.stdin.readline()
 
 
 def test_the_main_process_waits_for_the_pass_a_helper_is_on_and_stops_a_helper_it_has_passed():
-    changed = threading.Condition()
-    helper = _fake_helper(changed, _SCRIPTED)
-    ahead = CompileAhead([helper], changed, None)
-    assert _until(lambda: helper.current == 5)
+    helper = _fake_helper(_SCRIPTED)
+    ahead = CompileAhead([helper], None)
+    assert _until(lambda: helper.poll() or helper.current == 5)
     ahead.before_pass(3)
     assert ahead.waited == []
     # Let the helper finish pass 5 only once the main process waits for it.
@@ -219,17 +218,16 @@ def test_the_main_process_waits_for_the_pass_a_helper_is_on_and_stops_a_helper_i
     assert 5 in helper.done and 5 in ahead.helpers_done
     assert helper.proc.poll() is None  # between passes, still useful
     _step(helper)
-    assert _until(lambda: helper.current == 2)
+    assert _until(lambda: helper.poll() or helper.current == 2)
     ahead.before_pass(6)  # the helper went on to pass 2, which the main process has drawn
     assert helper.proc.poll() is not None
     ahead.stop()
 
 
 def test_a_helper_that_dies_is_not_waited_for():
-    changed = threading.Condition()
-    helper = _fake_helper(changed, "print('start 4', flush=True)\nimport os\nos._exit(3)\n")
-    ahead = CompileAhead([helper], changed, None)
-    assert _until(lambda: helper.ended)
+    helper = _fake_helper("print('start 4', flush=True)\nimport os\nos._exit(3)\n")
+    ahead = CompileAhead([helper], None)
+    assert _until(lambda: helper.poll() or helper.ended)
     ahead.before_pass(4)
     assert ahead.waited == []
     ahead.stop()
