@@ -13,6 +13,8 @@ import math
 import re
 from dataclasses import dataclass, field
 
+from enigma_pack.core.glsl.comments import code_view
+
 __all__ = ["IMPLICIT_LOD", "closing_paren", "code_view", "declared_sampler", "implicit_lod_on",
            "split_args", "split_directives", "squash"]
 
@@ -25,40 +27,6 @@ _NOT_NEWLINE = re.compile(r"[^\n]")
 # Where `str.splitlines` breaks besides LF; a text without them takes the regular-expression path.
 _OTHER_BREAKS = re.compile("[\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029]")
 _DIRECTIVE_LINE = re.compile(r"^[^\S\n]*#[^\n]*", re.M)
-
-
-def _spaces(segment: str) -> str:
-    return _NOT_NEWLINE.sub(" ", segment) if "\n" in segment else " " * len(segment)
-
-
-def code_view(text: str) -> str:
-    """``text`` with comments blanked to spaces (newlines kept), so offsets match the original.
-
-    (Found with ``str.find``, not a loop over characters: a large pack's programs are ~14 MB of
-    text, scanned at every render.)
-    """
-    out: list[str] = []
-    n = len(text)
-    i = 0
-    line, block = text.find("//"), text.find("/*")
-    while line >= 0 or block >= 0:
-        if block < 0 or 0 <= line < block:
-            j = text.find("\n", line)
-            j = n if j < 0 else j
-            out.append(text[i:line])
-            out.append(" " * (j - line))
-        else:
-            j = text.find("*/", block + 2)
-            j = n if j < 0 else j + 2
-            out.append(text[i:block])
-            out.append(_spaces(text[block:j]))
-        i = j
-        if 0 <= line < i:
-            line = text.find("//", i)
-        if 0 <= block < i:
-            block = text.find("/*", i)
-    out.append(text[i:])
-    return "".join(out)
 
 
 def split_directives(code: str) -> tuple[str, str]:

@@ -90,6 +90,17 @@ def test_declarations_are_not_repeated_or_added_when_the_pack_declares_them():
     assert r.text.count("in vec3 vaPosition;") == 1
 
 
+def test_a_name_in_a_comment_after_a_qualifier_is_no_declaration():
+    # Alpha Piscium's Base.glsl: the word `in` and the name `vaPosition` in one comment.
+    src = ('#version 460 compatibility\nuniform vec3 chunkOffset; // used with in "vaPosition"\n'
+           "/* in vec3 modelViewMatrix */\nvoid main() { gl_Position = ftransform(); }\n")
+    r = to_core(src, "vertex")
+    assert r.text.count("in vec3 vaPosition;") == 1
+    assert r.text.count("uniform mat4 modelViewMatrix;") == 1
+    assert r.text.count("uniform vec3 chunkOffset;") == 1  # declared by the pack, not again
+    assert len(r.text.splitlines()) >= len(src.splitlines())
+
+
 def test_sampler_named_texture_is_renamed_before_the_function():
     src = "#version 120\nuniform sampler2D texture;\nvarying vec2 uv;\nvoid main() { gl_FragColor = texture2D(texture, uv); }\n"
     body = to_core(src, "fragment").text

@@ -274,3 +274,58 @@ def test_source_column_line_inside_a_block_comment():
 def test_source_column_falls_back_to_the_driver_column(line, column):
     entry = LogEntry("error", 0, line, column, None, "m", "m")
     assert source_column(entry, "a\n  b\n", "mesa") == column
+
+
+def test_a_stage_needing_a_missing_extension_is_a_driver_limit_with_its_followers_noted():
+    from enigma_pack.core.driverlog import log_diagnostics, parse_log
+
+    log = ("0:2(12): error: extension `GL_KHR_shader_subgroup_quad' unsupported in compute shader\n"
+           "0:9(22): error: `gl_SubgroupID' undeclared\n"
+           "0:9(22): warning: `x' used uninitialized\n")
+    sm = {"files": ["<generated>", "shaders/a.csh"], "segments": [[1, 0, 1], [2, 1, 1]]}
+    diags = log_diagnostics(parse_log(log, "mesa"), subject="compute shader of `c1`", error_code="EP401",
+                            warning_code="EP402", limit_code="EP405", source_map=sm, family="mesa")
+    assert [(d.code, d.span.line) for d in diags] == [("EP405", 1), ("EP405", 8), ("EP402", 8)]
+    assert not any("may follow" in n for n in diags[0].notes)
+    assert any("lacks `GL_KHR_shader_subgroup_quad`" in n for n in diags[1].notes)
+    # Without a limit code (the runtime's failures) every error stays an error.
+    plain = log_diagnostics(parse_log(log, "mesa"), subject="s", error_code="EP401", source_map=sm, family="mesa")
+    assert [d.code for d in plain] == ["EP401", "EP401"]
+    # Asked with `: enable`, Mesa warns about the extension and fails on its built-ins.
+    enable = ("0:1(12): warning: extension `GL_KHR_shader_subgroup_ballot' unsupported in compute shader\n"
+              "0:9(22): error: `gl_SubgroupID' undeclared\n")
+    got = log_diagnostics(parse_log(enable, "mesa"), subject="s", error_code="EP401", warning_code="EP402",
+                          limit_code="EP405", source_map=sm, family="mesa")
+    assert [d.code for d in got] == ["EP405", "EP405"]
+    # NVIDIA words it differently.
+    nv = parse_log("0(3) : error C0202: extension GL_KHR_shader_subgroup_basic not supported in profile gp5cp\n",
+                   "nvidia")
+    assert [d.code for d in log_diagnostics(nv, subject="s", error_code="EP401", limit_code="EP405")] == ["EP405"]
+
+
+def test_prepare_text_defuses_pastes_beside_a_punctuator_keeping_columns():
+    from enigma_pack.core.glsl.prepare import prepare_text
+
+    src = ("#define CONV(a, b, x) conv_ ## a ## _to_ ## b ##(x)\n#define CAT(a, b) a ## b\n"
+           "/* #define K(x) x ##( */\nfloat y = CONV(1, 2, 3.0);\n")
+    out = prepare_text(src)
+    lines = out.split("\n")
+    assert lines[0] == "#define CONV(a, b, x) conv_ ## a ## _to_ ## b   (x)"
+    assert lines[1] == "#define CAT(a, b) a ## b"  # a valid paste stays
+    assert lines[2] == "/* #define K(x) x ##( */"  # inside a comment: untouched
+    assert [len(a) for a in src.split("\n")] == [len(b) for b in lines]
+
+
+@pytest.mark.gl
+def test_a_paste_iris_accepts_compiles_here(gl):
+    from enigma_pack.core.glsl.prepare import prepare_text
+
+    frag = ("#version 330 core\n#define CONV(a, b, x) conv_ ## a ## _to_ ## b ##(x)\n"
+            "float conv_1_to_2(float v) { return v * 0.5; }\nout vec4 o;\n"
+            "void main() { o = vec4(CONV(1, 2, 1.0)); }\n")
+    vert = "#version 330 core\nin vec2 p;\nvoid main() { gl_Position = vec4(p, 0.0, 1.0); }\n"
+    import moderngl
+
+    with pytest.raises(moderngl.Error):
+        gl.program(vertex_shader=vert, fragment_shader=frag)
+    gl.program(vertex_shader=vert, fragment_shader=prepare_text(frag)).release()

@@ -17,8 +17,8 @@ from .diagnostics import Diagnostic, Diagnostics, Span
 from .glsl.prepare import block_comment_starts
 from .sourcemap import map_line
 
-__all__ = ["DriverInfo", "LIMIT_MESSAGES", "LogEntry", "VENDORS", "log_diagnostics", "map_entry", "parse_log",
-           "source_column"]
+__all__ = ["DriverInfo", "LIMIT_MESSAGES", "MISSING_EXTENSION", "LogEntry", "VENDORS", "log_diagnostics",
+           "map_entry", "parse_log", "source_column"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -367,6 +367,12 @@ LIMIT_MESSAGES = re.compile(
 )
 
 
+#: A driver's refusal of an ``#extension … : require`` it does not offer (Mesa: "extension
+#: `GL_KHR_shader_subgroup_quad' unsupported in compute shader"; NVIDIA: "extension X is not
+#: supported"); group 1 is the extension. Reported under the limit code: the machine lacks a feature.
+MISSING_EXTENSION = re.compile(r"extension [`'\"]?(GL_\w+)['`\"]? (?:is )?(?:unsupported|not supported)", re.I)
+
+
 def log_diagnostics(
     entries: Iterable[LogEntry],
     *,
@@ -390,8 +396,10 @@ def log_diagnostics(
         subject: What failed, opening each message (``fragment shader of `composite```).
         error_code: The code of error entries.
         warning_code: The code of warning entries; ``None`` leaves warnings out.
-        limit_code: The code of messages about the machine's resource limits (:data:`LIMIT_MESSAGES`),
-            or ``None`` to report them like any other.
+        limit_code: The code of messages about the machine's resource limits (:data:`LIMIT_MESSAGES`)
+            and of every error of a stage that asks for an extension the driver lacks
+            (:data:`MISSING_EXTENSION`; the others get a note saying they may follow from it), or
+            ``None`` to report them like any other.
         source_map: The stage's source map; without one (link logs) every entry lands on ``fallback``.
         text: The stage text exactly as compiled, for Mesa's column fix-up (:func:`source_column`).
         family: :attr:`DriverInfo.family` of the driver that wrote the log.
@@ -406,17 +414,28 @@ def log_diagnostics(
         ["shaders/a.fsh:2:1: EP401 fragment shader of `final`: `x' undeclared"]
     """
     diags = Diagnostics()
+    entries = list(entries)
+    # A stage that asks for an extension this driver lacks cannot compile here whatever its code; its
+    # other errors (undeclared `gl_Subgroup*` built-ins, unknown functions) follow from that.
+    # (Asked with `: enable`, Mesa only warns about the extension, then fails on what it would declare.)
+    missing = [m.group(1) for e in entries if e.severity in ("error", "warning")
+               for m in [MISSING_EXTENSION.search(e.message)] if m] if limit_code is not None else []
     for e in entries:
         if e.severity == "info" or (e.severity == "warning" and warning_code is None):
             continue
         code = error_code if e.severity == "error" else warning_code
-        if limit_code is not None and LIMIT_MESSAGES.search(e.message):
+        notes_extra: list[str] = []
+        if limit_code is not None and (LIMIT_MESSAGES.search(e.message) or MISSING_EXTENSION.search(e.message)):
             code = limit_code
+        elif missing and e.severity == "error":
+            code = limit_code
+            notes_extra.append(f"this driver lacks `{missing[0]}`, which the stage asks for: the error may "
+                               "follow from that; lint on a driver that has it to tell")
         where = map_entry(e, source_map) if source_map is not None and e.line is not None else None
         if where is None or where[0].startswith("<"):
             span = fallback
         else:
             span = Span(where[0], where[1], source_column(e, text, family) or e.column or 1)
-        diags.emit(code, span, f"{subject}: {e.message}", notes=[f"{renderer}: `{e.raw.strip()}`"],
+        diags.emit(code, span, f"{subject}: {e.message}", notes=[f"{renderer}: `{e.raw.strip()}`", *notes_extra],
                    help=help_for(e) if help_for else None)
     return list(diags)

@@ -23,7 +23,7 @@ from ..build import open_source
 from ..core.diagnostics import Diagnostic, Diagnostics, Severity, Span
 from ..core.driverlog import log_diagnostics, parse_log
 from ..core.glsl.compat import needs_core_rewrite
-from ..core.glsl.prepare import prepare_stage
+from ..core.glsl.prepare import preparation_fingerprint, prepare_stage
 from ..core.glsl.shared import GL_MINIMUM_SHARED, NVIDIA_SHARED
 from ..core.sourcemap import map_line
 from ..resolve.cache import BuildCache, BuildStore, cache_disabled
@@ -197,8 +197,10 @@ class _Compiler:
     def _key(self, pb, core: bool = True) -> str:
         raw = {stage: fs.text for stage, fs in pb.stages.items()}
         kind = "prepared-core" if core else "prepared-as-written;compile-only"
+        # The driver compiles the prepared text: the preparation's code is part of what a result says.
         return DriverCache.key(self.driver.info.identity(), raw,
-                               f"{kind};unused={self.opts.iris_unused};shared={self.driver.shared_limit}")
+                               f"{kind};unused={self.opts.iris_unused};shared={self.driver.shared_limit};"
+                               f"prepare={preparation_fingerprint()}")
 
     def portable_check(self, pb) -> bool:
         """Whether ``pb`` also gets the portable verdict: some stage is compatibility-profile GLSL,

@@ -43,9 +43,9 @@ EP404:
 EP405:
   name: lint-driver-limit
   severity: warning
-  summary: The program exceeds a resource limit of the lint machine's driver
-  what: The driver refused the program for a resource limit (shared memory, number of uniforms or samplers) rather than for an error in the code.
-  why: Software rasterisers such as llvmpipe have smaller limits than the GPUs packs target (32 KiB of compute shared memory on llvmpipe, 48 KiB or more on desktop GPUs), so this is not necessarily a bug of the pack.
+  summary: The program exceeds a resource limit of the lint machine's driver, or needs an extension it lacks
+  what: The driver refused the program for a resource limit (shared memory, number of uniforms or samplers) or for an `#extension … require` it does not offer (llvmpipe has no `GL_KHR_shader_subgroup*`), rather than for an error in the code. The other errors of a stage that needs a missing extension are reported under this code too, each with a note that it may follow from it.
+  why: Software rasterisers such as llvmpipe have smaller limits and fewer extensions than the GPUs packs target (32 KiB of compute shared memory on llvmpipe, 48 KiB or more on desktop GPUs), so this is not necessarily a bug of the pack.
   example: "Linking `deferred4_a`: Too much shared memory used (36860/32768)"
   fix: Check the limit on the GPUs you support; lower the usage if it is close to theirs too.
 EP406:

@@ -23,6 +23,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+from .comments import code_view
 from .unused import mask_source
 from .words import word_findall, word_finditer, word_search, word_sub
 
@@ -263,12 +264,20 @@ def to_core(text: str, stage: str) -> CoreText:
     # the regex engine's literal scan, took ~0.1 s a stage on real packs.)
     present = set(_IDENT.findall(body))
 
+    view: list[str] = ["", ""]  # (text, its code view): the view made once per text it is asked of
+
+    def code(text: str) -> str:
+        if view[0] is not text:
+            view[:] = [text, code_view(text)]
+        return view[1]
+
     def need(decls) -> None:
         for d in decls:
             name = d.rstrip(";").split()[-1]
             # A name the pack never wrote cannot be declared by it (and the declaration search
-            # is the slow regex here).
-            if d not in needed and not (name in present and _declared(body, name)):
+            # is the slow regex here); a declaration found is checked again without the comments
+            # (Alpha Piscium: `uniform vec3 chunkOffset; // used with in "vaPosition"`).
+            if d not in needed and not (name in present and _declared(body, name) and _declared(code(body), name)):
                 needed.append(d)
 
     def sub(name: str, replacement: str, decls=()) -> None:

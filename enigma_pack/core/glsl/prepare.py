@@ -33,9 +33,10 @@ from .compat import to_core
 from .shared import SharedSpill, spill_shared
 from .unused import remove_unused_functions
 
-__all__ = ["PreparedStage", "prepare_stage", "prepare_stage_uncached", "prepare_text"]
+__all__ = ["PreparedStage", "prepare_stage", "prepare_stage_uncached", "prepare_text", "preparation_fingerprint"]
 
 _LINE_DIRECTIVE = re.compile(r"^[ \t]*#[ \t]*line\b")
+_DEFINE = re.compile(r"^[ \t]*#[ \t]*define\b")
 _INCLUDE_WORD = re.compile(r"#([ \t]*)include\b")
 _COMMENT_TOKEN = re.compile(r"//|/\*")
 _LINE_RESET = re.compile(r"^[ \t]*#[ \t]*line[ \t]+(\d+)[ \t]*$")
@@ -105,8 +106,39 @@ def block_comment_starts(lines: list[str]) -> list[bool]:
     return out
 
 
+def _word_char(c: str) -> bool:
+    return c.isalnum() or c == "_"
+
+
+def defuse_pastes(line: str) -> str:
+    """A ``#define`` line with each ``##`` beside a punctuator blanked, columns kept.
+
+    Pasting an identifier and a ``(`` (``colors2_ ## a ## _to_ ## b ##(x)``, Alpha Piscium) makes no
+    valid token: Mesa's preprocessor refuses the program, while the one Iris runs packs through (JCPP)
+    re-reads the pasted text as the two tokens it was, which is what leaving them side by side gives.
+
+    Examples:
+        >>> defuse_pastes("#define f(a, x) g_ ## a ##(x)")
+        '#define f(a, x) g_ ## a   (x)'
+        >>> defuse_pastes("#define CAT(a, b) a ## b")
+        '#define CAT(a, b) a ## b'
+    """
+    if "##" not in line:
+        return line
+    out = list(line)
+    i = line.find("##")
+    while i >= 0:
+        right = line[i + 2:].lstrip(" \t")[:1]
+        left = line[:i].rstrip(" \t")[-1:]
+        if (right and right != "#" and not _word_char(right)) or (left and left != "#" and not _word_char(left)):
+            out[i] = out[i + 1] = " "
+        i = line.find("##", i + 2)
+    return "".join(out)
+
+
 def prepare_text(text: str) -> str:
-    """Steps 1 and 2 only: ``#line`` lines blanked and ``#include`` words defused, lines and columns kept.
+    """Steps 1 and 2 only: ``#line`` lines blanked and ``#include`` words defused, lines and columns
+    kept; also token pastes Iris's preprocessor accepts and Mesa's refuses (:func:`defuse_pastes`).
 
     Examples:
         >>> prepare_text("#version 330\\n#line 2 1\\n// see #include \\"a.glsl\\"\\nvoid main(){}\\n")
@@ -116,7 +148,9 @@ def prepare_text(text: str) -> str:
     """
     lines = text.split("\n")
     in_comment = block_comment_starts(lines)
-    lines = ["" if not in_comment[i] and _LINE_DIRECTIVE.match(ln) else ln for i, ln in enumerate(lines)]
+    lines = ["" if not in_comment[i] and _LINE_DIRECTIVE.match(ln) else
+             defuse_pastes(ln) if not in_comment[i] and "##" in ln and _DEFINE.match(ln) else ln
+             for i, ln in enumerate(lines)]
     return _INCLUDE_WORD.sub(lambda m: f"#{m.group(1)}_nclude", "\n".join(lines))
 
 
@@ -126,8 +160,9 @@ _MEMORY_ENTRIES = 512
 _FINGERPRINT: list[str] = []
 
 
-def _code_fingerprint() -> str:
-    """Stands for this preparation's code (the files of ``core/glsl``): an edit is a new key."""
+def preparation_fingerprint() -> str:
+    """Stands for this preparation's code (the files of ``core/glsl``): an edit is a new key, here
+    and in every cache of what the prepared text gives (lint's driver results)."""
     if not _FINGERPRINT:
         _FINGERPRINT.append(files_fingerprint(Path(__file__).resolve().parent, suffixes=(".py",)))
     return _FINGERPRINT[0]
@@ -141,7 +176,7 @@ def prepare_stage(text: str, stage: str, *, remove_unused: bool = True, core: bo
     6 s preview render) and the same at every render and lint of an unchanged program.
     """
     key = hashlib.sha256("\0".join((
-        _code_fingerprint(), stage, str(remove_unused), str(core), str(shared_limit), text,
+        preparation_fingerprint(), stage, str(remove_unused), str(core), str(shared_limit), text,
     )).encode("utf-8", "surrogatepass")).hexdigest()
     hit = _MEMORY.get(key)
     if hit is not None:
