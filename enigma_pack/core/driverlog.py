@@ -17,7 +17,7 @@ from .diagnostics import Diagnostic, Diagnostics, Span
 from .glsl.prepare import block_comment_starts
 from .sourcemap import map_line
 
-__all__ = ["DriverInfo", "LIMIT_MESSAGES", "MISSING_EXTENSION", "LogEntry", "VENDORS", "log_diagnostics",
+__all__ = ["LIMIT_MESSAGES", "MISSING_EXTENSION", "VENDORS", "DriverInfo", "LogEntry", "log_diagnostics",
            "map_entry", "parse_log", "source_column"]
 
 

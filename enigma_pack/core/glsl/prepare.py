@@ -33,7 +33,8 @@ from .compat import to_core
 from .shared import SharedSpill, spill_shared
 from .unused import remove_unused_functions
 
-__all__ = ["PreparedStage", "prepare_stage", "prepare_stage_uncached", "prepare_text", "preparation_fingerprint"]
+__all__ = ["PreparedStage", "defuse_pastes", "preparation_fingerprint", "prepare_stage", "prepare_stage_uncached",
+           "prepare_text"]
 
 _LINE_DIRECTIVE = re.compile(r"^[ \t]*#[ \t]*line\b")
 _DEFINE = re.compile(r"^[ \t]*#[ \t]*define\b")
