@@ -291,6 +291,7 @@ def test_a_stage_needing_a_missing_extension_is_a_driver_limit_with_its_follower
     # Without a limit code (the runtime's failures) every error stays an error.
     plain = log_diagnostics(parse_log(log, "mesa"), subject="s", error_code="EP401", source_map=sm, family="mesa")
     assert [d.code for d in plain] == ["EP401", "EP401"]
+    assert any("lacks `GL_KHR_shader_subgroup_quad`" in n for n in plain[1].notes)
     # Asked with `: enable`, Mesa warns about the extension and fails on its built-ins.
     enable = ("0:1(12): warning: extension `GL_KHR_shader_subgroup_ballot' unsupported in compute shader\n"
               "0:9(22): error: `gl_SubgroupID' undeclared\n")

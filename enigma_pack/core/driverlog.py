@@ -398,8 +398,8 @@ def log_diagnostics(
         warning_code: The code of warning entries; ``None`` leaves warnings out.
         limit_code: The code of messages about the machine's resource limits (:data:`LIMIT_MESSAGES`)
             and of every error of a stage that asks for an extension the driver lacks
-            (:data:`MISSING_EXTENSION`; the others get a note saying they may follow from it), or
-            ``None`` to report them like any other.
+            (:data:`MISSING_EXTENSION`), or ``None`` to report them like any other; either way the
+            errors of such a stage get a note saying they may follow from the missing extension.
         source_map: The stage's source map; without one (link logs) every entry lands on ``fallback``.
         text: The stage text exactly as compiled, for Mesa's column fix-up (:func:`source_column`).
         family: :attr:`DriverInfo.family` of the driver that wrote the log.
@@ -419,7 +419,7 @@ def log_diagnostics(
     # other errors (undeclared `gl_Subgroup*` built-ins, unknown functions) follow from that.
     # (Asked with `: enable`, Mesa only warns about the extension, then fails on what it would declare.)
     missing = [m.group(1) for e in entries if e.severity in ("error", "warning")
-               for m in [MISSING_EXTENSION.search(e.message)] if m] if limit_code is not None else []
+               for m in [MISSING_EXTENSION.search(e.message)] if m]
     for e in entries:
         if e.severity == "info" or (e.severity == "warning" and warning_code is None):
             continue
@@ -428,7 +428,7 @@ def log_diagnostics(
         if limit_code is not None and (LIMIT_MESSAGES.search(e.message) or MISSING_EXTENSION.search(e.message)):
             code = limit_code
         elif missing and e.severity == "error":
-            code = limit_code
+            code = limit_code or code  # without a limit code (a render that failed) still an error
             notes_extra.append(f"this driver lacks `{missing[0]}`, which the stage asks for: the error may "
                                "follow from that; lint on a driver that has it to tell")
         where = map_entry(e, source_map) if source_map is not None and e.line is not None else None
