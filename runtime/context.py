@@ -86,9 +86,15 @@ def create_context(require: int = REQUIRED_GL, backend: str = "egl", *, quick: b
     major, minor = divmod(require, 100)
     minor //= 10
     use_shader_cache()
-    set_perf = quick and "GALLIVM_PERF" not in os.environ
-    if set_perf:
-        os.environ["GALLIVM_PERF"] = "nopt"
+    # Mesa (llvmpipe: OpenGL 4.5) refuses `#version 460`, which packs declare and GPU drivers take;
+    # lint's driver compiles with the same override, so both accept what Iris would compile. Mesa
+    # reads these when the context is made; they are set only around that, as GALLIVM_PERF is.
+    overrides = {"MESA_GL_VERSION_OVERRIDE": "4.6", "MESA_GLSL_VERSION_OVERRIDE": "460"}
+    if quick:
+        overrides["GALLIVM_PERF"] = "nopt"
+    added = [k for k in overrides if k not in os.environ]
+    for k in added:
+        os.environ[k] = overrides[k]
     try:
         ctx = moderngl.create_standalone_context(backend=backend, require=require)
     except Exception as exc:  # noqa: BLE001 - glcontext raises bare Exceptions for missing libraries
@@ -98,8 +104,8 @@ def create_context(require: int = REQUIRED_GL, backend: str = "egl", *, quick: b
             f"({reason}); {_INSTALL_HINT}"
         ) from None
     finally:
-        if set_perf:
-            os.environ.pop("GALLIVM_PERF", None)
+        for k in added:
+            os.environ.pop(k, None)
     if ctx.version_code < require:
         found = ctx.version_code
         ctx.release()

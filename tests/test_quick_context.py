@@ -56,3 +56,22 @@ def test_a_quick_preview_renders_the_pixels_of_an_optimised_one(tmp_path):
     assert quick.shape == optimised.shape == (90, 160, 4)
     assert np.abs(quick - optimised).max() == 0
     assert quick[..., :3].std() > 1.0  # a real picture, not a constant
+
+
+_PROBE_460 = r"""
+import os
+from enigma_runtime.context import create_context
+ctx = create_context()
+ctx.compute_shader("#version 460 core\nlayout(local_size_x = 1) in;\nvoid main() {}\n").release()
+print(repr(os.environ.get("MESA_GLSL_VERSION_OVERRIDE")), repr(os.environ.get("MESA_GL_VERSION_OVERRIDE")))
+"""
+
+
+def test_a_runtime_context_compiles_glsl_460_as_lint_does_and_leaves_the_environment():
+    # llvmpipe offers OpenGL 4.5; packs declare `#version 460`, which lint's driver accepts.
+    env = dict(os.environ)
+    env.pop("MESA_GLSL_VERSION_OVERRIDE", None)
+    env.pop("MESA_GL_VERSION_OVERRIDE", None)
+    r = subprocess.run([sys.executable, "-c", _PROBE_460], capture_output=True, text=True, env=env)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.strip().splitlines()[-1] == "None None"
