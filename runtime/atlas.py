@@ -109,7 +109,7 @@ def mip_chain(image: np.ndarray) -> list[np.ndarray]:
     """Levels 1… of an RGBA8 image whose sides are powers of two, down to one texel.
 
     Each level averages pairs of texels along x, then pairs of those along y, rounding halves up
-    each time: texel for texel what ``glGenerateMipmap`` gives on llvmpipe (``tests/test_atlas.py``
+    each time: texel for texel what ``glGenerateMipmap`` gives on llvmpipe (``tests/test_precompile.py``
     compares the two), made on the CPU so the atlas needs no blit shader compiled at its upload.
 
     Raises:

@@ -52,7 +52,7 @@ def read_level(ctx, texture, level: int) -> bytes:
     if not get or not store:
         raise ValueError("no glGetTexImage entry point")
     w, h = max(1, texture.size[0] >> level), max(1, texture.size[1] >> level)
-    size = w * h * texture.components * {"f1": 1, "f2": 2, "f4": 4}[texture.dtype]
+    size = w * h * texture.components * np.dtype(_DTYPES[texture.dtype]).itemsize
     out = ctypes.create_string_buffer(size)
     texture.use(location=ctx.default_texture_unit)
     ctypes.CFUNCTYPE(None, ctypes.c_uint, ctypes.c_int)(store)(0x0D05, 1)  # PACK_ALIGNMENT

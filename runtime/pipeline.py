@@ -320,18 +320,11 @@ class Pipeline:
         if read not in READ_MODES:
             raise ValueError(f"read must be one of {', '.join(READ_MODES)}, not {read!r}")
         gpu = self._scene_meshes(scene, meshes)
-        self.resources.ensure_atlas(atlas, self.programs.values())
-        self.state.frame_time = FRAME_TIME if frame_time is None else float(frame_time)
         if self._eye is None or self._eye[0] is not scene:
             self._eye = (scene, _eye_environment(scene))
-        frame = frame_uniforms(scene, self.manifest, self.size, self.state, self.resources.atlas_size,
-                               self._eye[1])
-        self.frame = frame
-        self._report_custom_errors()
-        self.targets.fog_color = tuple(frame.values["fogColor"])
-        self.progress = FrameProgress()
         self.counters = FrameCounters()
-        self.resources.start_frame(frame)
+        frame = self._begin_frame(scene, atlas, FRAME_TIME if frame_time is None else float(frame_time), self._eye[1])
+        self._report_custom_errors()
         timer = self._pass_timer() if timings else None
         for index, spec in enumerate(self.passes):
             runner = RUNNERS.get(spec.get("kind", ""))
@@ -414,13 +407,7 @@ class Pipeline:
         # Fresh mipmapped targets: a mip chain an earlier rehearsal allocated changes how a later
         # one samples (the other targets are as the first frame finds them either way).
         self.targets.reset({name for spec in self.passes for name in spec.get("mipmaps") or ()})
-        self.resources.ensure_atlas(None, self.programs.values())
-        self.state.frame_time = FRAME_TIME
-        frame = frame_uniforms(scene, self.manifest, self.size, self.state, self.resources.atlas_size, None)
-        self.frame = frame
-        self.targets.fog_color = tuple(frame.values["fogColor"])
-        self.progress = FrameProgress()
-        self.resources.start_frame(frame)
+        frame = self._begin_frame(scene, None, FRAME_TIME, None)
         self._rehearsal = int(index)
         try:
             for i, spec in enumerate(self.passes[: index + 1]):
@@ -485,6 +472,18 @@ class Pipeline:
         self.scene_meshes = None
 
     # -- helpers -----------------------------------------------------------------------------
+
+    def _begin_frame(self, scene, atlas, frame_time: float, eye: dict | None):
+        """The frame's uniform values, with the atlas, fog colour, progress and per-frame
+        resources set up for it (:meth:`render` and :meth:`rehearse`)."""
+        self.resources.ensure_atlas(atlas, self.programs.values())
+        self.state.frame_time = frame_time
+        frame = frame_uniforms(scene, self.manifest, self.size, self.state, self.resources.atlas_size, eye)
+        self.frame = frame
+        self.targets.fog_color = tuple(frame.values["fogColor"])
+        self.progress = FrameProgress()
+        self.resources.start_frame(frame)
+        return frame
 
     def _pass_timer(self) -> PassTimer:
         method = self.timing_method if self.timing_method != "auto" else timing_method_for(self.ctx)

@@ -230,19 +230,16 @@ class Resources:
             return None
         try:
             if kind == "raw":
-                tex, dims = self._raw_texture(entry, data)
+                tex, dims, integer = self._raw_texture(entry, data)
             else:
-                tex, dims = self._png_texture(data), 2
+                tex, dims, integer = self._png_texture(data), 2, False
         except (ValueError, OSError) as exc:
             self._warn(("texture", name, entry.get("stage")), "EP435", span,
                        f"Texture `{entry.get('source', path.name)}` for `{name}` cannot be loaded: {exc}")
             return None
-        nearest = entry.get("filter") == "nearest"
-        if kind == "raw":
-            info = FORMATS.get(canonical_format(str((entry.get("raw") or ["", ""])[1])) or "")
-            # A linearly filtered integer texture is incomplete in GL (it samples zero); raw files
-            # are filtered linearly by default, and NVIDIA's driver samples integer ones nearest.
-            nearest = nearest or (info is not None and info.integer)
+        # A linearly filtered integer texture is incomplete in GL (it samples zero); raw files are
+        # filtered linearly by default, and NVIDIA's driver samples integer ones nearest.
+        nearest = entry.get("filter") == "nearest" or integer
         wrap = entry.get("wrap", "repeat") != "clamp"
         if entry.get("mipmaps") and dims == 2:
             tex.build_mipmaps()
@@ -294,11 +291,12 @@ class Resources:
         else:
             dtype = np_kind
         payload = data[:expected]
+        integer = info is not None and info.integer
         if target == "TEXTURE_3D" and len(dims) == 3:
-            return self.ctx.texture3d(tuple(dims), comps, payload, alignment=1, dtype=dtype), 3
+            return self.ctx.texture3d(tuple(dims), comps, payload, alignment=1, dtype=dtype), 3, integer
         w = dims[0]
         h = dims[1] if len(dims) > 1 else 1
-        return self.ctx.texture((w, h), comps, payload, alignment=1, dtype=dtype), 2
+        return self.ctx.texture((w, h), comps, payload, alignment=1, dtype=dtype), 2, integer
 
     # -- custom images and storage buffers -------------------------------------------------------
 

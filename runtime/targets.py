@@ -197,6 +197,11 @@ class TargetMemoryError(PipelineError):
         return diags.sorted()
 
 
+def _texture_bytes(spec: TargetSpec) -> int:
+    """GPU bytes one side of a target takes (depth counted as 4 bytes a texel)."""
+    return spec.size[0] * spec.size[1] * (4 if spec.layout.depth else spec.layout.texel_bytes)
+
+
 class RenderTargets:
     """The render-target pool of one pipeline: textures, framebuffers, clears and copies.
 
@@ -251,7 +256,7 @@ class RenderTargets:
     def _create(self, spec: TargetSpec, side: str):
         ctx = self.ctx
         lay = spec.layout
-        need = spec.size[0] * spec.size[1] * (4 if lay.depth else lay.texel_bytes)
+        need = _texture_bytes(spec)
         ceiling = limit("target_bytes")
         if self.bytes_allocated + need > ceiling:
             raise TargetMemoryError(
@@ -492,8 +497,7 @@ class RenderTargets:
                 fbo.release()
                 del self._framebuffers[key]
         for key in keys:
-            spec = self.specs[key[0]]
-            self.bytes_allocated -= spec.size[0] * spec.size[1] * (4 if spec.layout.depth else spec.layout.texel_bytes)
+            self.bytes_allocated -= _texture_bytes(self.specs[key[0]])
             self._textures.pop(key).release()
             self._mipmapped.discard(key)
 

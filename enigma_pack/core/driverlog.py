@@ -418,14 +418,14 @@ def log_diagnostics(
     # A stage that asks for an extension this driver lacks cannot compile here whatever its code; its
     # other errors (undeclared `gl_Subgroup*` built-ins, unknown functions) follow from that.
     # (Asked with `: enable`, Mesa only warns about the extension, then fails on what it would declare.)
-    missing = [m.group(1) for e in entries if e.severity in ("error", "warning")
-               for m in [MISSING_EXTENSION.search(e.message)] if m]
-    for e in entries:
+    asks = [MISSING_EXTENSION.search(e.message) if e.severity != "info" else None for e in entries]
+    missing = [m.group(1) for m in asks if m]
+    for e, asked in zip(entries, asks):
         if e.severity == "info" or (e.severity == "warning" and warning_code is None):
             continue
         code = error_code if e.severity == "error" else warning_code
         notes_extra: list[str] = []
-        if limit_code is not None and (LIMIT_MESSAGES.search(e.message) or MISSING_EXTENSION.search(e.message)):
+        if limit_code is not None and (asked or LIMIT_MESSAGES.search(e.message)):
             code = limit_code
         elif missing and e.severity == "error":
             code = limit_code or code  # without a limit code (a render that failed) still an error
